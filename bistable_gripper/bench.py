@@ -1,0 +1,201 @@
+"""Syringe bench: one gripping chamber inflated at a fixed flow, optionally blocked.
+
+Reproduces the paper's quasi-static test (§III-B, Fig. 8): a gripping chamber in a custom
+fixture whose clamping beam deflects (stiffness k_b from the beam closed form), inflated
+by a syringe pump at 129.385 mm^3/s, with or without a silicone block 2 mm in front of
+its membrane. The hydraulics run through the same plugin as the arm-mounted gripper.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.beam import default_fixture_beam
+from bistable_gripper.chamber import TemplateChamberLaw, make_law
+from bistable_gripper.circuit import CircuitConfig, LiquidCircuit
+from bistable_gripper.contact import block_stiffness, direct_solref, effective_mass, solimp
+from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
+from bistable_gripper.materials import BLOCK_NAMES, MATERIALS, get_material
+from bistable_gripper.plugin import ChamberBinding, ControlDispatcher, HydraulicPlugin
+
+__all__ = ["BenchConfig", "BenchResult", "build_bench", "run_bench"]
+
+SCENE = Path(__file__).resolve().parent.parent / "scenes" / "syringe_bench.xml"
+READING_VOLUME = 3500.0e-9  # [m^3] FACTS.md: pressures read at about 3500 mm^3 injected.
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """One bench run.
+
+    Attributes:
+        block: Block material name, or None for a free chamber.
+        gap_m: Chamber–block gap [m].
+        flow_m3_s: Syringe flow [m^3/s].
+        volume_m3: Injected volume at which the run stops [m^3].
+        chamber_material: Silicone of the chamber.
+        tilt_deg: Membrane tilt [deg].
+        timestep_s: Physics timestep [s].
+        air_fraction: Trapped air fraction of the cavity [-].
+    """
+
+    block: str | None = None
+    gap_m: float = params.BENCH_GAP
+    flow_m3_s: float = params.BENCH_FLOW
+    volume_m3: float = params.BENCH_VOLUME
+    chamber_material: str = "dragon-skin-30"
+    tilt_deg: float = params.DESIGN_TILT_DEG
+    timestep_s: float = params.BENCH_TIMESTEP
+    air_fraction: float = 0.0
+    contact_length_factor: float = params.CONTACT_LENGTH_FACTOR
+    beam_thickness_m: float = params.BEAM_THICKNESS
+
+    def __post_init__(self) -> None:
+        if self.block is not None and self.block not in MATERIALS:
+            raise InvalidNameError("block", self.block, BLOCK_NAMES)
+        if self.chamber_material not in MATERIALS:
+            raise InvalidNameError("material", self.chamber_material, MATERIALS)
+        gap = check_finite("gap", self.gap_m, positive=True, unit="m")
+        if gap > 0.02:
+            raise ConfigError(f"gap={gap * 1e3:g} mm must be at most 20 mm (the bench fixture)")
+        check_finite("flow", self.flow_m3_s, positive=True, unit="m^3/s")
+        check_finite("volume", self.volume_m3, positive=True, unit="m^3")
+        if self.volume_m3 > 20000e-9:
+            raise ConfigError(f"volume={self.volume_m3 * 1e9:g} mm^3 must be at most "
+                              "20000 mm^3 (the chamber's range)")
+        check_finite("timestep", self.timestep_s, positive=True, unit="s")
+        check_finite("air_fraction", self.air_fraction, nonnegative=True)
+        check_finite("contact_length_factor", self.contact_length_factor, positive=True)
+        check_finite("beam_thickness", self.beam_thickness_m, positive=True, unit="m")
+
+
+class BenchResult(NamedTuple):
+    """Result of `run_bench` (SI units; traces one sample per physics step)."""
+
+    config: BenchConfig
+    injected_m3: np.ndarray  # Injected volume [m^3].
+    pressure_pa: np.ndarray  # Chamber pressure [Pa].
+    x_m: np.ndarray  # Membrane coordinate [m].
+    beam_deflection_m: np.ndarray  # Fixture beam deflection [m].
+    contact_force_n: np.ndarray  # Pad–block normal force [N].
+    phase_end_volume_m3: tuple[float | None, float | None]  # Ends of phases I and II [m^3].
+    pressure_at_reading_pa: float  # Pressure at 3500 mm^3 injected [Pa].
+    volume_error_rel: float  # Max |liquid - (initial + injected)| / initial [-].
+    block_stiffness_n_per_m: float | None
+    beam_stiffness_n_per_m: float
+    law: TemplateChamberLaw
+
+
+class _Bench(NamedTuple):
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    law: TemplateChamberLaw
+    block_k: float | None
+    beam_k: float
+
+
+def build_bench(config: BenchConfig) -> _Bench:
+    """Assembles and compiles the bench scene with MjSpec."""
+    law = make_law("gripping", config.chamber_material, config.tilt_deg)
+    spec = mujoco.MjSpec.from_file(str(SCENE))
+    spec.option.timestep = config.timestep_s
+    beam_k = default_fixture_beam(config.beam_thickness_m).stiffness_n_per_m
+    spec.joint("chamber_base_joint").stiffness[0] = beam_k
+    block_k: float | None = None
+    if config.block is not None:
+        mat = get_material(config.block)
+        sx, sy, sz = params.BENCH_BLOCK_SIZE
+        area = math.pi * params.PAD_RADIUS**2
+        block_k = block_stiffness(mat.youngs_modulus_pa, area, sz, config.contact_length_factor)
+        pad = spec.geom("membrane_pad")
+        pad_face = pad.pos[0] + pad.size[0]
+        body = spec.worldbody.add_body(name="block", pos=[pad_face + config.gap_m + sz / 2, 0, 0])
+        body.add_geom(name="block", type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[sz / 2, sx / 2, sy / 2], priority=1, condim=1,
+                      solimp=list(solimp()), rgba=[0.6, 0.7, 0.9, 1.0], group=3)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    if config.block is not None:
+        assert block_k is not None
+        m_eff = effective_mass(model, "membrane_pad")
+        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "block")
+        model.geom_solref[gid] = direct_solref(block_k, m_eff)
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    return _Bench(model, data, law, block_k, beam_k)
+
+
+def run_bench(config: BenchConfig) -> BenchResult:
+    """Runs a volume-controlled inflation; raises DivergenceError on a bad state."""
+    bench = build_bench(config)
+    model, data, law = bench.model, bench.data, bench.law
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    circuit = LiquidCircuit([law], [params.GRIPPING_CAVITY_VOLUME], [0.0], [0.0],
+                            CircuitConfig(air_fraction=config.air_fraction))
+    binding = ChamberBinding("bench", law, "membrane_pad_joint", "membrane_force")
+    pad_gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "membrane_pad")
+    base_q = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT,
+                                                 "chamber_base_joint")]
+    n_steps = math.ceil(config.volume_m3 / config.flow_m3_s / config.timestep_s)
+    force = np.zeros(n_steps + 1)
+    deflection = np.zeros(n_steps + 1)
+    wrench = np.zeros(6)
+    warnings_before = [int(w.number) for w in data.warning]
+    plugin = HydraulicPlugin(model, data, [binding], circuit, inflow_m3_s=config.flow_m3_s)
+    with ControlDispatcher() as dispatch:
+        dispatch.add(plugin)
+        for k in range(n_steps):
+            mujoco.mj_step(model, data)
+            f = 0.0
+            for c in range(data.ncon):
+                con = data.contact[c]
+                if con.geom[0] == pad_gid or con.geom[1] == pad_gid:
+                    mujoco.mj_contactForce(model, data, c, wrench)
+                    f += wrench[0]
+            force[k + 1] = f
+            deflection[k + 1] = data.qpos[base_q]
+            if not np.isfinite(data.qpos).all() or not np.isfinite(data.qvel).all():
+                raise DivergenceError(f"bench state is not finite at t={data.time:.4g} s "
+                                      f"(step {k}); reduce the timestep")
+    for w, before in zip(data.warning, warnings_before, strict=True):
+        if int(w.number) != before:
+            raise DivergenceError(f"MuJoCo warning during the bench run at t={data.time:.4g} s; "
+                                  "reduce the timestep")
+    samples = plugin.samples
+    injected = np.array([s.injected_m3 for s in samples])
+    pressure = np.array([s.pressures_pa[0] for s in samples])
+    x = np.array([s.x_m[0] for s in samples])
+    n = min(len(samples), len(force))
+    injected, pressure, x, force, deflection = (a[:n] for a in (injected, pressure, x, force,
+                                                                 deflection))
+    phases = _phases(injected, pressure, x, force, law, config.block is not None)
+    p_read = float(np.interp(READING_VOLUME, injected, pressure))
+    return BenchResult(config, injected, pressure, x, deflection, force, phases, p_read,
+                       circuit.max_volume_error_rel, bench.block_k, bench.beam_k, law)
+
+
+def _phases(injected: np.ndarray, pressure: np.ndarray, x: np.ndarray, force: np.ndarray,
+            law: TemplateChamberLaw, blocked: bool) -> tuple[float | None, float | None]:
+    """Ends of phase I and II from the physical traces.
+
+    Phase I (deformation before contact) ends at the first pad–block contact; without a
+    block, at the snap-through onset (the first pressure maximum). Phase II (contact and
+    completion of snap-through) ends where the membrane reaches its snapped stable state.
+    """
+    end1: float | None = None
+    if blocked:
+        hit = np.flatnonzero(force > 1e-6)
+        end1 = float(injected[hit[0]]) if hit.size else None
+    else:
+        # The onset is the pressure maximum before the membrane is half-way through.
+        before = np.flatnonzero(x < 0.5 * law.travel)
+        end1 = float(injected[before[np.argmax(pressure[before])]]) if before.size else None
+    done = np.flatnonzero(x >= law.travel)
+    end2 = float(injected[done[0]]) if done.size else None
+    return end1, end2

@@ -1,0 +1,254 @@
+"""Reduced bistable chamber law: energy, force and swept volume of a membrane coordinate.
+
+A chamber's membrane is reduced to one coordinate ``x`` [m] along its snap direction
+(0 = undeformed as cast; ``travel`` = the snapped stable state). The law is an elastic
+energy ``E(x)`` with two stable states, the elastic force ``F(x) = dE/dx``, a swept
+volume ``V(x)`` and a wall compliance ``C_w`` so that a blocked membrane still takes
+volume as pressure rises. On the equilibrium path the pressure is ``p = F / (dV/dx)``
+and the cavity holds ``V(x) + C_w p``.
+
+`ChamberLaw` is the small interface the rest of the package uses; `TemplateChamberLaw`
+is the calibrated reduced law. A law derived from the paper's geometry (axisymmetric
+shell with arc-length continuation) can replace it by implementing the same protocol.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.materials import Material, get_material
+
+__all__ = [
+    "CHAMBER_NAMES",
+    "ChamberGeometry",
+    "ChamberLaw",
+    "TemplateChamberLaw",
+    "chamber_geometry",
+    "make_law",
+    "tilt_weight",
+]
+
+
+@runtime_checkable
+class ChamberLaw(Protocol):
+    """What the circuit and the plugin need of a chamber (SI units throughout)."""
+
+    @property
+    def travel(self) -> float:
+        """Snapped stable position of the membrane coordinate [m]."""
+        ...
+
+    @property
+    def wall_compliance(self) -> float:
+        """Wall compliance C_w [m^3/Pa]: cavity volume gained per pascal at fixed x."""
+        ...
+
+    def energy(self, x: float) -> float:
+        """Elastic energy E(x) [J]."""
+        ...
+
+    def force(self, x: float) -> float:
+        """Elastic force dE/dx [N] (positive resists positive travel)."""
+        ...
+
+    def stiffness(self, x: float) -> float:
+        """d2E/dx2 [N/m]."""
+        ...
+
+    def volume(self, x: float) -> float:
+        """Swept volume V(x) [m^3], V(0) = 0."""
+        ...
+
+    def dvolume(self, x: float) -> float:
+        """dV/dx [m^2]: the area the pressure acts on."""
+        ...
+
+
+@dataclass(frozen=True)
+class ChamberGeometry:
+    """Reduced geometry of one chamber.
+
+    Attributes:
+        name: ``gripping`` or ``contact``.
+        travel_m: Snapped stable position of the membrane coordinate [m].
+        swept_area_m2: Swept volume per unit travel [m^2].
+        cavity_volume_m3: Cavity volume at rest [m^3] (air fraction, compressibility).
+    """
+
+    name: str
+    travel_m: float
+    swept_area_m2: float
+    cavity_volume_m3: float
+
+    def __post_init__(self) -> None:
+        for field in ("travel_m", "swept_area_m2", "cavity_volume_m3"):
+            check_finite(field, getattr(self, field), positive=True)
+
+
+CHAMBER_NAMES = ("gripping", "contact")
+
+
+def chamber_geometry(name: str) -> ChamberGeometry:
+    """The paper's geometry of the ``gripping`` or ``contact`` chamber."""
+    if name == "gripping":
+        return ChamberGeometry(name, params.GRIPPING_TRAVEL, params.GRIPPING_SWEPT_AREA,
+                               params.GRIPPING_CAVITY_VOLUME)
+    if name == "contact":
+        return ChamberGeometry(name, params.CONTACT_TRAVEL, params.CONTACT_SWEPT_AREA,
+                               params.CONTACT_CAVITY_VOLUME)
+    raise InvalidNameError("chamber", name, CHAMBER_NAMES)
+
+
+def tilt_weight(tilt_deg: float) -> float:
+    """Weight of the bistable template at a tilt angle: (sin β / sin 45°)^n [-]."""
+    beta = math.radians(tilt_deg)
+    return (math.sin(beta) / math.sin(math.radians(45.0))) ** params.TILT_EXPONENT
+
+
+def _validate_tilt(tilt_deg: float) -> float:
+    t = check_finite("tilt_deg", tilt_deg, unit="deg")
+    if not 0.0 < t < 90.0:
+        raise ConfigError(f"tilt_deg={tilt_deg!r} must lie in (0, 90) deg")
+    return t
+
+
+class TemplateChamberLaw:
+    """Calibrated reduced law: a piecewise cubic-Hermite pressure template.
+
+    The dimensionless template ``f(xi) = p_el / C10`` of ``xi = x / travel`` blends a
+    bistable 45° template and a monostable template with `tilt_weight`; the blend of two
+    Hermite splines on the same knots is again one. The energy is the exact integral,
+    ``E(x) = C10 * V_ref * integral_0^xi f``, ``V_ref = swept_area * travel``, so the force
+    is exactly ``dE/dx = C10 * swept_area * f`` and every pressure scales with C10.
+    Beyond the last knot the template continues as a stiffening parabola; below 0 as a
+    linear spring.
+
+    Args:
+        geometry: The chamber's reduced geometry.
+        c10_pa: Neo-Hookean C10 of the chamber's silicone [Pa].
+        tilt_deg: Tilt angle of the snap-through membrane [deg], in (0, 90).
+    """
+
+    def __init__(self, geometry: ChamberGeometry, c10_pa: float, tilt_deg: float) -> None:
+        self.geometry = geometry
+        self.c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
+        self.tilt_deg = _validate_tilt(tilt_deg)
+        lam = tilt_weight(self.tilt_deg)
+        b = np.asarray(params.TEMPLATE_BISTABLE, dtype=float)
+        m = np.asarray(params.TEMPLATE_MONOSTABLE, dtype=float)
+        if not np.array_equal(b[:, 0], m[:, 0]):
+            raise ConfigError("the two chamber templates must share their knots")
+        knots = lam * b + (1.0 - lam) * m
+        self._xk = [float(v) for v in b[:, 0]]
+        self._fk = [float(v) for v in knots[:, 1]]
+        self._mk = [float(v) for v in knots[:, 2]]
+        # Cumulative integral of f at each knot.
+        self._ik = [0.0]
+        for k in range(len(self._xk) - 1):
+            h = self._xk[k + 1] - self._xk[k]
+            self._ik.append(self._ik[-1] + self._seg_integral(k, h))
+        self._tail_c = params.TEMPLATE_TAIL_CURVATURE
+        self._travel = geometry.travel_m
+        self._area = geometry.swept_area_m2
+        self._vref = self._area * self._travel
+        self._force_scale = self.c10 * self._area  # [N] per unit f
+        self._energy_scale = self.c10 * self._vref  # [J] per unit integral of f
+        self._wall = params.WALL_COMPLIANCE_FACTOR * self._vref / self.c10
+
+    # -- Template in xi ----------------------------------------------------------------
+    def _seg_integral(self, k: int, h: float, t: float = 1.0) -> float:
+        t2, t3, t4 = t * t, t * t * t, t * t * t * t
+        f0, f1 = self._fk[k], self._fk[k + 1]
+        m0, m1 = self._mk[k], self._mk[k + 1]
+        h00 = 0.5 * t4 - t3 + t
+        h10 = 0.25 * t4 - 2.0 * t3 / 3.0 + 0.5 * t2
+        h01 = -0.5 * t4 + t3
+        h11 = 0.25 * t4 - t3 / 3.0
+        return h * (h00 * f0 + h10 * h * m0 + h01 * f1 + h11 * h * m1)
+
+    def _segment(self, xi: float) -> int:
+        xk = self._xk
+        for k in range(len(xk) - 2, -1, -1):
+            if xi >= xk[k]:
+                return k
+        return 0
+
+    def template(self, xi: float) -> tuple[float, float, float]:
+        """Returns (integral of f from 0, f, df/dxi) at ``xi`` [-]."""
+        xk = self._xk
+        if xi <= 0.0:
+            m0 = self._mk[0]
+            return 0.5 * m0 * xi * xi, m0 * xi, m0
+        last = len(xk) - 1
+        if xi >= xk[last]:
+            d = xi - xk[last]
+            f, m, c = self._fk[last], self._mk[last], self._tail_c
+            return (self._ik[last] + f * d + 0.5 * m * d * d + c * d * d * d / 6.0,
+                    f + m * d + 0.5 * c * d * d, m + c * d)
+        k = self._segment(xi)
+        h = xk[k + 1] - xk[k]
+        t = (xi - xk[k]) / h
+        t2, t3 = t * t, t * t * t
+        f0, f1 = self._fk[k], self._fk[k + 1]
+        m0, m1 = self._mk[k], self._mk[k + 1]
+        f = ((2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * h * m0
+             + (-2 * t3 + 3 * t2) * f1 + (t3 - t2) * h * m1)
+        df = ((6 * t2 - 6 * t) * (f0 - f1) / h + (3 * t2 - 4 * t + 1) * m0
+              + (3 * t2 - 2 * t) * m1)
+        return self._ik[k] + self._seg_integral(k, h, t), f, df
+
+    # -- ChamberLaw ----------------------------------------------------------------------
+    @property
+    def travel(self) -> float:
+        return self._travel
+
+    @property
+    def wall_compliance(self) -> float:
+        return self._wall
+
+    @property
+    def reference_volume(self) -> float:
+        """V_ref = swept_area * travel [m^3]."""
+        return self._vref
+
+    def energy(self, x: float) -> float:
+        return self._energy_scale * self.template(x / self._travel)[0]
+
+    def force(self, x: float) -> float:
+        return self._force_scale * self.template(x / self._travel)[1]
+
+    def stiffness(self, x: float) -> float:
+        return self._force_scale * self.template(x / self._travel)[2] / self._travel
+
+    def volume(self, x: float) -> float:
+        return self._area * x
+
+    def dvolume(self, x: float) -> float:
+        return self._area
+
+    def elastic_pressure(self, x: float) -> float:
+        """Pressure on the equilibrium path at membrane position ``x``: F / (dV/dx) [Pa]."""
+        return self.force(x) / self.dvolume(x)
+
+    def __repr__(self) -> str:
+        return (f"TemplateChamberLaw({self.geometry.name!r}, c10_pa={self.c10:g}, "
+                f"tilt_deg={self.tilt_deg:g})")
+
+
+def make_law(chamber: str = "gripping", material: str | Material = "dragon-skin-30",
+             tilt_deg: float = params.DESIGN_TILT_DEG) -> TemplateChamberLaw:
+    """Builds the reduced law of a named chamber in a named material.
+
+    Args:
+        chamber: ``gripping`` or ``contact``.
+        material: A material name (see `bistable_gripper.materials.MATERIALS`) or object.
+        tilt_deg: Tilt angle [deg] in (0, 90).
+    """
+    mat = get_material(material) if isinstance(material, str) else material
+    return TemplateChamberLaw(chamber_geometry(chamber), mat.c10_pa, tilt_deg)

@@ -1,0 +1,124 @@
+"""Every physical constant of the reduced model, in SI units, with its source.
+
+Sources are written beside each constant: ``paper §...`` (the source paper,
+``../shared/paper``), ``FACTS.md``, ``datasheet`` (Smooth-On or Bambu Lab technical
+data sheets), ``fitted`` (set by ``scripts/calibrate.py`` from a named paper figure;
+the script prints the fit and its residuals) or ``chosen: <reason>`` where the paper
+is silent.
+"""
+
+from __future__ import annotations
+
+import math
+
+# --- Fluid -----------------------------------------------------------------------------
+WATER_DENSITY = 1000.0  # [kg/m^3] paper §II-B (FE fluid).
+WATER_BULK_MODULUS = 2.0e9  # [Pa] paper §II-B (FE fluid, 2000 MPa).
+WATER_VISCOSITY = 1.0e-3  # [Pa s] chosen: water at 20 °C (paper is silent).
+ATMOSPHERIC_PRESSURE = 101_325.0  # [Pa] chosen: standard atmosphere (air-fraction gas law).
+
+# --- Tubes -----------------------------------------------------------------------------
+TUBE_INNER_DIAMETER = 2.0e-3  # [m] paper §III-A: silicone tube OD 3 mm, ID 2 mm.
+TUBE_LENGTH_CONTACT = 0.15  # [m] chosen: contact chamber to the T-junction on the palm.
+TUBE_LENGTH_GRIPPING = 0.10  # [m] chosen: T-junction to each gripping chamber.
+
+# --- Chamber geometry (paper §II-A; FACTS.md "The device") ------------------------------
+WALL_THICKNESS = 2.0e-3  # [m] paper §II-A, both chambers.
+GRIPPING_R = 30.0e-3  # [m] paper §II-A, gripping chamber R.
+GRIPPING_r = 13.0e-3  # [m] paper §II-A, gripping chamber r.
+CONTACT_a = 35.0e-3  # [m] paper §II-A, contact chamber a.
+CONTACT_b = 20.0e-3  # [m] paper §II-A, contact chamber b.
+CONTACT_c = 12.0e-3  # [m] paper §II-A, contact chamber c.
+DESIGN_TILT_DEG = 45.0  # [deg] paper §II-C: the chosen tilt of both chambers.
+
+# Snap travel of the gripping membrane: the stable snapped state of the reduced
+# coordinate sits here. FACTS.md: "about 1 cm (max deformation during snap-through)".
+GRIPPING_TRAVEL = 10.0e-3  # [m]
+# Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted:
+# scripts/calibrate.py, to the bench's end of phase II at about 3500 mm^3 (FACTS.md).
+GRIPPING_SWEPT_AREA = 280.0e-6  # [m^2]
+# The contact chamber's travel and swept area. chosen: its snapped volume must be able to
+# close both gripping chambers through their full travel (the paper's device does, and
+# a, b, c alone do not give the swept volume). Travel = c (12 mm); area scaled from the
+# gripping chamber by (a / R)^2.
+CONTACT_TRAVEL = CONTACT_c  # [m]
+CONTACT_SWEPT_AREA = GRIPPING_SWEPT_AREA * (CONTACT_a / GRIPPING_R) ** 2 * 2.0  # [m^2]
+# Cavity volume at rest, used only for the air fraction and the liquid's compressibility.
+# chosen: a disc of radius R and height 10 mm (gripping), a x b x c box (contact).
+GRIPPING_CAVITY_VOLUME = math.pi * GRIPPING_R**2 * 10.0e-3  # [m^3]
+CONTACT_CAVITY_VOLUME = CONTACT_a * CONTACT_b * CONTACT_c  # [m^3]
+
+# --- Chamber law (reduced, see chamber.py) -------------------------------------------
+# The dimensionless pressure template f(xi) = p / C10 of the membrane coordinate
+# xi = x / travel is a blend of a bistable 45° template and a monostable (bending-
+# dominated, shallow cone) template, with weight lam(beta) = (sin beta / sin 45°)^n.
+# Knots are (xi, f, df/dxi). chosen: shapes read qualitatively off the paper's Fig. 3
+# (peak, sharp drop, shallow negative valley, stiffening after inversion) and Fig. 4a.
+# The peak value (0.06 C10 = 6 kPa in Dragon Skin 30) is fitted to FACTS.md's ~6 kPa
+# critical pressure.
+TEMPLATE_BISTABLE = (
+    (0.00, 0.000, 0.55),
+    (0.16, 0.060, 0.00),  # snap-through onset (peak), fitted: 6 kPa / C10(DS30).
+    (0.27, -0.018, 0.00),  # negative valley: the bistability criterion (2).
+    (0.70, -0.010, 0.02),
+    (1.00, 0.000, 0.05),  # second stable state (snapped): p = 0 at x = travel.
+    (1.25, 0.020, 0.15),
+)
+TEMPLATE_MONOSTABLE = (
+    (0.00, 0.000, 0.30),
+    (0.16, 0.036, 0.09),
+    (0.27, 0.044, 0.04),
+    (0.70, 0.054, 0.02),
+    (1.00, 0.062, 0.06),
+    (1.25, 0.095, 0.20),
+)
+# Curvature d2f/dxi2 of the stiffening continuation beyond the last knot. chosen: the
+# inverted membrane stretches; keeps the law monotone and finite for any travel.
+TEMPLATE_TAIL_CURVATURE = 1.0
+# Exponent of the tilt weight. chosen: the bistable (stretching) energy of a shallow
+# conical shell grows with a high power of its rise; n = 6 places the paper's
+# thresholds (area from 40°, negative pressure only at 45°) between the grid angles.
+TILT_EXPONENT = 6.0
+# Wall compliance of a chamber, dimensionless: C_w = WALL_COMPLIANCE_FACTOR * V_ref / C10,
+# V_ref = swept_area * travel. Scales with 1/C10 because the wall is the same silicone,
+# so p / C10 curves coincide across materials. chosen within the window that gives the
+# paper's enclosed-area criterion (area at 40°, none at 35°): 1.8 < factor < 4.
+WALL_COMPLIANCE_FACTOR = 2.2
+# The P–V equilibrium path is traced until p = 1.5 p_s after the snap. paper §II-B eq. (3).
+PV_STOP_FACTOR = 1.5
+
+# --- Membrane pad dynamics (MuJoCo) ----------------------------------------------------
+PAD_MASS = 5.0e-3  # [kg] chosen: membrane (~0.6 g) plus the water moving with it.
+PAD_DAMPING = 3.0  # [N s/m] chosen: viscous losses of the snapping membrane, about 0.6 of
+# critical damping against the hydraulic spring A^2 / C_w at Dragon Skin 30.
+PAD_RADIUS = 9.5e-3  # [m] chosen: sqrt(GRIPPING_SWEPT_AREA / pi), the pad's contact disc.
+
+# --- Clamping-fixture beam (paper §III-C; FACTS.md "Beam") ---------------------------------
+# Three-segment orange beam, FDM-printed PLA. Dimensions chosen (the paper gives none):
+# a Z-shaped flexure 18 / 12 / 18 mm at 0° / 60° / 0°, 8 mm wide; thickness fitted.
+BEAM_YOUNGS_MODULUS = 2.75e9  # [Pa] datasheet: Bambu Lab PLA Basic, tensile modulus 2750 MPa.
+BEAM_SEGMENT_LENGTHS = (18.0e-3, 12.0e-3, 18.0e-3)  # [m] chosen (see above).
+BEAM_SEGMENT_ANGLES_DEG = (0.0, 60.0, 0.0)  # [deg] chosen (see above).
+BEAM_WIDTH = 8.0e-3  # [m] chosen.
+BEAM_THICKNESS = 4.5e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
+BEAM_BODY_MASS = 10.0e-3  # [kg] chosen: the chamber's base plate moving with the beam tip.
+BEAM_DAMPING = 1.0  # [N s/m] chosen: structural damping of the printed beam.
+
+# --- Contact with silicone blocks (bench) ---------------------------------------------------
+# Contact stiffness of a block: k_o = E * (A_c / t) * CONTACT_LENGTH_FACTOR, with A_c the
+# pad's contact disc and t the block's thickness (uniaxial compression of the loaded
+# column). The factor lumps the membrane's local indentation, which the reduced pad does
+# not resolve. fitted: scripts/calibrate.py, to FACTS.md's 2–4 kPa for soft blocks.
+CONTACT_LENGTH_FACTOR = 0.07
+BENCH_BLOCK_SIZE = (40.0e-3, 40.0e-3, 20.0e-3)  # [m] chosen: "blocks of identical size".
+BENCH_GAP = 2.0e-3  # [m] paper §III-B: chamber–block gap 2 mm.
+BENCH_FLOW = 129.385e-9  # [m^3/s] paper §III-B: 0.2 mm/s piston, 28.7 mm syringe.
+BENCH_VOLUME = 5000.0e-9  # [m^3] chosen: beyond the paper's 3500 mm^3 reading point.
+# solimp d for every soft contact: constant impedance makes the contact a linear spring.
+CONTACT_SOLIMP_D = 0.95  # [-] chosen.
+CONTACT_DAMPING_RATIO = 1.0  # [-] chosen: critically damped contact rows.
+
+# --- Simulation ----------------------------------------------------------------------------
+TIMESTEP = 1.0e-3  # [s] chosen; see the work-precision benchmark.
+BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (1e3 rad/s)^2;
+# at 1 ms the soft contact gains energy (limit cycle), at 0.25 ms it settles (measured).

@@ -1,0 +1,163 @@
+"""Pressure–volume design curves of one chamber: equilibrium path, snap path, criteria.
+
+The equilibrium path is traced in the membrane coordinate (the reduced analogue of the
+paper's Riks arc-length analysis): ``p(x) = F(x) / V'(x)``, cavity volume
+``V(x) + C_w p(x)``. The volume-controlled snap path (the paper's 3D dynamic analysis)
+follows the stable branch as volume increases; where the equilibrium path turns back in
+volume it jumps at constant volume to the far stable branch. The enclosed area between
+the two paths is the energy released by that isochoric snap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.chamber import TemplateChamberLaw
+
+__all__ = ["PVCurve", "SnapJump", "pv_curve", "stored_energy"]
+
+
+class SnapJump(NamedTuple):
+    """One isochoric jump of the snap path."""
+
+    x_from_m: float  # Membrane position where the equilibrium path turns back in volume [m].
+    x_to_m: float  # Membrane position on the far stable branch at the same volume [m].
+    volume_m3: float  # Cavity volume at the jump [m^3].
+    pressure_from_pa: float  # [Pa]
+    pressure_to_pa: float  # [Pa]
+    energy_released_j: float  # Closed-form stored-energy drop across the jump [J].
+
+
+class PVCurve(NamedTuple):
+    """Result of `pv_curve` (SI units)."""
+
+    x_m: np.ndarray  # Membrane coordinate along the equilibrium path [m].
+    volume_m3: np.ndarray  # Cavity volume on the equilibrium path [m^3].
+    pressure_pa: np.ndarray  # Pressure on the equilibrium path [Pa].
+    snap_volume_m3: np.ndarray  # Volume-controlled snap path [m^3].
+    snap_pressure_pa: np.ndarray  # [Pa]
+    jumps: tuple[SnapJump, ...]
+    peak_pressure_pa: float | None  # First pressure maximum (snap-through onset) [Pa].
+    valley_pressure_pa: float | None  # Pressure minimum after the peak [Pa].
+    limit_points: int  # Pressure extrema plus volume turning points on the path.
+    enclosed_area_j: float  # Area between the two paths [J] (sum over jumps).
+
+    @property
+    def negative_pressure(self) -> bool:
+        """Bistability criterion (2): the equilibrium pressure goes negative."""
+        return bool(np.any(self.pressure_pa[1:] < 0.0))
+
+    @property
+    def bistable(self) -> bool:
+        """Both of the paper's criteria: enclosed area and negative pressure."""
+        return self.enclosed_area_j > 0.0 and self.negative_pressure
+
+
+def stored_energy(law: TemplateChamberLaw, x: float) -> float:
+    """Elastic plus wall energy on the equilibrium path at ``x`` [J]: E(x) + C_w p^2 / 2."""
+    p = law.elastic_pressure(x)
+    return law.energy(x) + 0.5 * law.wall_compliance * p * p
+
+
+def _sign_changes(values: np.ndarray) -> int:
+    s = np.sign(values)
+    s = s[s != 0]
+    return int(np.count_nonzero(s[1:] != s[:-1]))
+
+
+def pv_curve(law: TemplateChamberLaw, samples: int = 4001) -> PVCurve:
+    """Traces the equilibrium and volume-controlled snap paths of a chamber law.
+
+    The equilibrium path runs from the undeformed state until, past the last limit point,
+    the pressure reaches 1.5 times the onset pressure (paper §II-B, eq. 3), or twice the
+    travel for a law without a peak.
+
+    Args:
+        law: The chamber law.
+        samples: Points on the equilibrium path.
+    """
+    travel = law.travel
+    x_max = 2.0 * travel
+    x = np.linspace(0.0, x_max, samples)
+    p = np.array([law.elastic_pressure(v) for v in x])
+    dp = np.array([law.stiffness(v) / law.dvolume(v) for v in x])  # dp/dx, V' constant
+    vol = np.array([law.volume(v) for v in x]) + law.wall_compliance * p
+    dvol = np.array([law.dvolume(v) for v in x]) + law.wall_compliance * dp
+
+    # Onset: first pressure maximum.
+    peak_i = next((i for i in range(1, samples) if dp[i] < 0.0 <= dp[i - 1]), None)
+    peak = float(p[peak_i]) if peak_i is not None else None
+    valley: float | None = None
+    if peak_i is not None:
+        after = peak_i + next((j for j in range(samples - peak_i - 1)
+                               if dp[peak_i + j] < 0.0 <= dp[peak_i + j + 1]), 0)
+        valley = float(p[after])
+        # Stop at 1.5 p_s after the valley.
+        stop = next((i for i in range(after, samples)
+                     if p[i] >= params.PV_STOP_FACTOR * float(p[peak_i])), samples - 1)
+    else:
+        stop = samples - 1
+    sl = slice(0, stop + 1)
+    x, p, dp, vol, dvol = x[sl], p[sl], dp[sl], vol[sl], dvol[sl]
+    limit_points = _sign_changes(dp) + _sign_changes(dvol)
+
+    # Snap path: follow the branch while volume increases; at a volume maximum jump.
+    jumps: list[SnapJump] = []
+    sv: list[float] = [float(vol[0])]
+    sp: list[float] = [float(p[0])]
+    i = 1
+    n = len(x)
+    while i < n:
+        if dvol[i] > 0.0 or dvol[i - 1] <= 0.0:
+            if vol[i] >= sv[-1]:
+                sv.append(float(vol[i]))
+                sp.append(float(p[i]))
+            i += 1
+            continue
+        # Volume maximum between i-1 and i: refine, then find the far branch.
+        a = _refine_root(law, float(x[i - 1]), float(x[i]), _dvol_fn(law))
+        va = _vol_fn(law)(a)
+        j = i
+        while j < n and vol[j] <= va:
+            j += 1
+        if j >= n:
+            break
+        vfn = _vol_fn(law)
+        b = _refine_root(law, float(x[j - 1]), float(x[j]),
+                         lambda s, va=va, vfn=vfn: vfn(s) - va)  # type: ignore[misc]
+        pa, pb = law.elastic_pressure(a), law.elastic_pressure(b)
+        jumps.append(SnapJump(a, b, va, pa, pb, stored_energy(law, a) - stored_energy(law, b)))
+        sv += [va, va]
+        sp += [pa, pb]
+        i = j
+    area = float(sum(jmp.energy_released_j for jmp in jumps))
+    return PVCurve(x, vol, p, np.asarray(sv), np.asarray(sp), tuple(jumps), peak, valley,
+                   limit_points, area)
+
+
+def _vol_fn(law: TemplateChamberLaw) -> Callable[[float], float]:
+    return lambda s: law.volume(s) + law.wall_compliance * law.elastic_pressure(s)
+
+
+def _dvol_fn(law: TemplateChamberLaw) -> Callable[[float], float]:
+    return lambda s: law.dvolume(s) + law.wall_compliance * law.stiffness(s) / law.dvolume(s)
+
+
+def _refine_root(law: TemplateChamberLaw, lo: float, hi: float,
+                 fn: Callable[[float], float]) -> float:
+    """Bisection to machine precision for a sign change of ``fn`` in [lo, hi]."""
+    flo = fn(lo)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        fm = fn(mid)
+        if (fm > 0.0) == (flo > 0.0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
