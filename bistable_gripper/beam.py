@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, check_finite
 
 __all__ = [
@@ -281,8 +282,6 @@ def default_fixture_beam(thickness_m: float | None = None) -> FixtureBeam:
     Args:
         thickness_m: Override of the beam thickness [m] (calibration).
     """
-    from bistable_gripper import params
-
     t = params.BEAM_THICKNESS if thickness_m is None else thickness_m
     inertia = rectangular_second_moment(params.BEAM_WIDTH, t)
     segs = tuple(

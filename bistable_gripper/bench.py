@@ -136,7 +136,7 @@ def run_bench(config: BenchConfig) -> BenchResult:
     bench = build_bench(config)
     model, data, law = bench.model, bench.data, bench.law
     mujoco.mj_resetDataKeyframe(model, data, 0)
-    circuit = LiquidCircuit([law], [params.GRIPPING_CAVITY_VOLUME], [0.0], [0.0],
+    circuit = LiquidCircuit([law], [law.geometry.cavity_volume_m3], [0.0], [0.0],
                             CircuitConfig(air_fraction=config.air_fraction))
     binding = ChamberBinding("bench", law, "membrane_pad_joint", "membrane_force")
     pad_gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "membrane_pad")

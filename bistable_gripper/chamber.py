@@ -112,8 +112,11 @@ def tilt_weight(tilt_deg: float) -> float:
 
 
 def _validate_tilt(tilt_deg: float) -> float:
-    t = check_finite("tilt_deg", tilt_deg, unit="deg")
-    if not 0.0 < t < 90.0:
+    try:
+        t = float(tilt_deg)
+    except (TypeError, ValueError):
+        t = math.nan
+    if not 0.0 < t < 90.0:  # also rejects NaN
         raise ConfigError(f"tilt_deg={tilt_deg!r} must lie in (0, 90) deg")
     return t
 

@@ -126,16 +126,19 @@ class LiquidCircuit:
         """Liquid amount that fills chamber ``i`` at (x, p) [m^3]."""
         return (self.cavity_volume(i, x, p) - self._air(i, p)) / (1.0 - p / self._k)
 
-    def _residual(self, i: int, x: float, p: float, m: float) -> tuple[float, float]:
-        """Constraint residual and its derivative in p."""
-        law = self.laws[i]
-        r = self.cavity_volume(i, x, p) - m * (1.0 - p / self._k) - self._air(i, p)
-        d = law.wall_compliance + m / self._k
+    def _dresidual(self, i: int, p: float, m: float) -> float:
+        """Derivative in p of chamber ``i``'s constraint residual [m^3/Pa]."""
+        d = self.laws[i].wall_compliance + m / self._k
         a = self.air0[i]
         if a:
             pa = params.ATMOSPHERIC_PRESSURE
             d += a * pa / (pa + p) ** 2
-        return r, d
+        return d
+
+    def _residual(self, i: int, x: float, p: float, m: float) -> tuple[float, float]:
+        """Constraint residual and its derivative in p."""
+        r = self.cavity_volume(i, x, p) - m * (1.0 - p / self._k) - self._air(i, p)
+        return r, self._dresidual(i, p, m)
 
     def _solve_chamber(self, i: int, x: float, m: float) -> float:
         """Pressure of chamber ``i`` holding liquid ``m`` at position ``x`` [Pa].
@@ -246,7 +249,7 @@ class LiquidCircuit:
             den = 0.0
             g = [0.0] * self.n
             for i in range(self.n):
-                _, d = self._residual(i, xs[i], pstar[i], self.liquid[i])
+                d = self._dresidual(i, pstar[i], self.liquid[i])
                 s = (1.0 - pstar[i] / self._k) / d  # dp/dM at fixed x [Pa/m^3]
                 gi = 1.0 / (self.resistance[i] + dt * s)
                 g[i] = gi

@@ -80,17 +80,12 @@ def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.chamber import make_law
     from bistable_gripper.pvcurve import pv_curve
 
-    if args.chamber not in CHAMBER_NAMES:
-        raise InvalidNameError("chamber", args.chamber, CHAMBER_NAMES)
-    if args.material not in MATERIALS:
-        raise InvalidNameError("material", args.material, MATERIALS)
-    tilt = args.tilt_deg
-    if not math.isfinite(tilt) or not 0.0 < tilt < 90.0:
-        raise ConfigError(f"--tilt-deg {tilt!r} must lie in (0, 90) deg")
     plot = _plot_path(args.plot)
-    law = make_law(args.chamber, args.material, tilt)
+    tilt = args.tilt_deg
+    law = make_law(args.chamber, args.material, tilt)  # validates all three
     curve = pv_curve(law)
-    ev, ep = _downsample(curve.volume_m3 * 1e9, curve.pressure_pa / 1e3, 0.0)
+    ev = [float(v) for v in curve.volume_m3 * 1e9]
+    ep = [float(v) for v in curve.pressure_pa / 1e3]
     out = {
         "chamber": args.chamber,
         "tilt_deg": tilt,

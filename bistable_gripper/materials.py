@@ -30,27 +30,23 @@ class Material:
     source: str
 
 
-def _m(name: str, c10: float, e: float, rho: float, source: str) -> Material:
-    return Material(name, c10, e, rho, source)
-
-
 # Incompressible neo-Hookean: E = 6 C10 (FACTS.md "Check"). Where the paper gives C10 it is
 # used for chambers; blocks use the datasheet 100 % modulus as E.
 MATERIALS: dict[str, Material] = {
     m.name: m
     for m in (
-        _m("ecoflex-gel-2", 5.0 * _PSI / 6.0, 5.0 * _PSI, 1040.0,
+        Material("ecoflex-gel-2", 5.0 * _PSI / 6.0, 5.0 * _PSI, 1040.0,
            "estimated: Shore 000-34 is below Ecoflex 00-10 (8 psi); 5 psi (34 kPa) taken by "
            "scaling the 00-10/00-30 modulus ratio per Shore step; C10 = E/6"),
-        _m("ecoflex-00-10", 8.0 * _PSI / 6.0, 8.0 * _PSI, 1040.0,
+        Material("ecoflex-00-10", 8.0 * _PSI / 6.0, 8.0 * _PSI, 1040.0,
            "datasheet: Ecoflex 00-10, 100 % modulus 8 psi (55 kPa); C10 = E/6"),
-        _m("ecoflex-00-30", 0.0115e6, 10.0 * _PSI, 1070.0,
+        Material("ecoflex-00-30", 0.0115e6, 10.0 * _PSI, 1070.0,
            "paper §II-B: C10 = 0.0115 MPa; datasheet: 100 % modulus 10 psi (69 kPa)"),
-        _m("dragon-skin-20", 49.0 * _PSI / 6.0, 49.0 * _PSI, 1080.0,
+        Material("dragon-skin-20", 49.0 * _PSI / 6.0, 49.0 * _PSI, 1080.0,
            "datasheet: Dragon Skin 20, 100 % modulus 49 psi (338 kPa); C10 = E/6"),
-        _m("dragon-skin-30", 0.1e6, 86.0 * _PSI, 1080.0,
+        Material("dragon-skin-30", 0.1e6, 86.0 * _PSI, 1080.0,
            "paper §II-B: C10 = 0.1 MPa ('Dragon Skin 00-30'); datasheet: 86 psi (593 kPa)"),
-        _m("sil-950", 0.4e6, 6.0 * 0.4e6, 1250.0,
+        Material("sil-950", 0.4e6, 6.0 * 0.4e6, 1250.0,
            "paper §II-B: C10 = 0.4 MPa; E = 6 C10 (derived, no block of it in the paper)"),
     )
 }

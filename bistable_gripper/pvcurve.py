@@ -107,6 +107,7 @@ def pv_curve(law: TemplateChamberLaw, samples: int = 4001) -> PVCurve:
 
     # Snap path: follow the branch while volume increases; at a volume maximum jump.
     jumps: list[SnapJump] = []
+    vfn = _vol_fn(law)
     sv: list[float] = [float(vol[0])]
     sp: list[float] = [float(p[0])]
     i = 1
@@ -119,16 +120,14 @@ def pv_curve(law: TemplateChamberLaw, samples: int = 4001) -> PVCurve:
             i += 1
             continue
         # Volume maximum between i-1 and i: refine, then find the far branch.
-        a = _refine_root(law, float(x[i - 1]), float(x[i]), _dvol_fn(law))
-        va = _vol_fn(law)(a)
+        a = _refine_root(float(x[i - 1]), float(x[i]), _dvol_fn(law))
+        va = vfn(a)
         j = i
         while j < n and vol[j] <= va:
             j += 1
         if j >= n:
             break
-        vfn = _vol_fn(law)
-        b = _refine_root(law, float(x[j - 1]), float(x[j]),
-                         lambda s, va=va, vfn=vfn: vfn(s) - va)  # type: ignore[misc]
+        b = _refine_root(float(x[j - 1]), float(x[j]), _offset(vfn, va))
         pa, pb = law.elastic_pressure(a), law.elastic_pressure(b)
         jumps.append(SnapJump(a, b, va, pa, pb, stored_energy(law, a) - stored_energy(law, b)))
         sv += [va, va]
@@ -139,6 +138,11 @@ def pv_curve(law: TemplateChamberLaw, samples: int = 4001) -> PVCurve:
                    limit_points, area)
 
 
+def _offset(fn: Callable[[float], float], value: float) -> Callable[[float], float]:
+    """``fn(s) - value``, for a root at a given volume."""
+    return lambda s: fn(s) - value
+
+
 def _vol_fn(law: TemplateChamberLaw) -> Callable[[float], float]:
     return lambda s: law.volume(s) + law.wall_compliance * law.elastic_pressure(s)
 
@@ -147,8 +151,7 @@ def _dvol_fn(law: TemplateChamberLaw) -> Callable[[float], float]:
     return lambda s: law.dvolume(s) + law.wall_compliance * law.stiffness(s) / law.dvolume(s)
 
 
-def _refine_root(law: TemplateChamberLaw, lo: float, hi: float,
-                 fn: Callable[[float], float]) -> float:
+def _refine_root(lo: float, hi: float, fn: Callable[[float], float]) -> float:
     """Bisection to machine precision for a sign change of ``fn`` in [lo, hi]."""
     flo = fn(lo)
     for _ in range(200):
