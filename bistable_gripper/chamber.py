@@ -79,15 +79,18 @@ class ChamberGeometry:
         travel_m: Snapped stable position of the membrane coordinate [m].
         swept_area_m2: Swept volume per unit travel [m^2].
         cavity_volume_m3: Cavity volume at rest [m^3] (air fraction, compressibility).
+        pressure_scale: Scale of the pressure template relative to the gripping chamber's
+            [-] (a narrower membrane snaps at a higher pressure).
     """
 
     name: str
     travel_m: float
     swept_area_m2: float
     cavity_volume_m3: float
+    pressure_scale: float = 1.0
 
     def __post_init__(self) -> None:
-        for field in ("travel_m", "swept_area_m2", "cavity_volume_m3"):
+        for field in ("travel_m", "swept_area_m2", "cavity_volume_m3", "pressure_scale"):
             check_finite(field, getattr(self, field), positive=True)
 
 
@@ -101,7 +104,7 @@ def chamber_geometry(name: str) -> ChamberGeometry:
                                params.GRIPPING_CAVITY_VOLUME)
     if name == "contact":
         return ChamberGeometry(name, params.CONTACT_TRAVEL, params.CONTACT_SWEPT_AREA,
-                               params.CONTACT_CAVITY_VOLUME)
+                               params.CONTACT_CAVITY_VOLUME, params.CONTACT_PRESSURE_SCALE)
     raise InvalidNameError("chamber", name, CHAMBER_NAMES)
 
 
@@ -160,9 +163,12 @@ class TemplateChamberLaw:
         self._travel = geometry.travel_m
         self._area = geometry.swept_area_m2
         self._vref = self._area * self._travel
-        self._force_scale = self.c10 * self._area  # [N] per unit f
-        self._energy_scale = self.c10 * self._vref  # [J] per unit integral of f
-        self._wall = params.WALL_COMPLIANCE_FACTOR * self._vref / self.c10
+        # The pressure scale of the chamber: C10 times its geometry's factor (1 for the
+        # gripping chamber, whose template is the calibrated one).
+        self._p_scale = self.c10 * geometry.pressure_scale
+        self._force_scale = self._p_scale * self._area  # [N] per unit f
+        self._energy_scale = self._p_scale * self._vref  # [J] per unit integral of f
+        self._wall = params.WALL_COMPLIANCE_FACTOR * self._vref / self._p_scale
 
     # -- Template in xi ----------------------------------------------------------------
     def _seg_integral(self, k: int, h: float, t: float = 1.0) -> float:

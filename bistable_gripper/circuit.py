@@ -107,6 +107,9 @@ class LiquidCircuit:
         # Fill: the liquid amount that makes the constraint hold at p0.
         self.liquid = [self._liquid_for(i, xs[i], p0) for i in range(n)]
         self.pressure = [p0] * n
+        # Pressure at the T-junction [Pa]: what a sensor on the tubes reads (the paper's
+        # "hydraulic response"); the common pressure for the single-node variant.
+        self.junction_pressure = p0
         self.initial_total = math.fsum(self.liquid)
         self.injected = 0.0
         self.max_volume_error_rel = 0.0
@@ -212,9 +215,11 @@ class LiquidCircuit:
         if self._single:
             if self.n == 1:
                 self.pressure = [self._solve_chamber(0, xs[0], self.liquid[0])]
+                self.junction_pressure = self.pressure[0]
             else:
                 p = self._solve_single(xs, self.total_liquid)
                 self.pressure = [p] * self.n
+                self.junction_pressure = p
                 self._redistribute(xs, p)
         else:
             self.pressure = [self._solve_chamber(i, xs[i], self.liquid[i]) for i in range(self.n)]
@@ -227,6 +232,18 @@ class LiquidCircuit:
         total = self.total_liquid
         parts[-1] = total - math.fsum(parts[:-1])
         self.liquid = parts
+
+    def local_compliance(self, i: int) -> float:
+        """Cavity volume taken per pascal by chamber ``i`` at fixed liquid [m^3/Pa].
+
+        Wall, liquid compressibility and trapped air; for the single-node variant the
+        whole circuit's, since its chambers share one pressure within a step. The plugin
+        uses it for the membranes' hydraulic stiffness A^2 / C.
+        """
+        if self._single and self.n > 1:
+            p = self.pressure[0]
+            return math.fsum(self._dresidual(j, p, self.liquid[j]) for j in range(self.n))
+        return self._dresidual(i, self.pressure[i], self.liquid[i])
 
     def advance(self, xs: Sequence[float], dt: float, inflow_m3_s: float = 0.0,
                 inflow_chamber: int = 0) -> list[float]:
@@ -256,6 +273,7 @@ class LiquidCircuit:
                 num += gi * pstar[i]
                 den += gi
             pj = num / den
+            self.junction_pressure = pj
             flows = [g[i] * (pj - pstar[i]) for i in range(self.n)]
             # Exact zero sum: put the flow's round-off on the largest conductance.
             k = max(range(self.n), key=g.__getitem__)

@@ -4,7 +4,9 @@ Direct ``solref="-K -B"`` is mass-normalised: with a constant impedance ``d``
 (``solimp="d d ..."``) a contact row of effective mass ``m_eff`` behaves as a spring of
 ``k = K m_eff / (1 - d)`` [N/m] (measured in tests/test_contact.py against the static
 penetration under a known force). So a material stiffness ``k`` maps to
-``K = k (1 - d) / m_eff`` and a damping ratio ``zeta`` to ``B = 2 zeta sqrt(K (1 - d))``.
+``K = k (1 - d) / m_eff``. The row's own dynamics are ``r'' + d B r' + d K r = (1 - d) a0``
+(MuJoCo's constraint model), so a damping ratio ``zeta`` needs ``B = 2 zeta sqrt(K / d)``
+(tests/test_contact.py checks the rebound of a critically damped row).
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ def direct_solref(stiffness_n_per_m: float, effective_mass_kg: float,
     k = check_finite("stiffness_n_per_m", stiffness_n_per_m, positive=True, unit="N/m")
     m = check_finite("effective_mass_kg", effective_mass_kg, positive=True, unit="kg")
     big_k = k * (1.0 - d) / m
-    big_b = 2.0 * damping_ratio * math.sqrt(big_k * (1.0 - d))
+    big_b = 2.0 * damping_ratio * math.sqrt(big_k / d)
     return (-big_k, -big_b)
 
 

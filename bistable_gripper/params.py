@@ -19,8 +19,8 @@ ATMOSPHERIC_PRESSURE = 101_325.0  # [Pa] chosen: standard atmosphere (air-fracti
 
 # --- Tubes -----------------------------------------------------------------------------
 TUBE_INNER_DIAMETER = 2.0e-3  # [m] paper §III-A: silicone tube OD 3 mm, ID 2 mm.
-TUBE_LENGTH_CONTACT = 0.15  # [m] chosen: contact chamber to the T-junction on the palm.
-TUBE_LENGTH_GRIPPING = 0.10  # [m] chosen: T-junction to each gripping chamber.
+TUBE_LENGTH_CONTACT = 0.05  # [m] chosen: contact chamber to the T-junction on the palm.
+TUBE_LENGTH_GRIPPING = 0.08  # [m] chosen: T-junction along a fixture to its chamber.
 
 # --- Chamber geometry (paper §II-A; FACTS.md "The device") ------------------------------
 WALL_THICKNESS = 2.0e-3  # [m] paper §II-A, both chambers.
@@ -37,12 +37,20 @@ GRIPPING_TRAVEL = 10.0e-3  # [m]
 # Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted:
 # scripts/calibrate.py, to the bench's end of phase II at about 3500 mm^3 (FACTS.md).
 GRIPPING_SWEPT_AREA = 280.0e-6  # [m^2]
-# The contact chamber's travel and swept area. chosen: its snapped volume must be able to
-# close both gripping chambers through their full travel (the paper's device does, and
-# a, b, c alone do not give the swept volume). Travel = c (12 mm); area scaled from the
-# gripping chamber by (a / R)^2.
+# The contact chamber's travel and swept area. chosen: pushed home, its snapped volume
+# closes both gripping chambers through their full travel plus a 5 % margin (the paper's
+# device does; a, b, c alone do not give the swept volume), so the grasp window's lower
+# edge is gap - 2 x travel. Travel = c (12 mm).
+CONTACT_VOLUME_MARGIN = 0.05  # [-] chosen.
 CONTACT_TRAVEL = CONTACT_c  # [m]
-CONTACT_SWEPT_AREA = GRIPPING_SWEPT_AREA * (CONTACT_a / GRIPPING_R) ** 2 * 2.0  # [m^2]
+CONTACT_SWEPT_AREA = (2.0 * GRIPPING_SWEPT_AREA * GRIPPING_TRAVEL * (1.0 + CONTACT_VOLUME_MARGIN)
+                      / CONTACT_TRAVEL)  # [m^2], 490 mm^2
+# Pressure scale of the contact chamber's law relative to the gripping chamber's [-].
+# chosen: the contact membrane spans b = 20 mm against the gripping chamber's R = 30 mm, and
+# a shallow shell's snap pressure at fixed wall and rise grows at least as 1 / span, so its
+# snap-back threshold is 1.5 x 6 = 9 kPa: above the ~6 kPa a stiff object holds, so a
+# pressed-home contact chamber does not re-snap and push the object out.
+CONTACT_PRESSURE_SCALE = 1.5
 # Cavity volume at rest, used only for the air fraction and the liquid's compressibility.
 # chosen: a disc of radius R and height 10 mm (gripping), a x b x c box (contact).
 GRIPPING_CAVITY_VOLUME = math.pi * GRIPPING_R**2 * 10.0e-3  # [m^3]
@@ -122,3 +130,9 @@ CONTACT_DAMPING_RATIO = 1.0  # [-] chosen: critically damped contact rows.
 TIMESTEP = 1.0e-3  # [s] chosen; see the work-precision benchmark.
 BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (1e3 rad/s)^2;
 # at 1 ms the soft contact gains energy (limit cycle), at 0.25 ms it settles (measured).
+
+# --- Grasp trials (arm-mounted module) ------------------------------------------------------
+# Trapped air per chamber cavity in the arm-mounted module [-]. The paper (§III-D) reports
+# lower pressures than on the bench because air could not be fully purged. fitted:
+# scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects.
+TRIAL_AIR_FRACTION = 0.0

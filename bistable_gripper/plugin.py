@@ -67,13 +67,24 @@ class HydraulicPlugin:
         inflow_chamber: Index of the chamber the syringe feeds.
         record: Keep a `Sample` per step in `samples`.
         on_step: Called once per advanced step with (plugin, data), e.g. a state machine.
+        implicit_hydraulics: Treat each membrane's hydraulic stiffness implicitly (see
+            below). None: on for every integrator MuJoCo damps implicitly (all but RK4).
+
+    The membrane force ``p dV/dx - dE/dx`` is computed from the state at the start of a
+    step, so it acts as an explicit spring of stiffness ``k = A^2 / C + d2E/dx2`` (A =
+    dV/dx, C the chamber's local compliance). On a 5 g pad against a 1.2e3 N/m wall that
+    is near the explicit limit at 1 ms and rings (measured). With ``implicit_hydraulics``
+    the plugin adds ``h * max(k, 0)`` to the joint's damping each step: MuJoCo integrates
+    damping implicitly, which turns the spring's force at the end of the step,
+    ``F(x_n) - k h v_{n+1}``, into linearly implicit Euler, stable for any step and
+    first-order accurate like the rest of the step.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
                  bindings: Sequence[ChamberBinding], circuit: LiquidCircuit,
                  inflow_m3_s: float = 0.0, inflow_chamber: int = 0, record: bool = True,
                  on_step: Callable[[HydraulicPlugin, mujoco.MjData], None] | None = None,
-                 ) -> None:
+                 implicit_hydraulics: bool | None = None) -> None:
         if len(bindings) != circuit.n:
             raise ModelError(f"{len(bindings)} chamber bindings for a {circuit.n}-chamber circuit")
         self.model = model
@@ -86,6 +97,7 @@ class HydraulicPlugin:
         self.on_step = on_step
         # Resolve every name once; the hot path only indexes arrays.
         self._qadr: list[int] = []
+        self._dof: list[int] = []
         self._act: list[int] = []
         for b in self.bindings:
             jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, b.joint)
@@ -96,11 +108,16 @@ class HydraulicPlugin:
                 raise ModelError(f"actuator {b.actuator!r} of chamber {b.name!r} is not in "
                                  "the model")
             self._qadr.append(int(model.jnt_qposadr[jid]))
+            self._dof.append(int(model.jnt_dofadr[jid]))
             self._act.append(aid)
         self._sign = [b.sign for b in self.bindings]
         self._offset = [b.offset_m for b in self.bindings]
         self._laws = [b.law for b in self.bindings]
         self._h = float(model.opt.timestep)
+        if implicit_hydraulics is None:
+            implicit_hydraulics = model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
+        self.implicit_hydraulics = bool(implicit_hydraulics)
+        self._base_damping = [float(model.dof_damping[i]) for i in self._dof]
         self._last_time: float | None = None
         self.steps = 0
         self.samples: list[Sample] = []
@@ -130,10 +147,17 @@ class HydraulicPlugin:
         else:
             pressures = self.circuit.evaluate(xs)
         ctrl = data.ctrl
+        implicit = self.implicit_hydraulics
+        damping = model.dof_damping
+        circuit = self.circuit
         for i in range(len(xs)):
             law = self._laws[i]
             x = xs[i]
-            f = self._sign[i] * (pressures[i] * law.dvolume(x) - law.force(x))
+            area = law.dvolume(x)
+            f = self._sign[i] * (pressures[i] * area - law.force(x))
+            if implicit:
+                k = area * area / circuit.local_compliance(i) + law.stiffness(x)
+                damping[self._dof[i]] = self._base_damping[i] + (self._h * k if k > 0.0 else 0.0)
             if not math.isfinite(f):
                 raise DivergenceError(f"chamber {self.bindings[i].name!r} force is {f} at "
                                       f"t={t:.6g} s (x={x:.6g} m); reduce the timestep")

@@ -1,0 +1,263 @@
+"""Objects to grasp: the paper's six, the five silicone blocks, and parametric shapes.
+
+An object is a rigid body with one collision shape (cylinder, box or sphere) standing on
+the table, plus optionally a firm core inside a soft shell (the biscuit pack). Its
+softness is the *contact stiffness* of its surface against a gripping pad [N/m], which
+the scene turns into a MuJoCo direct solref (contact.py); nothing downstream looks at an
+object's name, so the stiffness adaptation comes out of the mechanics only.
+
+Contact stiffness of a silicone object, the same law as the bench blocks (contact.py,
+fitted there): ``k = E A_pad / t * CONTACT_LENGTH_FACTOR`` with ``t`` half the object's
+width (each pad compresses its half), in series with the pad membrane itself. A "rigid"
+object is the membrane alone: ``k_rigid = E_DS30 A_pad / t_wall * CONTACT_LENGTH_FACTOR``
+(the silicone membrane, 2 mm Dragon Skin 30, is the softest part of a pad pressing a
+printed-plastic or glass object).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from bistable_gripper import params
+from bistable_gripper.beam import series_stiffness
+from bistable_gripper.contact import block_stiffness
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.materials import BLOCK_NAMES, MATERIALS, get_material
+
+__all__ = [
+    "PAPER_OBJECTS",
+    "RIGID_STIFFNESS",
+    "SHAPES",
+    "GraspObject",
+    "catalogue",
+    "get_object",
+    "material_stiffness",
+    "parametric_object",
+]
+
+SHAPES = ("cylinder", "box", "sphere")
+
+_PAD_AREA = math.pi * params.PAD_RADIUS**2  # [m^2] contact disc of a pad.
+#: Contact stiffness of a rigid object against a pad: the 2 mm Dragon Skin 30 membrane [N/m].
+RIGID_STIFFNESS = block_stiffness(get_material("dragon-skin-30").youngs_modulus_pa, _PAD_AREA,
+                                  params.WALL_THICKNESS)
+#: Friction of silicone pads on a parametric object unless given (chosen: silicone on
+#: plastic, dry, 0.8; the pad's own friction 1.0 mixes by max in MuJoCo, so the object's
+#: value is used when it is higher only).
+DEFAULT_FRICTION = 0.8
+#: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
+#: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
+DEFAULT_MASS = 0.030
+#: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (estimated:
+#: a soaked 0.4 mm paperboard wall dents about 4 mm under 0.5 N).
+PAPER_CUP_WALL_STIFFNESS = 120.0
+#: Height of parametric cylinders and boxes [m] (chosen: taller than the pads' reach for
+#: both paper gaps, like the paper's tubes and bottles).
+DEFAULT_HEIGHT = 0.080
+#: Largest object the scene places [m] (width, height) and heaviest [kg].
+MAX_SIZE = 0.200
+MAX_MASS = 2.0
+
+
+def material_stiffness(material: str, size_m: float) -> float:
+    """Contact stiffness of an object of ``material`` and width ``size_m`` on a pad [N/m]."""
+    mat = get_material(material)
+    size = check_finite("size", size_m, positive=True, unit="m")
+    k_body = block_stiffness(mat.youngs_modulus_pa, _PAD_AREA, 0.5 * size)
+    return series_stiffness(k_body, RIGID_STIFFNESS)
+
+
+@dataclass(frozen=True)
+class GraspObject:
+    """An object on the table (SI units).
+
+    Attributes:
+        name: Catalogue name, or a generated one for parametric objects.
+        shape: ``cylinder``, ``box`` or ``sphere``.
+        size_m: Width across the grasp axis (diameter, or box width) [m].
+        height_m: Extent along the vertical [m] (a sphere's is its diameter).
+        depth_m: Box extent along the fixtures' faces [m] (cylinders and spheres: size).
+        mass_kg: Mass [kg].
+        friction: Sliding friction coefficient against silicone [-].
+        stiffness_n_per_m: Contact stiffness of the surface against a pad [N/m].
+        material: Material name the stiffness came from, or None (rigid or given).
+        core_size_m: Width of a firm core inside a soft shell [m], or None.
+        core_stiffness_n_per_m: Contact stiffness of the core [N/m] (with a core).
+        description: Why these numbers.
+    """
+
+    name: str
+    shape: str
+    size_m: float
+    height_m: float
+    depth_m: float
+    mass_kg: float
+    friction: float = DEFAULT_FRICTION
+    stiffness_n_per_m: float = RIGID_STIFFNESS
+    material: str | None = None
+    core_size_m: float | None = None
+    core_stiffness_n_per_m: float | None = None
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.shape not in SHAPES:
+            raise InvalidNameError("shape", self.shape, SHAPES)
+        for field, lo, hi, unit in (("size_m", 0.005, MAX_SIZE, "m"),
+                                    ("height_m", 0.005, MAX_SIZE, "m"),
+                                    ("depth_m", 0.005, MAX_SIZE, "m")):
+            v = check_finite(field, getattr(self, field), positive=True, unit=unit)
+            if not lo <= v <= hi:
+                raise ConfigError(f"{field}={v * 1e3:g} mm is outside the placeable range "
+                                  f"[{lo * 1e3:g}, {hi * 1e3:g}] mm")
+        mass = check_finite("mass", self.mass_kg, positive=True, unit="kg")
+        if mass > MAX_MASS:
+            raise ConfigError(f"mass={mass * 1e3:g} g is too heavy to place; at most "
+                              f"{MAX_MASS * 1e3:g} g")
+        check_finite("friction", self.friction, positive=True)
+        k = check_finite("stiffness_n_per_m", self.stiffness_n_per_m, positive=True, unit="N/m")
+        if k > 1e6:
+            raise ConfigError(f"stiffness={k:g} N/m is beyond 1e6 N/m (rigid is {RIGID_STIFFNESS:.0f})")
+        if self.material is not None and self.material not in MATERIALS:
+            raise InvalidNameError("material", self.material, MATERIALS)
+        if (self.core_size_m is None) != (self.core_stiffness_n_per_m is None):
+            raise ConfigError("core_size_m and core_stiffness_n_per_m go together")
+        if self.core_size_m is not None:
+            core = check_finite("core_size_m", self.core_size_m, positive=True, unit="m")
+            if core >= self.size_m:
+                raise ConfigError(f"core_size_m={core * 1e3:g} mm must be smaller than "
+                                  f"size_m={self.size_m * 1e3:g} mm")
+            check_finite("core_stiffness_n_per_m", self.core_stiffness_n_per_m, positive=True)
+
+    @property
+    def shape_key(self) -> str:
+        """Geom set this object uses in the scene (shape, with or without a core)."""
+        return self.shape + ("_core" if self.core_size_m is not None else "")
+
+    def with_stiffness(self, stiffness_n_per_m: float) -> GraspObject:
+        """The same object (same name) with another surface stiffness."""
+        return replace(self, stiffness_n_per_m=stiffness_n_per_m, material=None)
+
+    def to_json(self) -> dict[str, object]:
+        """The contract's ``object`` field (mm, g, N/m)."""
+        return {
+            "name": self.name,
+            "shape": self.shape,
+            "size_mm": round(self.size_m * 1e3, 6),
+            "height_mm": round(self.height_m * 1e3, 6),
+            "stiffness_n_per_m": round(self.stiffness_n_per_m, 6),
+            "mass_g": round(self.mass_kg * 1e3, 6),
+            "friction": self.friction,
+            "material": self.material,
+            "core_size_mm": None if self.core_size_m is None else round(self.core_size_m * 1e3, 6),
+            "core_stiffness_n_per_m": self.core_stiffness_n_per_m,
+        }
+
+
+def parametric_object(shape: str, size_m: float, *, material: str | None = None,
+                      stiffness_n_per_m: float | None = None, mass_kg: float | None = None,
+                      height_m: float | None = None, friction: float | None = None,
+                      ) -> GraspObject:
+    """A cylinder, box or sphere of any size, rigid unless a material or stiffness is given.
+
+    Raises:
+        ConfigError: If both a material and a stiffness are given, or a value is bad.
+        InvalidNameError: If the shape or material is unknown.
+    """
+    if shape not in SHAPES:
+        raise InvalidNameError("shape", shape, SHAPES)
+    if material is not None and stiffness_n_per_m is not None:
+        raise ConfigError("give a material or a stiffness, not both")
+    size = check_finite("size", size_m, positive=True, unit="m")
+    if material is not None:
+        k = material_stiffness(material, size)
+    elif stiffness_n_per_m is not None:
+        k = stiffness_n_per_m
+    else:
+        k = RIGID_STIFFNESS
+    height = size if shape == "sphere" else (DEFAULT_HEIGHT if height_m is None else height_m)
+    label = material or ("rigid" if stiffness_n_per_m is None else f"k{stiffness_n_per_m:g}")
+    return GraspObject(
+        name=f"{shape}-{size * 1e3:g}mm-{label}", shape=shape, size_m=size, height_m=height,
+        depth_m=size, mass_kg=DEFAULT_MASS if mass_kg is None else mass_kg,
+        friction=DEFAULT_FRICTION if friction is None else friction, stiffness_n_per_m=k,
+        material=material, description="parametric")
+
+
+def _paper_objects() -> dict[str, GraspObject]:
+    ecoflex = get_material("ecoflex-00-10").youngs_modulus_pa
+    objs = (
+        GraspObject(
+            "centrifuge-tube", "cylinder", 0.029, 0.115, 0.029, 0.020, friction=0.6,
+            description="50 mL conical centrifuge tube (polypropylene): 29 mm diameter, "
+                        "115 mm tall, ~14 g empty plus a cap and a little content; rigid "
+                        "wall, PP on silicone ~0.6."),
+        GraspObject(
+            "effervescent-tube", "cylinder", 0.028, 0.100, 0.028, 0.035, friction=0.6,
+            description="effervescent-tablet tube (PP with 10 tablets): 28 mm diameter, "
+                        "100 mm tall, ~35 g; rigid."),
+        GraspObject(
+            "biscuit-pack", "box", 0.034, 0.060, 0.060, 0.040, friction=0.9,
+            stiffness_n_per_m=block_stiffness(ecoflex, _PAD_AREA, 0.017),
+            core_size_m=0.026, core_stiffness_n_per_m=RIGID_STIFFNESS,
+            description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
+                        "around a firm stack of biscuits (26 mm): the wrapper's 4 mm air "
+                        "gaps per side compress like an Ecoflex 00-10 layer, then the pad "
+                        "meets the rigid core; 40 g; paper film on silicone ~0.9."),
+        GraspObject(
+            "black-box", "box", 0.088, 0.090, 0.060, 0.040, friction=0.6,
+            description="empty black cardboard box, 88 x 60 x 90 mm, ~40 g; its folded "
+                        "edges make it stiff at the pads (rigid)."),
+        GraspObject(
+            "paper-cup", "cylinder", 0.086, 0.095, 0.086, 0.020, friction=1.0,
+            stiffness_n_per_m=PAPER_CUP_WALL_STIFFNESS, core_size_m=0.070,
+            core_stiffness_n_per_m=RIGID_STIFFNESS,
+            description="water-soaked paper cup, 86 mm diameter, 95 mm tall, ~20 g wet. Its "
+                        "soaked thin wall dents under a pad like a 120 N/m spring (about "
+                        "4 mm under 0.5 N, estimated), softer than any silicone block; once "
+                        "dented 8 mm per side (core 70 mm) the rim and the opposite wall "
+                        "carry the load, which is also what lets the cup's top press the "
+                        "contact chamber; wet paper on silicone ~1.0."),
+        GraspObject(
+            "fish-oil-bottle", "cylinder", 0.086, 0.120, 0.086, 0.060, friction=0.6,
+            description="fish-oil capsule bottle (HDPE), 86 mm diameter, 120 mm tall, "
+                        "~60 g partly filled; rigid."),
+    )
+    return {o.name: o for o in objs}
+
+
+PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects()
+
+
+def _block_objects() -> dict[str, GraspObject]:
+    sx, sy, sz = params.BENCH_BLOCK_SIZE
+    out = {}
+    for name in BLOCK_NAMES:
+        mat = get_material(name)
+        out[name] = GraspObject(
+            name, "box", sz, sy, sx, mat.density_kg_m3 * sx * sy * sz,
+            friction=1.0, stiffness_n_per_m=material_stiffness(name, sz), material=name,
+            description=f"the bench's {sx * 1e3:g} x {sy * 1e3:g} x {sz * 1e3:g} mm block of "
+                        f"{name}, grasped across its 20 mm side; silicone on silicone ~1.0.")
+    return out
+
+
+BLOCK_OBJECTS: dict[str, GraspObject] = _block_objects()
+
+
+def catalogue() -> dict[str, GraspObject]:
+    """Every named object: the six paper objects, then the five silicone blocks."""
+    return {**PAPER_OBJECTS, **BLOCK_OBJECTS}
+
+
+def get_object(name: str) -> GraspObject:
+    """Returns the named object.
+
+    Raises:
+        InvalidNameError: If the name is unknown; the message lists the valid names.
+    """
+    cat = catalogue()
+    try:
+        return cat[name]
+    except KeyError:
+        raise InvalidNameError("object", name, cat) from None

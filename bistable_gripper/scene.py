@@ -1,0 +1,411 @@
+"""Scene assembly with MjSpec: Menagerie's Panda, the gripper, a table and one object.
+
+`assemble` loads ``panda_nohand`` through the ``mujoco-menagerie`` package (a local copy
+when ``MENAGERIE_ROOT`` is set, otherwise a download cached on first use), strips its
+visual meshes for a headless run, turns its self-collisions off (collision bits, see
+``scenes/grasp_scene.xml``), lets the Franka controller's gravity compensation carry the
+links (``gravcomp``), attaches ``models/bistable_gripper.xml`` at ``attachment_site`` with
+the requested gap, and rebuilds the ``home`` keyframe for the combined model.
+
+`GraspScene` compiles that once and reuses the compiled model for any object: `place`
+switches on the object's geoms and writes its sizes, mass, friction and contact
+stiffness into the model, then recomputes MuJoCo's derived constants (``mj_setConst``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.beam import default_fixture_beam
+from bistable_gripper.contact import direct_solref, effective_mass, solimp
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
+from bistable_gripper.objects import SHAPES, GraspObject
+
+__all__ = [
+    "GAP_RANGE",
+    "INTEGRATORS",
+    "OBJECT_XY",
+    "GraspScene",
+    "GripperLayout",
+    "assemble",
+    "gripper_layout",
+    "panda_spec",
+]
+
+_ROOT = Path(__file__).resolve().parent.parent
+GRIPPER_XML = _ROOT / "models" / "bistable_gripper.xml"
+SCENE_XML = _ROOT / "scenes" / "grasp_scene.xml"
+
+#: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
+#: above 5 mm; above 150 mm the palm plate is wider than the Panda's flange can carry.
+GAP_RANGE = (0.025, 0.150)
+INTEGRATORS = {
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+#: Where objects stand on the table [m] (chosen: 0.5 m in front of the base, well inside
+#: the Panda's workspace for a vertical approach).
+OBJECT_XY = (0.5, 0.0)
+#: Panda home joint angles [rad] (Menagerie's ``home`` keyframe).
+PANDA_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)
+#: Name prefixes of the attached models (MjSpec.attach); the gripper's "left_pad" is
+#: "gripper/left_pad" in the scene.
+ARM_PREFIX = "panda/"
+GRIPPER_PREFIX = "gripper/"
+PANDA_JOINTS = tuple(f"{ARM_PREFIX}joint{i}" for i in range(1, 8))
+PANDA_ACTUATORS = tuple(f"{ARM_PREFIX}actuator{i}" for i in range(1, 8))
+FIXTURE_THICKNESS = 0.010  # [m] chosen: printed PLA plate.
+_PAD_RADIUS = 0.006  # [m] capsule radius of a gripping pad (models/bistable_gripper.xml).
+_PAD_TOP = 0.006  # [m] depth of the pad strip's upper end below the palm (chosen).
+_PAD_TIP_CLEARANCE = 0.012  # [m] pad strip ends this far above the fixture tip (chosen).
+
+# Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
+_ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
+
+
+@dataclass(frozen=True)
+class GripperLayout:
+    """Fixture geometry for one gap (gripper frame, +z towards the object) [m].
+
+    Attributes:
+        gap_m: Normal distance between the fixtures' inner faces.
+        fixture_depth_m: How far the fixtures reach below the palm.
+        pad_center_depth_m: Depth of the gripping pads' centre below the palm.
+        pad_half_length_m: Half length of the pads' vertical contact strip.
+        palm_half_width_m: Half width of the palm plate along x.
+    """
+
+    gap_m: float
+    fixture_depth_m: float
+    pad_center_depth_m: float
+    pad_half_length_m: float
+    palm_half_width_m: float
+
+
+def gripper_layout(gap_m: float) -> GripperLayout:
+    """The fixture layout for a gap [m].
+
+    The fixtures reach gap/2 + 20 mm below the palm, so a sphere's equator (the widest
+    section, gap/2 below its top) lies on the pad strip for every size near the window.
+
+    Raises:
+        ConfigError: If the gap is not finite or outside `GAP_RANGE`.
+    """
+    gap = check_finite("gap", gap_m, positive=True, unit="m")
+    lo, hi = GAP_RANGE
+    if not lo <= gap <= hi:
+        raise ConfigError(f"gap={gap * 1e3:g} mm is outside the fixture's range "
+                          f"[{lo * 1e3:g}, {hi * 1e3:g}] mm")
+    depth = 0.5 * gap + 0.020
+    bottom = depth - _PAD_TIP_CLEARANCE
+    return GripperLayout(gap, depth, 0.5 * (_PAD_TOP + bottom), 0.5 * (bottom - _PAD_TOP),
+                         0.5 * gap + FIXTURE_THICKNESS + 0.010)
+
+
+def panda_spec(visual: bool = False) -> mujoco.MjSpec:
+    """Menagerie's ``panda_nohand`` as an editable spec.
+
+    Args:
+        visual: Keep the visual meshes (needed only to render or record).
+
+    Raises:
+        ModelError: If the Menagerie model cannot be loaded (no local copy, no network).
+    """
+    try:
+        import mujoco_menagerie
+
+        spec = mujoco_menagerie.get("franka_emika_panda").spec("panda_nohand")
+    except Exception as exc:  # download, checksum and file errors alike
+        raise ModelError(
+            "cannot load Menagerie's franka_emika_panda/panda_nohand "
+            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); set "
+            "MENAGERIE_ROOT to a local mujoco_menagerie copy or allow the download") from None
+    if not visual:
+        used: set[str] = set()
+        for geom in list(spec.geoms):
+            if geom.contype == 0 and geom.conaffinity == 0:
+                spec.delete(geom)
+            elif geom.type == mujoco.mjtGeom.mjGEOM_MESH:
+                used.add(geom.meshname)
+        for mesh in list(spec.meshes):
+            if mesh.name not in used:
+                spec.delete(mesh)
+    for geom in spec.geoms:
+        if geom.contype or geom.conaffinity:
+            geom.contype = _ARM_CONTYPE
+            geom.conaffinity = _ARM_CONAFFINITY
+    for body in spec.bodies:
+        if body.name.startswith("link") or body.name == "attachment":
+            body.gravcomp = 1.0  # the Franka controller compensates gravity
+    for key in list(spec.keys):
+        spec.delete(key)
+    return spec
+
+
+def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None) -> mujoco.MjSpec:
+    """models/bistable_gripper.xml laid out for ``gap_m``, with the beam stiffness k_b."""
+    layout = gripper_layout(gap_m)
+    spec = mujoco.MjSpec.from_file(str(GRIPPER_XML))
+    k_b = (default_fixture_beam().stiffness_n_per_m if beam_stiffness_n_per_m is None
+           else check_finite("beam_stiffness", beam_stiffness_n_per_m, positive=True,
+                             unit="N/m"))
+    half = 0.5 * layout.gap_m
+    for side, sgn in (("left", -1.0), ("right", 1.0)):
+        fixture = spec.body(f"{side}_fixture")
+        fixture.pos = [sgn * (half + 0.5 * FIXTURE_THICKNESS), 0.0, 0.010]
+        geom = spec.geom(f"{side}_fixture")
+        geom.size = [0.5 * FIXTURE_THICKNESS, 0.02, 0.5 * layout.fixture_depth_m]
+        geom.pos = [0.0, 0.0, 0.5 * layout.fixture_depth_m]
+        spec.body(f"{side}_pad").pos = [0.0, 0.0, layout.pad_center_depth_m]
+        spec.geom(f"{side}_pad").size = [_PAD_RADIUS, layout.pad_half_length_m, 0.0]
+        x = spec.geom(f"{side}_pad").pos[0]
+        spec.geom(f"{side}_pad_upper").pos = [x, 0.0, -layout.pad_half_length_m]
+        spec.geom(f"{side}_pad_lower").pos = [x, 0.0, layout.pad_half_length_m]
+        spec.joint(f"{side}_chamber_joint").stiffness[0] = k_b
+        spec.joint(f"{side}_pad_joint").damping[0] = params.PAD_DAMPING
+        spec.body(f"{side}_pad").mass = params.PAD_MASS
+        spec.body(f"{side}_chamber").mass = params.BEAM_BODY_MASS
+    for name in ("base", "left_fixture", "right_fixture"):
+        spec.body(name).gravcomp = 1.0  # the module is the controller's known payload
+    spec.joint("contact_pad_joint").damping[0] = params.PAD_DAMPING
+    spec.body("contact_pad").mass = params.PAD_MASS
+    for name in ("palm", "palm_visual"):
+        spec.geom(name).size = [layout.palm_half_width_m, 0.025, 0.005]
+    for key in list(spec.keys):
+        spec.delete(key)
+    return spec
+
+
+def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.TIMESTEP,
+             integrator: str = "implicitfast",
+             beam_stiffness_n_per_m: float | None = None) -> mujoco.MjSpec:
+    """The full grasp scene as a spec (not compiled).
+
+    Raises:
+        ConfigError: On a bad gap or timestep.
+        InvalidNameError: On an unknown integrator.
+        ModelError: If the Panda cannot be loaded.
+    """
+    h = check_finite("timestep", timestep_s, positive=True, unit="s")
+    if integrator not in INTEGRATORS:
+        raise InvalidNameError("integrator", integrator, INTEGRATORS)
+    gripper = gripper_spec(gap_m, beam_stiffness_n_per_m)
+    arm = panda_spec(visual)
+    if not SCENE_XML.is_file():
+        raise ModelError(f"scene file {SCENE_XML} is missing")
+    scene = mujoco.MjSpec.from_file(str(SCENE_XML))
+    scene.option.timestep = h
+    scene.option.integrator = INTEGRATORS[integrator]
+    if not visual:
+        for geom in list(scene.geoms):
+            if geom.name == "floor":
+                scene.delete(geom)
+    # The scene's options win; copy them into the children so attach has no conflict.
+    for child in (arm, gripper):
+        child.option.impratio = scene.option.impratio
+        child.option.cone = scene.option.cone
+        child.option.integrator = scene.option.integrator
+        child.option.timestep = scene.option.timestep
+    frame = scene.worldbody.add_frame(pos=[0.0, 0.0, 0.0])
+    scene.attach(arm, prefix=ARM_PREFIX, frame=frame)
+    scene.attach(gripper, prefix=GRIPPER_PREFIX, site=scene.site(ARM_PREFIX + "attachment_site"))
+    return scene
+
+
+class GraspScene:
+    """A compiled grasp scene for one gap, reusable across objects.
+
+    Args:
+        gap_m: Fixture gap [m].
+        visual: Build the visual meshes (only to render or record).
+        timestep_s: Physics timestep [s].
+        integrator: ``implicitfast``, ``implicit``, ``euler`` or ``rk4``.
+    """
+
+    def __init__(self, gap_m: float, *, visual: bool = False,
+                 timestep_s: float = params.TIMESTEP, integrator: str = "implicitfast",
+                 beam_stiffness_n_per_m: float | None = None) -> None:
+        self.layout = gripper_layout(gap_m)
+        self.visual = visual
+        self.integrator = integrator
+        self.beam_stiffness_n_per_m = (default_fixture_beam().stiffness_n_per_m
+                                       if beam_stiffness_n_per_m is None
+                                       else beam_stiffness_n_per_m)
+        spec = assemble(gap_m, visual=visual, timestep_s=timestep_s, integrator=integrator,
+                        beam_stiffness_n_per_m=beam_stiffness_n_per_m)
+        try:
+            self.model = spec.compile()
+        except ValueError as exc:
+            raise ModelError(f"the grasp scene does not compile: {exc}") from None
+        m = self.model
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        self.data = mujoco.MjData(m)
+        # Resolve every name once.
+        self.arm_qadr = np.array([m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
+                                  for j in PANDA_JOINTS])
+        self.arm_vadr = np.array([m.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
+                                  for j in PANDA_JOINTS])
+        self.arm_act = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+                                 for a in PANDA_ACTUATORS])
+        g = GRIPPER_PREFIX
+        self.pad_joints = tuple(g + j for j in ("left_pad_joint", "right_pad_joint",
+                                                "contact_pad_joint"))
+        self.pad_qadr = np.array([m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
+                                  for j in self.pad_joints])
+        self.pad_vadr = np.array([m.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
+                                  for j in self.pad_joints])
+        self.chamber_qadr = np.array([
+            m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, f"{g}{s}_chamber_joint")]
+            for s in ("left", "right")])
+        obj_joint = self._id(mujoco.mjtObj.mjOBJ_JOINT, "object_joint")
+        self.object_qadr = int(m.jnt_qposadr[obj_joint])
+        self.object_vadr = int(m.jnt_dofadr[obj_joint])
+        self.object_body = self._id(mujoco.mjtObj.mjOBJ_BODY, "object")
+        self.tcp_site = self._id(mujoco.mjtObj.mjOBJ_SITE, g + "tcp")
+        self.object_geoms = {s: self._id(mujoco.mjtObj.mjOBJ_GEOM, f"object_{s}")
+                             for s in SHAPES}
+        self.core_geoms = {s: self._id(mujoco.mjtObj.mjOBJ_GEOM, f"object_core_{s}")
+                           for s in SHAPES}
+        self.gripper_geoms = {name: self._id(mujoco.mjtObj.mjOBJ_GEOM, g + name)
+                              for name in ("left_pad", "left_pad_upper", "left_pad_lower",
+                                           "right_pad", "right_pad_upper", "right_pad_lower",
+                                           "contact_pad", "left_fixture", "right_fixture",
+                                           "palm")}
+        self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table")
+        self.table_top_z = 0.0
+        self.object: GraspObject | None = None
+        self._home_qpos = self._build_home()
+
+    def _id(self, kind: mujoco.mjtObj, name: str) -> int:
+        i = mujoco.mj_name2id(self.model, kind, name)
+        if i < 0:
+            raise ModelError(f"{kind.name.removeprefix('mjOBJ_').lower()} {name!r} is not in "
+                             "the grasp scene")
+        return int(i)
+
+    def _build_home(self) -> np.ndarray:
+        """qpos of the combined ``home``: Panda home, gripper primed, object on the table."""
+        m = self.model
+        q = m.qpos0.copy()
+        q[self.arm_qadr] = PANDA_HOME
+        q[self.pad_qadr[2]] = params.CONTACT_TRAVEL  # contact chamber primed (snapped)
+        q[self.object_qadr:self.object_qadr + 3] = (*OBJECT_XY, 0.05)
+        q[self.object_qadr + 3:self.object_qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+        # Keep it in the model too, as Menagerie does, for viewers and users.
+        if m.nkey:
+            m.key_qpos[0] = q
+        return q
+
+    @property
+    def home_qpos(self) -> np.ndarray:
+        """The combined home configuration (object standing at `OBJECT_XY`)."""
+        return self._home_qpos.copy()
+
+    def place(self, obj: GraspObject, offset_xy_m: tuple[float, float] = (0.0, 0.0)) -> None:
+        """Switches the scene to ``obj`` standing on the table and resets to home.
+
+        Args:
+            obj: The object.
+            offset_xy_m: Placement offset from `OBJECT_XY` [m].
+        """
+        m = self.model
+        for s in SHAPES:
+            for gid in (self.object_geoms[s], self.core_geoms[s]):
+                m.geom_contype[gid] = 0
+                m.geom_conaffinity[gid] = 0
+                m.geom_rgba[gid, 3] = 0.0
+        half_h = 0.5 * obj.height_m
+        self._set_geom(self.object_geoms[obj.shape], obj.shape, obj.size_m, obj.depth_m, half_h,
+                       obj.stiffness_n_per_m, obj.friction)
+        if obj.core_size_m is not None:
+            assert obj.core_stiffness_n_per_m is not None
+            shrink = obj.size_m - obj.core_size_m
+            self._set_geom(self.core_geoms[obj.shape], obj.shape, obj.core_size_m,
+                           max(obj.depth_m - shrink, 0.002), max(half_h - 0.5 * shrink, 0.002),
+                           obj.core_stiffness_n_per_m, obj.friction)
+        # Mass and inertia of a solid of the outer shape.
+        b = self.object_body
+        mass = obj.mass_kg
+        a, d, hh = 0.5 * obj.size_m, 0.5 * obj.depth_m, half_h
+        if obj.shape == "sphere":
+            inertia = (0.4 * mass * a * a,) * 3
+        elif obj.shape == "cylinder":
+            ixy = mass * (3 * a * a + 4 * hh * hh) / 12.0
+            inertia = (ixy, ixy, 0.5 * mass * a * a)
+        else:  # box: size along world y (the grasp axis), depth along x
+            inertia = (mass * (4 * a * a + 4 * hh * hh) / 12.0,
+                       mass * (4 * d * d + 4 * hh * hh) / 12.0,
+                       mass * (4 * a * a + 4 * d * d) / 12.0)
+        m.body_mass[b] = mass
+        m.body_inertia[b] = inertia
+        m.body_ipos[b] = 0.0
+        m.body_iquat[b] = (1.0, 0.0, 0.0, 0.0)
+        q = self._home_qpos
+        q[self.object_qadr:self.object_qadr + 3] = (OBJECT_XY[0] + offset_xy_m[0],
+                                                   OBJECT_XY[1] + offset_xy_m[1],
+                                                   self.table_top_z + half_h)
+        # qpos0 stays as compiled: MuJoCo's hinge kinematics are relative to it.
+        if m.nkey:
+            m.key_qpos[0] = q
+        data = self.data
+        mujoco.mj_resetData(m, data)
+        data.qpos[:] = q
+        data.ctrl[self.arm_act] = PANDA_HOME
+        mujoco.mj_setConst(m, data)  # invweight0 and the other qpos0-derived constants
+        # Contact stiffness needs the effective mass MuJoCo uses for a pad-object row.
+        m_eff = effective_mass(m, GRIPPER_PREFIX + "left_pad", "object")
+        # A pad meets a box or a cylinder at two points: each row carries half of the
+        # object's stiffness per pad.
+        rows = 1 if obj.shape == "sphere" else 2
+        for gid, k in ((self.object_geoms[obj.shape], obj.stiffness_n_per_m),
+                       (self.core_geoms[obj.shape], obj.core_stiffness_n_per_m)):
+            if k is not None and m.geom_contype[gid]:
+                m.geom_solref[gid] = direct_solref(k / rows, m_eff)
+        mujoco.mj_resetData(m, data)
+        data.qpos[:] = q
+        data.ctrl[self.arm_act] = PANDA_HOME
+        mujoco.mj_forward(m, data)
+        self.object = obj
+
+    def _set_geom(self, gid: int, shape: str, size: float, depth: float, half_h: float,
+                  stiffness: float, friction: float) -> None:
+        m = self.model
+        r = 0.5 * size
+        if shape == "sphere":
+            m.geom_size[gid] = (r, 0.0, 0.0)
+            half = (r, r, r)
+        elif shape == "cylinder":
+            m.geom_size[gid] = (r, half_h, 0.0)
+            half = (r, r, half_h)
+        else:  # the box's size is across the grasp axis, world y
+            half = (0.5 * depth, r, half_h)
+            m.geom_size[gid] = half
+        m.geom_rbound[gid] = math.sqrt(sum(v * v for v in half)) if shape == "box" else (
+            math.hypot(r, half_h) if shape == "cylinder" else r)
+        m.geom_aabb[gid] = (0.0, 0.0, 0.0, *half)
+        m.geom_pos[gid] = 0.0
+        m.geom_contype[gid] = 8
+        # Table, arm, gripper, and the pad geoms that suit the shape (two-point pads for
+        # flat and cylindrical sides, the strip for spheres).
+        m.geom_conaffinity[gid] = 1 | 2 | 4 | (32 if shape == "sphere" else 16)
+        m.geom_rgba[gid, 3] = 1.0
+        m.geom_friction[gid] = (friction, 0.005, 0.0001)
+        m.geom_solimp[gid] = solimp()
+        del stiffness  # set after mj_setConst, which the effective mass needs
+
+    def reset(self) -> None:
+        """Back to home with the current object."""
+        if self.object is None:
+            raise ModelError("place an object first")
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self._home_qpos
+        self.data.ctrl[self.arm_act] = PANDA_HOME
+        mujoco.mj_forward(self.model, self.data)

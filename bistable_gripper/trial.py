@@ -1,0 +1,548 @@
+"""One grasp trial: approach, descend onto the object, snap, lift 100 mm, hold 2 s.
+
+`run_trial` is a pure function of its `TrialConfig` (picklable in, picklable out), so any
+executor can run it; `GraspTrial` is the same trial as steppable phases (for a dm_env
+wrapper later). A `GraspScene` can be passed in to reuse a compiled model across trials
+(`suite` does, one per worker).
+
+Phases, all decided from physical quantities measured after each physics step:
+
+* ``descend``: from a pre-grasp pose (fixture tips above the object) the TCP moves down,
+  fast until the contact pad is near the object's top, then at the approach speed. It
+  stops when the contact membrane has been pushed through its own snap
+  (``contact_push >= TRIGGER_PUSH``), when the gripper pushes the object harder than
+  the force limit (``too_large`` if the fixtures or palm carry it), or at the depth limit
+  (``not_triggered``).
+* ``settle``: the arm holds still while the gripping chambers snap; ends when the state
+  machine reports GRIPPING or after ``settle_timeout_s``. No pad on the object: ``too_small``.
+* ``lift`` and ``hold``: the TCP rises ``lift_height_m`` and holds ``hold_time_s``; the
+  object must stay between the pads and rise at least 90 % of the lift (else ``slipped``).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import platform
+import time
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.chamber import make_law
+from bistable_gripper.circuit import VARIANTS, CircuitConfig, LiquidCircuit
+from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
+from bistable_gripper.materials import MATERIALS
+from bistable_gripper.motion import ArmIK, JointTrajectory
+from bistable_gripper.objects import GraspObject, get_object
+from bistable_gripper.plugin import ChamberBinding, ControlDispatcher, HydraulicPlugin
+from bistable_gripper.scene import (
+    GRIPPER_PREFIX,
+    INTEGRATORS,
+    OBJECT_XY,
+    PANDA_HOME,
+    GraspScene,
+    gripper_layout,
+    panda_spec,
+)
+from bistable_gripper.statemachine import BistableStateMachine, GripperState
+
+__all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "run_trial"]
+
+OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
+
+#: Contact push fraction at which the descent stops: the contact membrane is past its own
+#: reverse snap (the template's valley at 27 % of travel from the snapped side is passed
+#: at push 0.73), so it completes the stroke by itself. chosen.
+TRIGGER_PUSH = 0.90
+#: Pad normal force above which a pad counts as on the object, and below which it has
+#: left it [N] (hysteresis, chosen well below any grip force and above solver noise).
+PAD_CONTACT_ON = 0.05
+PAD_CONTACT_OFF = 0.01
+
+
+class Phase(enum.IntEnum):
+    """Phase of a trial's script (the state machine tracks the gripper separately)."""
+
+    DESCEND = 0
+    SETTLE = 1
+    LIFT = 2
+    HOLD = 3
+    DONE = 4
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """Everything a trial depends on (SI units).
+
+    Attributes:
+        obj: The object (`bistable_gripper.objects`).
+        gap_m: Fixture gap [m].
+        seed: Seeds the placement jitter.
+        placement_jitter_m: Uniform placement error of the object, each axis [m].
+        timestep_s: Physics timestep [s].
+        integrator: MuJoCo integrator name.
+        circuit_variant: ``tubes`` or ``single-node``.
+        air_fraction: Trapped air per chamber cavity [-] (the paper could not purge it).
+        chamber_material: Silicone of the three chambers.
+        tilt_deg: Chamber tilt [deg].
+        approach_speed_m_s: TCP speed of the final descent onto the object [m/s].
+        fast_speed_m_s: TCP speed of the pre-grasp descent and of the lift [m/s].
+        lift_height_m: How far the TCP rises after the grasp [m].
+        hold_time_s: How long the object is held at the top [s].
+        force_limit_n: Push on the object that stops the descent [N].
+        settle_timeout_s: Longest wait for the snap after the descent stopped [s].
+        record: Keep the per-step time series on the result.
+    """
+
+    obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
+    gap_m: float = 0.040
+    seed: int = 0
+    placement_jitter_m: float = 0.0
+    timestep_s: float = params.TIMESTEP
+    integrator: str = "implicitfast"
+    circuit_variant: str = "tubes"
+    air_fraction: float = params.TRIAL_AIR_FRACTION
+    chamber_material: str = "dragon-skin-30"
+    tilt_deg: float = params.DESIGN_TILT_DEG
+    approach_speed_m_s: float = 0.020
+    fast_speed_m_s: float = 0.050
+    lift_height_m: float = 0.100
+    hold_time_s: float = 2.0
+    force_limit_n: float = 20.0
+    settle_timeout_s: float = 1.0
+    record: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.obj, GraspObject):
+            raise ConfigError(f"obj={self.obj!r} is not a GraspObject")
+        gripper_layout(self.gap_m)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed={self.seed!r} must be a non-negative integer")
+        check_finite("placement_jitter", self.placement_jitter_m, nonnegative=True, unit="m")
+        if self.placement_jitter_m > 0.005:
+            raise ConfigError(f"placement_jitter={self.placement_jitter_m * 1e3:g} mm must be at "
+                              "most 5 mm")
+        h = check_finite("timestep", self.timestep_s, positive=True, unit="s")
+        if not 1e-5 <= h <= 0.01:
+            raise ConfigError(f"timestep={h * 1e3:g} ms is outside [0.01, 10] ms")
+        if self.integrator not in INTEGRATORS:
+            raise InvalidNameError("integrator", self.integrator, INTEGRATORS)
+        if self.circuit_variant not in VARIANTS:
+            raise InvalidNameError("circuit variant", self.circuit_variant, VARIANTS)
+        frac = check_finite("air_fraction", self.air_fraction, nonnegative=True)
+        if frac >= 0.5:
+            raise ConfigError(f"air_fraction={frac:g} must be below 0.5")
+        if self.chamber_material not in MATERIALS:
+            raise InvalidNameError("material", self.chamber_material, MATERIALS)
+        for name, lo, hi in (("approach_speed_m_s", 1e-3, 0.2), ("fast_speed_m_s", 1e-3, 0.5),
+                             ("lift_height_m", 0.0, 0.3), ("hold_time_s", 0.0, 600.0),
+                             ("force_limit_n", 1.0, 200.0), ("settle_timeout_s", 0.05, 10.0)):
+            v = check_finite(name, getattr(self, name), nonnegative=True)
+            if not lo <= v <= hi:
+                raise ConfigError(f"{name}={v:g} is outside [{lo:g}, {hi:g}]")
+
+
+class TrialSeries(NamedTuple):
+    """Per-step time series of a trial (SI units; one row per physics step)."""
+
+    time_s: np.ndarray
+    circuit_pressure_pa: np.ndarray  # At the T-junction.
+    chamber_pressure_pa: np.ndarray  # (n, 3): left, right, contact.
+    chamber_volume_m3: np.ndarray  # (n, 3): swept volume of each membrane.
+    membrane_x_m: np.ndarray  # (n, 3): membrane coordinates.
+    pad_force_n: np.ndarray  # (n, 3): normal force of each pad on the object.
+    object_z_m: np.ndarray  # Object centre height.
+    state: np.ndarray  # GripperState values.
+    phase: np.ndarray  # Phase values.
+
+
+class TrialResult(NamedTuple):
+    """Outcome and figures of one trial (SI units; `to_json` gives the contract's)."""
+
+    config: TrialConfig
+    outcome: str
+    triggered: bool
+    lift_height_m: float
+    trigger_time_s: float | None
+    snap_duration_s: float | None
+    peak_pressure_pa: float
+    hold_pressure_pa: float | None
+    grip_force_n: float | None  # Mean normal force per gripping pad during the hold.
+    volume_error_rel: float
+    sim_time_s: float
+    wall_time_s: float
+    steps: int
+    warnings: tuple[str, ...]
+    transitions: tuple[tuple[float, str], ...]  # (time, state entered).
+    series: TrialSeries | None
+
+    @property
+    def grasped(self) -> bool:
+        """Whether the object was lifted and held."""
+        return self.outcome == "grasped"
+
+    def to_json(self) -> dict[str, object]:
+        """The ``trial --json`` fields of DESIGN.md (mm, kPa), plus provenance."""
+        def kpa(v: float | None) -> float | None:
+            return None if v is None else round(v / 1e3, 6)
+        cfg = self.config
+        return {
+            "outcome": self.outcome,
+            "grasped": self.grasped,
+            "triggered": self.triggered,
+            "lift_height_mm": round(self.lift_height_m * 1e3, 4),
+            "trigger_time_s": None if self.trigger_time_s is None else round(self.trigger_time_s, 6),
+            "snap_duration_s": (None if self.snap_duration_s is None
+                                else round(self.snap_duration_s, 6)),
+            "peak_pressure_kpa": kpa(self.peak_pressure_pa),
+            "hold_pressure_kpa": kpa(self.hold_pressure_pa),
+            "grip_force_n": None if self.grip_force_n is None else round(self.grip_force_n, 6),
+            "volume_error_rel": self.volume_error_rel,
+            "sim_time_s": round(self.sim_time_s, 6),
+            "wall_time_s": round(self.wall_time_s, 4),
+            "steps": self.steps,
+            "gap_mm": round(cfg.gap_m * 1e3, 6),
+            "object": cfg.obj.to_json(),
+            "seed": cfg.seed,
+            "timestep_ms": round(cfg.timestep_s * 1e3, 9),
+            "integrator": cfg.integrator,
+            "circuit_variant": cfg.circuit_variant,
+            "transitions": [{"time_s": round(t, 6), "state": s} for t, s in self.transitions],
+            "warnings": list(self.warnings),
+            "mujoco_version": mujoco.__version__,
+            "platform": platform.platform(),
+        }
+
+
+class _Workspace:
+    """Compiled scene and IK model that a worker keeps across trials."""
+
+    def __init__(self) -> None:
+        self.scenes: dict[tuple[float, float, str], GraspScene] = {}
+        self.ik: ArmIK | None = None
+
+    def scene(self, cfg: TrialConfig) -> GraspScene:
+        key = (cfg.gap_m, cfg.timestep_s, cfg.integrator)
+        sc = self.scenes.get(key)
+        if sc is None:
+            sc = GraspScene(cfg.gap_m, timestep_s=cfg.timestep_s, integrator=cfg.integrator)
+            self.scenes[key] = sc
+        return sc
+
+    def arm_ik(self) -> ArmIK:
+        if self.ik is None:
+            self.ik = ArmIK(panda_spec(visual=False), PANDA_HOME)
+        return self.ik
+
+
+_WORKSPACE = _Workspace()
+
+
+class GraspTrial:
+    """A trial as steppable phases: `step` advances one physics step.
+
+    Args:
+        config: The trial.
+        scene: A compiled scene for ``config.gap_m`` to reuse, or None to take the
+            process's cached one.
+        ik: An IK solver to reuse, or None for the process's cached one.
+    """
+
+    def __init__(self, config: TrialConfig, scene: GraspScene | None = None,
+                 ik: ArmIK | None = None) -> None:
+        self.config = cfg = config
+        self.scene = scene if scene is not None else _WORKSPACE.scene(cfg)
+        self.ik = ik if ik is not None else _WORKSPACE.arm_ik()
+        sc = self.scene
+        m, d = sc.model, sc.data
+        rng = np.random.default_rng(cfg.seed)
+        jitter = rng.uniform(-1.0, 1.0, 2) * cfg.placement_jitter_m
+        sc.place(cfg.obj, (float(jitter[0]), float(jitter[1])))
+        self.obj_z0 = float(d.qpos[sc.object_qadr + 2])
+        self.obj_top = self.obj_z0 + 0.5 * cfg.obj.height_m
+        layout = sc.layout
+        self.layout = layout
+        # -- Plan (IK per waypoint, before any physics step) ------------------------------
+        x, y = OBJECT_XY
+        pre = np.array([x, y, self.obj_top + layout.fixture_depth_m + 0.010])
+        near = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL + 0.005])
+        deep = np.array([x, y, self.obj_top - 0.010])
+        ik = self.ik
+        q_pre = ik.solve(pre, PANDA_HOME).q
+        fast = ik.line(pre, near, q_pre, step_m=0.01)
+        slow = ik.line(near, deep, fast[-1], step_m=0.005)
+        t0 = 0.2  # [s] let the arm settle at the pre-grasp pose first
+        fast_seg = float(np.linalg.norm(near - pre)) / len(fast) / cfg.fast_speed_m_s
+        slow_seg = float(np.linalg.norm(deep - near)) / len(slow) / cfg.approach_speed_m_s
+        times = [0.0, t0] + [t0 + fast_seg * (i + 1) for i in range(len(fast))]
+        t_near = times[-1]
+        times += [t_near + slow_seg * (i + 1) for i in range(len(slow))]
+        self.descent = JointTrajectory(times, [q_pre, q_pre, *fast, *slow])
+        self.trajectory = self.descent
+        # -- Initial state: arm at pre-grasp, gripper primed ------------------------------
+        d.qpos[sc.arm_qadr] = q_pre
+        d.ctrl[sc.arm_act] = q_pre
+        mujoco.mj_forward(m, d)
+        # -- Hydraulics ----------------------------------------------------------------
+        grip = make_law("gripping", cfg.chamber_material, cfg.tilt_deg)
+        contact = make_law("contact", cfg.chamber_material, cfg.tilt_deg)
+        self.laws = (grip, grip, contact)
+        self.circuit = LiquidCircuit(
+            self.laws, [law.geometry.cavity_volume_m3 for law in self.laws],
+            [params.TUBE_LENGTH_GRIPPING, params.TUBE_LENGTH_GRIPPING, params.TUBE_LENGTH_CONTACT],
+            [0.0, 0.0, contact.travel],
+            CircuitConfig(variant=cfg.circuit_variant, air_fraction=cfg.air_fraction))
+        g = GRIPPER_PREFIX
+        bindings = [ChamberBinding("left", grip, g + "left_pad_joint", g + "left_membrane"),
+                    ChamberBinding("right", grip, g + "right_pad_joint", g + "right_membrane"),
+                    ChamberBinding("contact", contact, g + "contact_pad_joint",
+                                   g + "contact_membrane")]
+        self.plugin = HydraulicPlugin(m, d, bindings, self.circuit, record=False)
+        self.machine = BistableStateMachine()
+        self.phase = Phase.DESCEND
+        self.outcome: str | None = None
+        self.triggered = False
+        self.stop_time: float | None = None
+        self.lift_start: float | None = None
+        self.hold_start: float | None = None
+        self.steps = 0
+        self._pad_on = [False, False]
+        self._warn0 = [int(w.number) for w in d.warning]
+        self._wrench = np.zeros(6)
+        self.pad_force = np.zeros(3)
+        self.push_force = 0.0
+        self.fixture_touch = False
+        self.peak_pressure = self.circuit.junction_pressure
+        self._hold_p: list[float] = []
+        self._hold_f: list[float] = []
+        rows: dict[str, list] = {k: [] for k in TrialSeries._fields}
+        self._rows = rows if cfg.record else None
+        self._object_geoms = {sc.object_geoms[cfg.obj.shape], sc.core_geoms[cfg.obj.shape]}
+        gg = sc.gripper_geoms
+        self._pad_geoms = {gg[f"{side}_pad{part}"]: k for k, side in enumerate(("left", "right"))
+                           for part in ("", "_upper", "_lower")}
+        self._pad_geoms[gg["contact_pad"]] = 2
+        self._rigid_geoms = {gg["left_fixture"], gg["right_fixture"], gg["palm"]}
+        self._log()
+
+    # -- Measurements -------------------------------------------------------------------
+    def _contacts(self) -> None:
+        """Pad forces on the object and the gripper's push on it along the approach."""
+        m, d = self.scene.model, self.scene.data
+        pad = self.pad_force
+        pad[:] = 0.0
+        push = 0.0
+        touch = False
+        objs = self._object_geoms
+        pads = self._pad_geoms
+        rigid = self._rigid_geoms
+        w = self._wrench
+        for i in range(d.ncon):
+            con = d.contact[i]
+            g1, g2 = int(con.geom[0]), int(con.geom[1])
+            if g1 in objs:
+                other, sgn = g2, -1.0
+            elif g2 in objs:
+                other, sgn = g1, 1.0
+            else:
+                continue
+            if other in pads:
+                k = pads[other]
+            elif other in rigid:
+                k = -1
+                touch = True
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, i, w)
+            if k >= 0:
+                pad[k] += w[0]
+            # Force on the object in world, its -z part is the gripper's push.
+            fz = sgn * (con.frame[2] * w[0] + con.frame[5] * w[1] + con.frame[8] * w[2])
+            push -= fz
+        self.push_force = push
+        self.fixture_touch = touch
+
+    def _pads_on_object(self) -> tuple[bool, bool]:
+        for k in (0, 1):
+            f = self.pad_force[k]
+            if self._pad_on[k]:
+                self._pad_on[k] = f > PAD_CONTACT_OFF
+            else:
+                self._pad_on[k] = f >= PAD_CONTACT_ON
+        return self._pad_on[0], self._pad_on[1]
+
+    def _log(self) -> None:
+        rows = self._rows
+        if rows is None:
+            return
+        d = self.scene.data
+        c = self.circuit
+        rows["time_s"].append(d.time)
+        rows["circuit_pressure_pa"].append(c.junction_pressure)
+        rows["chamber_pressure_pa"].append(tuple(c.pressure))
+        rows["chamber_volume_m3"].append(tuple(law.volume(x) for law, x in zip(self.laws, c.x,
+                                                                                 strict=True)))
+        rows["membrane_x_m"].append(tuple(c.x))
+        rows["pad_force_n"].append(tuple(self.pad_force))
+        rows["object_z_m"].append(d.qpos[self.scene.object_qadr + 2])
+        rows["state"].append(int(self.machine.state))
+        rows["phase"].append(int(self.phase))
+
+    # -- Stepping -----------------------------------------------------------------------
+    def step(self) -> Phase:
+        """Advances one physics step (the dispatcher must be installed, see `run`)."""
+        if self.phase is Phase.DONE:
+            return self.phase
+        sc = self.scene
+        m, d = sc.model, sc.data
+        cfg = self.config
+        d.ctrl[sc.arm_act] = self.trajectory(d.time)
+        mujoco.mj_step(m, d)
+        self.steps += 1
+        self._contacts()
+        c = self.circuit
+        p = c.junction_pressure
+        if p > self.peak_pressure:
+            self.peak_pressure = p
+        q = d.qpos
+        grip_t = self.laws[0].travel
+        on_l, on_r = self._pads_on_object()
+        closure = min(1.0 if on_l else q[sc.pad_qadr[0]] / grip_t,
+                      1.0 if on_r else q[sc.pad_qadr[1]] / grip_t)
+        speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]))
+        push = (self.laws[2].travel - q[sc.pad_qadr[2]]) / self.laws[2].travel
+        lift = q[sc.object_qadr + 2] - self.obj_z0
+        state = self.machine.update(d.time, contact_push=push, grip_travel=closure,
+                                    grip_speed=speed, object_lift_m=lift,
+                                    object_in_contact=on_l and on_r)
+        t = d.time
+        if self.phase is Phase.DESCEND:
+            if push >= TRIGGER_PUSH:
+                self.triggered = True
+                self._stop(t, Phase.SETTLE)
+            elif self.push_force >= cfg.force_limit_n:
+                self._stop(t, Phase.DONE)
+                self.outcome = "too_large" if self.fixture_touch else "not_triggered"
+            elif t >= self.descent.end_time_s:
+                self._stop(t, Phase.DONE)
+                self.outcome = "not_triggered"
+        elif self.phase is Phase.SETTLE:
+            assert self.stop_time is not None
+            if state >= GripperState.GRIPPING or t - self.stop_time >= cfg.settle_timeout_s:
+                if not (on_l or on_r):
+                    self.phase = Phase.DONE
+                    self.outcome = "too_small"
+                else:
+                    self._start_lift(t)
+        elif self.phase is Phase.LIFT:
+            if t >= self.trajectory.end_time_s:
+                self.phase = Phase.HOLD
+                self.hold_start = t
+        elif self.phase is Phase.HOLD:
+            assert self.hold_start is not None
+            self._hold_p.append(p)
+            self._hold_f.append(0.5 * (self.pad_force[0] + self.pad_force[1]))
+            if t - self.hold_start >= cfg.hold_time_s - 0.5 * m.opt.timestep:
+                self.phase = Phase.DONE
+                ok = (lift >= 0.9 * cfg.lift_height_m and on_l and on_r)
+                self.outcome = "grasped" if ok else "slipped"
+        if self.phase in (Phase.LIFT, Phase.HOLD) and state is GripperState.SLIPPED:
+            self.phase = Phase.DONE
+            self.outcome = "slipped"
+        self._log()
+        return self.phase
+
+    def _stop(self, t: float, phase: Phase) -> None:
+        """Freeze the arm where it is tracking now."""
+        q_now = self.trajectory(t)
+        self.trajectory = JointTrajectory([t], [q_now])
+        self.stop_time = t
+        self.phase = phase
+
+    def _start_lift(self, t: float) -> None:
+        cfg = self.config
+        ik = self.ik
+        q_now = self.trajectory(t)
+        pos, _ = ik.tcp_pose(q_now)
+        top = pos + np.array([0.0, 0.0, cfg.lift_height_m])
+        n_way = max(1, math.ceil(cfg.lift_height_m / 0.01))
+        if cfg.lift_height_m > 0:
+            way = ik.line(pos, top, q_now, step_m=0.01)
+            seg = cfg.lift_height_m / len(way) / cfg.fast_speed_m_s
+            self.trajectory = JointTrajectory.along(t, q_now, way, seg)
+        else:
+            self.trajectory = JointTrajectory([t, t + 1e-3 * n_way], [q_now, q_now])
+        self.lift_start = t
+        self.phase = Phase.LIFT
+
+    def check(self) -> None:
+        """Raises DivergenceError if the state is not finite or MuJoCo warned."""
+        d = self.scene.data
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise DivergenceError(f"the trial's state is not finite at t={d.time:.4g} s "
+                                  f"(step {self.steps}); reduce the timestep")
+        for i, (w, before) in enumerate(zip(d.warning, self._warn0, strict=True)):
+            if int(w.number) != before:
+                name = mujoco.mjtWarning(i).name
+                raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4g} s (step "
+                                      f"{self.steps}); reduce the timestep")
+
+    def run(self, max_sim_time_s: float = 60.0) -> TrialResult:
+        """Runs to the end and returns the result."""
+        start = time.perf_counter()
+        d = self.scene.data
+        check_every = 100
+        with ControlDispatcher() as dispatch:
+            dispatch.add(self.plugin)
+            try:
+                while self.phase is not Phase.DONE:
+                    self.step()
+                    if self.steps % check_every == 0:
+                        self.check()
+                    if d.time > max_sim_time_s:
+                        raise DivergenceError(f"the trial did not finish in {max_sim_time_s} s "
+                                              "of simulated time")
+            finally:
+                dispatch.remove(self.plugin)
+        self.check()
+        return self._result(time.perf_counter() - start)
+
+    def _result(self, wall: float) -> TrialResult:
+        d = self.scene.data
+        m = self.machine
+        assert self.outcome is not None
+        trig = m.trigger_time_s
+        settled = m.settled_time_s
+        snap = None if trig is None or settled is None else settled - trig
+        lift = float(d.qpos[self.scene.object_qadr + 2] - self.obj_z0)
+        hold_p = float(np.mean(self._hold_p)) if self._hold_p else None
+        hold_f = float(np.mean(self._hold_f)) if self._hold_f else None
+        series = None
+        if self._rows is not None:
+            series = TrialSeries(**{k: np.asarray(v) for k, v in self._rows.items()})
+        transitions = tuple((tr.time_s, tr.target.name.lower()) for tr in m.transitions)
+        return TrialResult(
+            self.config, self.outcome, self.triggered, max(lift, 0.0),
+            trig if trig is not None else (transitions[0][0] if transitions else None),
+            snap, self.peak_pressure, hold_p, hold_f, self.circuit.max_volume_error_rel,
+            float(d.time), wall, self.steps, (), transitions, series)
+
+
+def run_trial(config: TrialConfig, scene: GraspScene | None = None) -> TrialResult:
+    """Runs one grasp trial; a pure function of ``config`` (the scene is only a cache).
+
+    Raises:
+        ConfigError, InvalidNameError: On bad settings.
+        ModelError: If the scene cannot be built or a waypoint is out of reach.
+        DivergenceError: If the simulation diverges or MuJoCo warns.
+    """
+    return GraspTrial(config, scene).run()
+
+
+def with_object(config: TrialConfig, obj: GraspObject) -> TrialConfig:
+    """The same trial with another object."""
+    return replace(config, obj=obj)

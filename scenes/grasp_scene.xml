@@ -1,0 +1,68 @@
+<!--
+  Grasp scene: a table, lights and one object. bistable_gripper.scene assembles it with
+  MjSpec: Menagerie's franka_emika_panda (panda_nohand, through the mujoco-menagerie
+  package) is attached on the table at the origin, the gripper (models/bistable_gripper.xml)
+  at the arm's attachment_site, and a "home" keyframe is rebuilt for the combined model.
+
+  The object body carries one geom per shape (cylinder, box, sphere) and one core geom per
+  shape (a firm core inside a soft shell, e.g. the biscuit pack). The scene switches on
+  the pair an object needs and sets sizes, mass, friction and contact stiffness in the
+  compiled model (GraspScene.place), so one compiled scene serves a whole suite.
+
+  Collision bits: 1 = table, 2 = arm, 4 = gripper (palm, fixtures, contact pad), 8 = object,
+  16 = the gripping pads' two-point spheres, 32 = their strip capsules. Table: contype 1,
+  conaffinity 10 (arm, object). Object: contype 8, conaffinity 1|2|4 plus 16 for boxes and
+  cylinders or 32 for spheres (set by GraspScene.place).
+  Units: SI.
+-->
+<mujoco model="grasp_scene">
+  <compiler angle="radian" autolimits="true"/>
+  <!-- timestep params.TIMESTEP (1 ms; see the work-precision benchmark); implicitfast
+       integrates joint damping and the Panda's position servos implicitly. Set again at
+       assembly from the trial's settings. -->
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100">
+    <flag multiccd="enable"/>
+  </option>
+
+  <visual>
+    <global azimuth="150" elevation="-25"/>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+  </visual>
+
+  <default>
+    <default class="scene">
+      <default class="table">
+        <!-- The table decides its contacts with the object (priority 2): MuJoCo's default
+             stiff contact, friction 0.6 (chosen: laminate). -->
+        <geom type="box" contype="1" conaffinity="10" priority="2" friction="0.6 0.005 0.0001"
+              rgba="0.75 0.72 0.68 1" group="3"/>
+      </default>
+      <default class="object">
+        <!-- Switched off until placed (contype/conaffinity 0). priority 1 over the gripper's
+             geoms, so the object's solref (its contact stiffness) and friction apply
+             against pads and fixtures. condim 4: torsional friction, see the pads. -->
+        <geom contype="0" conaffinity="0" priority="1" condim="3" group="3" density="0"
+              rgba="0.85 0.3 0.3 1"/>
+      </default>
+    </default>
+  </default>
+
+  <worldbody>
+    <light name="key" pos="0.4 -0.6 1.4" dir="0 0.4 -1" directional="false"/>
+    <light name="fill" pos="0.4 0.8 1.2" dir="0 -0.5 -1" diffuse="0.4 0.4 0.4"/>
+    <geom name="floor" type="plane" size="1.5 1.5 0.05" pos="0 0 -0.75" rgba="0.4 0.42 0.45 1"
+          contype="0" conaffinity="0" group="2"/>
+    <!-- Table top at z = 0: the Panda's base stands on it at the origin. -->
+    <geom name="table" class="table" size="0.45 0.45 0.02" pos="0.35 0 -0.02"/>
+    <body name="object" pos="0.5 0 0.05" childclass="object">
+      <freejoint name="object_joint"/>
+      <inertial pos="0 0 0" mass="0.03" diaginertia="1e-5 1e-5 1e-5"/>
+      <geom name="object_cylinder" type="cylinder" size="0.015 0.04"/>
+      <geom name="object_box" type="box" size="0.015 0.015 0.04"/>
+      <geom name="object_sphere" type="sphere" size="0.015"/>
+      <geom name="object_core_cylinder" type="cylinder" size="0.01 0.04" rgba="0.9 0.8 0.5 1"/>
+      <geom name="object_core_box" type="box" size="0.01 0.01 0.04" rgba="0.9 0.8 0.5 1"/>
+      <geom name="object_core_sphere" type="sphere" size="0.01" rgba="0.9 0.8 0.5 1"/>
+    </body>
+  </worldbody>
+</mujoco>
