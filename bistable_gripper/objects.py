@@ -6,12 +6,12 @@ softness is the *contact stiffness* of its surface against a gripping pad [N/m],
 the scene turns into a MuJoCo direct solref (contact.py); nothing downstream looks at an
 object's name, so the stiffness adaptation comes out of the mechanics only.
 
-Contact stiffness of a silicone object, the same law as the bench blocks (contact.py,
-fitted there): ``k = E A_pad / t * CONTACT_LENGTH_FACTOR`` with ``t`` half the object's
-width (each pad compresses its half), in series with the pad membrane itself. A "rigid"
-object is the membrane alone: ``k_rigid = E_DS30 A_pad / t_wall * CONTACT_LENGTH_FACTOR``
-(the silicone membrane, 2 mm Dragon Skin 30, is the softest part of a pad pressing a
-printed-plastic or glass object).
+Contact stiffness of a silicone object: the column a pad compresses, ``k = E A_pad / t``
+with ``t`` half the object's width (each pad compresses its half), in series with the pad
+membrane. (The bench's fitted contact-length factor is not applied: it lumps how a flat
+chamber indents a thin block at its centre, not an object squeezed across its width.)
+A "rigid" object (printed plastic, glass, hard cardboard edges) is the membrane alone,
+`RIGID_STIFFNESS`.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ __all__ = [
     "RIGID_STIFFNESS",
     "SHAPES",
     "GraspObject",
+    "axial_stiffness",
     "catalogue",
     "get_object",
     "material_stiffness",
@@ -39,9 +40,10 @@ __all__ = [
 SHAPES = ("cylinder", "box", "sphere")
 
 _PAD_AREA = math.pi * params.PAD_RADIUS**2  # [m^2] contact disc of a pad.
-#: Contact stiffness of a rigid object against a pad: the 2 mm Dragon Skin 30 membrane [N/m].
-RIGID_STIFFNESS = block_stiffness(get_material("dragon-skin-30").youngs_modulus_pa, _PAD_AREA,
-                                  params.WALL_THICKNESS)
+#: Contact stiffness of a rigid object against a pad [N/m]. chosen: the water-backed 2 mm
+#: Dragon Skin 30 membrane dents ~0.6 mm under a 3 N grip; 5000 N/m keeps the 5 g pad's
+#: contact frequency (~1000 rad/s) inside what a 1 ms step resolves.
+RIGID_STIFFNESS = 5000.0
 #: Friction of silicone pads on a parametric object unless given (chosen: silicone on
 #: plastic, dry, 0.8; the pad's own friction 1.0 mixes by max in MuJoCo, so the object's
 #: value is used when it is higher only).
@@ -49,12 +51,15 @@ DEFAULT_FRICTION = 0.8
 #: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
 #: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
 DEFAULT_MASS = 0.030
+#: Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (estimated).
+BISCUIT_WRAPPER_STIFFNESS = 300.0
 #: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (estimated:
 #: a soaked 0.4 mm paperboard wall dents about 4 mm under 0.5 N).
 PAPER_CUP_WALL_STIFFNESS = 120.0
-#: Height of parametric cylinders and boxes [m] (chosen: taller than the pads' reach for
-#: both paper gaps, like the paper's tubes and bottles).
-DEFAULT_HEIGHT = 0.080
+#: Height of parametric cylinders and boxes: twice their width, within these bounds [m]
+#: (chosen: like the paper's tubes and bottles, and a soft column short enough that its
+#: top can press the contact chamber home).
+DEFAULT_HEIGHT_RANGE = (0.040, 0.080)
 #: Largest object the scene places [m] (width, height) and heaviest [kg].
 MAX_SIZE = 0.200
 MAX_MASS = 2.0
@@ -64,8 +69,21 @@ def material_stiffness(material: str, size_m: float) -> float:
     """Contact stiffness of an object of ``material`` and width ``size_m`` on a pad [N/m]."""
     mat = get_material(material)
     size = check_finite("size", size_m, positive=True, unit="m")
-    k_body = block_stiffness(mat.youngs_modulus_pa, _PAD_AREA, 0.5 * size)
+    k_body = block_stiffness(mat.youngs_modulus_pa, _PAD_AREA, 0.5 * size, factor=1.0)
     return series_stiffness(k_body, RIGID_STIFFNESS)
+
+
+def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
+                    depth_m: float | None = None) -> float:
+    """Stiffness of an object's column along its height, E A / h, with the membrane [N/m]."""
+    mat = get_material(material)
+    if shape == "sphere":
+        area = math.pi * size_m**2 / 4.0
+    elif shape == "cylinder":
+        area = math.pi * size_m**2 / 4.0
+    else:
+        area = size_m * (size_m if depth_m is None else depth_m)
+    return series_stiffness(mat.youngs_modulus_pa * area / height_m, RIGID_STIFFNESS)
 
 
 @dataclass(frozen=True)
@@ -84,6 +102,12 @@ class GraspObject:
         material: Material name the stiffness came from, or None (rigid or given).
         core_size_m: Width of a firm core inside a soft shell [m], or None.
         core_stiffness_n_per_m: Contact stiffness of the core [N/m] (with a core).
+        core_height_m: Height of the core [m]; None: the shell is as thick on top as on the
+            sides (height - (size - core_size)).
+        axial_stiffness_n_per_m: Stiffness of the object's top against the contact pad, the
+            fixtures' edges and the table [N/m], or None for `stiffness_n_per_m`. A soft
+            object gives far more to two pads squeezing it across its width than to a
+            push along its whole column.
         description: Why these numbers.
     """
 
@@ -98,6 +122,8 @@ class GraspObject:
     material: str | None = None
     core_size_m: float | None = None
     core_stiffness_n_per_m: float | None = None
+    core_height_m: float | None = None
+    axial_stiffness_n_per_m: float | None = None
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -128,6 +154,16 @@ class GraspObject:
                 raise ConfigError(f"core_size_m={core * 1e3:g} mm must be smaller than "
                                   f"size_m={self.size_m * 1e3:g} mm")
             check_finite("core_stiffness_n_per_m", self.core_stiffness_n_per_m, positive=True)
+        if self.axial_stiffness_n_per_m is not None:
+            if self.core_size_m is not None:
+                raise ConfigError("an object has a core or an axial stiffness, not both")
+            check_finite("axial_stiffness_n_per_m", self.axial_stiffness_n_per_m,
+                         positive=True, unit="N/m")
+        if self.core_height_m is not None:
+            ch = check_finite("core_height_m", self.core_height_m, positive=True, unit="m")
+            if ch > self.height_m:
+                raise ConfigError(f"core_height_m={ch * 1e3:g} mm must not exceed height_m="
+                                  f"{self.height_m * 1e3:g} mm")
 
     @property
     def shape_key(self) -> str:
@@ -135,8 +171,9 @@ class GraspObject:
         return self.shape + ("_core" if self.core_size_m is not None else "")
 
     def with_stiffness(self, stiffness_n_per_m: float) -> GraspObject:
-        """The same object (same name) with another surface stiffness."""
-        return replace(self, stiffness_n_per_m=stiffness_n_per_m, material=None)
+        """The same object (same name) with another surface stiffness (top and sides)."""
+        return replace(self, stiffness_n_per_m=stiffness_n_per_m, material=None,
+                       axial_stiffness_n_per_m=None)
 
     def to_json(self) -> dict[str, object]:
         """The contract's ``object`` field (mm, g, N/m)."""
@@ -151,6 +188,8 @@ class GraspObject:
             "material": self.material,
             "core_size_mm": None if self.core_size_m is None else round(self.core_size_m * 1e3, 6),
             "core_stiffness_n_per_m": self.core_stiffness_n_per_m,
+            "axial_stiffness_n_per_m": (None if self.axial_stiffness_n_per_m is None
+                                        else round(self.axial_stiffness_n_per_m, 6)),
         }
 
 
@@ -169,23 +208,26 @@ def parametric_object(shape: str, size_m: float, *, material: str | None = None,
     if material is not None and stiffness_n_per_m is not None:
         raise ConfigError("give a material or a stiffness, not both")
     size = check_finite("size", size_m, positive=True, unit="m")
+    lo, hi = DEFAULT_HEIGHT_RANGE
+    height = (size if shape == "sphere" else
+              min(max(2.0 * size, lo), hi) if height_m is None else height_m)
+    axial = None
     if material is not None:
         k = material_stiffness(material, size)
+        axial = axial_stiffness(material, shape, size, height)
     elif stiffness_n_per_m is not None:
         k = stiffness_n_per_m
     else:
         k = RIGID_STIFFNESS
-    height = size if shape == "sphere" else (DEFAULT_HEIGHT if height_m is None else height_m)
     label = material or ("rigid" if stiffness_n_per_m is None else f"k{stiffness_n_per_m:g}")
     return GraspObject(
         name=f"{shape}-{size * 1e3:g}mm-{label}", shape=shape, size_m=size, height_m=height,
         depth_m=size, mass_kg=DEFAULT_MASS if mass_kg is None else mass_kg,
         friction=DEFAULT_FRICTION if friction is None else friction, stiffness_n_per_m=k,
-        material=material, description="parametric")
+        material=material, axial_stiffness_n_per_m=axial, description="parametric")
 
 
 def _paper_objects() -> dict[str, GraspObject]:
-    ecoflex = get_material("ecoflex-00-10").youngs_modulus_pa
     objs = (
         GraspObject(
             "centrifuge-tube", "cylinder", 0.029, 0.115, 0.029, 0.020, friction=0.6,
@@ -198,12 +240,13 @@ def _paper_objects() -> dict[str, GraspObject]:
                         "100 mm tall, ~35 g; rigid."),
         GraspObject(
             "biscuit-pack", "box", 0.034, 0.060, 0.060, 0.040, friction=0.9,
-            stiffness_n_per_m=block_stiffness(ecoflex, _PAD_AREA, 0.017),
-            core_size_m=0.026, core_stiffness_n_per_m=RIGID_STIFFNESS,
+            stiffness_n_per_m=BISCUIT_WRAPPER_STIFFNESS, core_size_m=0.026,
+            core_stiffness_n_per_m=RIGID_STIFFNESS,
             description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
-                        "around a firm stack of biscuits (26 mm): the wrapper's 4 mm air "
-                        "gaps per side compress like an Ecoflex 00-10 layer, then the pad "
-                        "meets the rigid core; 40 g; paper film on silicone ~0.9."),
+                        "around a firm stack of biscuits (26 mm): the wrapper's 4 mm of slack "
+                        "per side gives like a 300 N/m spring (about 1.2 N over 4 mm, "
+                        "estimated), then the pad meets the rigid stack; 40 g; film on "
+                        "silicone ~0.9."),
         GraspObject(
             "black-box", "box", 0.088, 0.090, 0.060, 0.040, friction=0.6,
             description="empty black cardboard box, 88 x 60 x 90 mm, ~40 g; its folded "
@@ -211,13 +254,14 @@ def _paper_objects() -> dict[str, GraspObject]:
         GraspObject(
             "paper-cup", "cylinder", 0.086, 0.095, 0.086, 0.020, friction=1.0,
             stiffness_n_per_m=PAPER_CUP_WALL_STIFFNESS, core_size_m=0.070,
-            core_stiffness_n_per_m=RIGID_STIFFNESS,
+            core_stiffness_n_per_m=RIGID_STIFFNESS, core_height_m=0.095,
             description="water-soaked paper cup, 86 mm diameter, 95 mm tall, ~20 g wet. Its "
                         "soaked thin wall dents under a pad like a 120 N/m spring (about "
                         "4 mm under 0.5 N, estimated), softer than any silicone block; once "
-                        "dented 8 mm per side (core 70 mm) the rim and the opposite wall "
-                        "carry the load, which is also what lets the cup's top press the "
-                        "contact chamber; wet paper on silicone ~1.0."),
+                        "dented 8 mm per side (core 70 mm) the opposite wall carries the "
+                        "load. Its rim is stiff along the cup's axis (the core's full "
+                        "height), which is what presses the contact chamber; wet paper on "
+                        "silicone ~1.0."),
         GraspObject(
             "fish-oil-bottle", "cylinder", 0.086, 0.120, 0.086, 0.060, friction=0.6,
             description="fish-oil capsule bottle (HDPE), 86 mm diameter, 120 mm tall, "
@@ -237,6 +281,7 @@ def _block_objects() -> dict[str, GraspObject]:
         out[name] = GraspObject(
             name, "box", sz, sy, sx, mat.density_kg_m3 * sx * sy * sz,
             friction=1.0, stiffness_n_per_m=material_stiffness(name, sz), material=name,
+            axial_stiffness_n_per_m=axial_stiffness(name, "box", sz, sy, sx),
             description=f"the bench's {sx * 1e3:g} x {sy * 1e3:g} x {sz * 1e3:g} mm block of "
                         f"{name}, grasped across its 20 mm side; silicone on silicone ~1.0.")
     return out

@@ -323,14 +323,22 @@ class GraspScene:
                 m.geom_conaffinity[gid] = 0
                 m.geom_rgba[gid, 3] = 0.0
         half_h = 0.5 * obj.height_m
+        pads = 32 if obj.shape == "sphere" else 16
+        split = obj.axial_stiffness_n_per_m is not None
+        # With an axial stiffness the outer geom meets the gripping pads only and a twin
+        # geom of the same size (the core slot) carries the top, fixtures and table.
         self._set_geom(self.object_geoms[obj.shape], obj.shape, obj.size_m, obj.depth_m, half_h,
-                       obj.stiffness_n_per_m, obj.friction)
-        if obj.core_size_m is not None:
-            assert obj.core_stiffness_n_per_m is not None
+                       obj.friction, pads if split else 1 | 2 | 4 | pads)
+        if split:
+            self._set_geom(self.core_geoms[obj.shape], obj.shape, obj.size_m, obj.depth_m,
+                           half_h, obj.friction, 1 | 2 | 4)
+        elif obj.core_size_m is not None:
             shrink = obj.size_m - obj.core_size_m
+            core_half_h = (max(half_h - 0.5 * shrink, 0.002) if obj.core_height_m is None
+                           else 0.5 * obj.core_height_m)
             self._set_geom(self.core_geoms[obj.shape], obj.shape, obj.core_size_m,
-                           max(obj.depth_m - shrink, 0.002), max(half_h - 0.5 * shrink, 0.002),
-                           obj.core_stiffness_n_per_m, obj.friction)
+                           max(obj.depth_m - shrink, 0.002), core_half_h, obj.friction,
+                           1 | 2 | 4 | pads)
         # Mass and inertia of a solid of the outer shape.
         b = self.object_body
         mass = obj.mass_kg
@@ -365,10 +373,13 @@ class GraspScene:
         # A pad meets a box or a cylinder at two points: each row carries half of the
         # object's stiffness per pad.
         rows = 1 if obj.shape == "sphere" else 2
-        for gid, k in ((self.object_geoms[obj.shape], obj.stiffness_n_per_m),
-                       (self.core_geoms[obj.shape], obj.core_stiffness_n_per_m)):
+        core_k = (obj.axial_stiffness_n_per_m if obj.axial_stiffness_n_per_m is not None
+                  else obj.core_stiffness_n_per_m)
+        for gid, k, n in ((self.object_geoms[obj.shape], obj.stiffness_n_per_m, rows),
+                          (self.core_geoms[obj.shape], core_k,
+                           1 if obj.axial_stiffness_n_per_m is not None else rows)):
             if k is not None and m.geom_contype[gid]:
-                m.geom_solref[gid] = direct_solref(k / rows, m_eff)
+                m.geom_solref[gid] = direct_solref(k / n, m_eff)
         mujoco.mj_resetData(m, data)
         data.qpos[:] = q
         data.ctrl[self.arm_act] = PANDA_HOME
@@ -376,7 +387,7 @@ class GraspScene:
         self.object = obj
 
     def _set_geom(self, gid: int, shape: str, size: float, depth: float, half_h: float,
-                  stiffness: float, friction: float) -> None:
+                  friction: float, conaffinity: int) -> None:
         m = self.model
         r = 0.5 * size
         if shape == "sphere":
@@ -393,13 +404,12 @@ class GraspScene:
         m.geom_aabb[gid] = (0.0, 0.0, 0.0, *half)
         m.geom_pos[gid] = 0.0
         m.geom_contype[gid] = 8
-        # Table, arm, gripper, and the pad geoms that suit the shape (two-point pads for
-        # flat and cylindrical sides, the strip for spheres).
-        m.geom_conaffinity[gid] = 1 | 2 | 4 | (32 if shape == "sphere" else 16)
+        # Bits: table 1, arm 2, gripper 4, and the pad geoms that suit the shape (16: the
+        # two-point pads for flat and cylindrical sides, 32: the strip for spheres).
+        m.geom_conaffinity[gid] = conaffinity
         m.geom_rgba[gid, 3] = 1.0
         m.geom_friction[gid] = (friction, 0.005, 0.0001)
-        m.geom_solimp[gid] = solimp()
-        del stiffness  # set after mj_setConst, which the effective mass needs
+        m.geom_solimp[gid] = solimp()  # solref is set after mj_setConst (effective mass)
 
     def reset(self) -> None:
         """Back to home with the current object."""

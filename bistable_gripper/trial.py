@@ -58,6 +58,12 @@ OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
 #: reverse snap (the template's valley at 27 % of travel from the snapped side is passed
 #: at push 0.73), so it completes the stroke by itself. chosen.
 TRIGGER_PUSH = 0.90
+#: How far the palm may go below the object's top before the descent gives up [m]
+#: (chosen: a soft object's top gives way before it presses the contact chamber home).
+DEPTH_LIMIT = 0.025
+#: Time the arm gets to catch up with the end of the descent trajectory [s] (chosen: the
+#: Panda's position servos lag ~0.1 s).
+TRACKING_LAG = 0.3
 #: Pad normal force above which a pad counts as on the object, and below which it has
 #: left it [N] (hysteresis, chosen well below any grip force and above solver noise).
 PAD_CONTACT_ON = 0.05
@@ -270,7 +276,7 @@ class GraspTrial:
         x, y = OBJECT_XY
         pre = np.array([x, y, self.obj_top + layout.fixture_depth_m + 0.010])
         near = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL + 0.005])
-        deep = np.array([x, y, self.obj_top - 0.010])
+        deep = np.array([x, y, self.obj_top - DEPTH_LIMIT])
         ik = self.ik
         q_pre = ik.solve(pre, PANDA_HOME).q
         fast = ik.line(pre, near, q_pre, step_m=0.01)
@@ -427,7 +433,7 @@ class GraspTrial:
             elif self.push_force >= cfg.force_limit_n:
                 self._stop(t, Phase.DONE)
                 self.outcome = "too_large" if self.fixture_touch else "not_triggered"
-            elif t >= self.descent.end_time_s:
+            elif t >= self.descent.end_time_s + TRACKING_LAG:
                 self._stop(t, Phase.DONE)
                 self.outcome = "not_triggered"
         elif self.phase is Phase.SETTLE:

@@ -39,9 +39,12 @@
       <default class="collision">
         <geom group="3"/>
         <!-- Rigid FDM-printed parts (palm, fixtures): friction 0.5 of PLA on most objects
-             (chosen); MuJoCo default solref/solimp (stiff). -->
+             (chosen). priority 2 over the object: a fixture's edge is rigid against any
+             object, time constant 4 ms (twice the 2 ms a 1 ms step resolves), so an object
+             wider than the gap cannot be squeezed between the fixtures by penetration. -->
         <default class="fixture">
-          <geom type="box" friction="0.5 0.005 0.0001" rgba="0.95 0.55 0.1 1"/>
+          <geom type="box" friction="0.5 0.005 0.0001" priority="2" solref="0.004 1"
+                rgba="0.95 0.55 0.1 1"/>
         </default>
         <!-- Gripping-chamber membrane pad. The membrane is a disc of radius R = 30 mm
              (paper §II-A) on the fixture face, so it meets an object along a vertical
@@ -78,7 +81,12 @@
       <!-- Mount and palm plate, 10 mm thick PLA; the palm face is at z = 0.010. Mass is
            the printed module without liquid (chosen, 0.25 kg). -->
       <inertial pos="0 0 0.005" mass="0.25" diaginertia="4e-4 4e-4 6e-4"/>
-      <geom name="palm" class="fixture" size="0.07 0.025 0.005" pos="0 0 0.005"/>
+      <!-- The palm does not collide: the contact chamber's membrane covers its face where
+           an object can reach it. (A soft object pressing the contact pad penetrates the
+           pad in MuJoCo instead of deforming around it, and would meet a colliding palm
+           with forces no real object transmits there.) The fixtures stop objects too
+           large for the gap. -->
+      <geom name="palm" class="fixture" size="0.07 0.025 0.005" pos="0 0 0.005" contype="0"/>
       <geom name="palm_visual" class="visual" type="box" size="0.07 0.025 0.005"
             pos="0 0 0.005" rgba="0.3 0.3 0.3 1"/>
       <site name="tcp" pos="0 0 0.010" size="0.003" group="4"/>

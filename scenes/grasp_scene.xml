@@ -20,7 +20,7 @@
   <!-- timestep params.TIMESTEP (1 ms; see the work-precision benchmark); implicitfast
        integrates joint damping and the Panda's position servos implicitly. Set again at
        assembly from the trial's settings. -->
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100">
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100" noslip_iterations="2">
     <flag multiccd="enable"/>
   </option>
 
@@ -32,9 +32,12 @@
   <default>
     <default class="scene">
       <default class="table">
-        <!-- The table decides its contacts with the object (priority 2): MuJoCo's default
-             stiff contact, friction 0.6 (chosen: laminate). -->
-        <geom type="box" contype="1" conaffinity="10" priority="2" friction="0.6 0.005 0.0001"
+        <!-- The table decides its contacts with the object (priority 2): a stiff contact,
+             time constant 4 ms (twice the 2 ms that a 1 ms step resolves; MuJoCo's 20 ms
+             default lets a 30 g object sink 7 mm under a 10 N push), friction 0.6
+             (chosen: laminate). -->
+        <geom type="box" contype="1" conaffinity="10" priority="2" solref="0.004 1"
+              friction="0.6 0.005 0.0001"
               rgba="0.75 0.72 0.68 1" group="3"/>
       </default>
       <default class="object">
