@@ -46,19 +46,45 @@ def _number(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
 
 
-def _plot_path(value: str | None) -> Path | None:
-    """Checks a --plot path before any work: .png, existing writable folder."""
+def _out_path(flag: str, value: str | None, suffixes: Sequence[str]) -> Path | None:
+    """Checks an output path before any work: suffix, existing writable folder."""
     if value is None:
         return None
     path = Path(value)
-    if path.suffix.lower() != ".png":
-        raise ConfigError(f"--plot {value!r} must end in .png")
+    if path.suffix.lower() not in suffixes:
+        raise ConfigError(f"{flag} {value!r} must end in {' or '.join(suffixes)}")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
-        raise ConfigError(f"--plot {value!r}: folder {str(folder)!r} does not exist")
+        raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
-        raise ConfigError(f"--plot {value!r}: folder {str(folder)!r} is not writable")
+        raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} is not writable")
+    if path.is_dir():
+        raise ConfigError(f"{flag} {value!r} is a folder")
     return path
+
+
+def _plot_path(value: str | None) -> Path | None:
+    """Checks a --plot path before any work: .png, existing writable folder."""
+    return _out_path("--plot", value, (".png",))
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Writes ``text`` to a temporary name beside ``path``, then renames it."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _positive(flag: str, value: float | None, unit: str = "") -> float | None:
+    if value is None:
+        return None
+    if not math.isfinite(value) or value <= 0:
+        raise ConfigError(f"{flag} {value!r} must be a finite number > 0{unit}")
+    return value
 
 
 def _downsample(x: np.ndarray, y: np.ndarray, step: float) -> tuple[list[float], list[float]]:
@@ -151,8 +177,109 @@ def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
+def _trial_object(args: argparse.Namespace) -> Any:
+    from bistable_gripper.objects import SHAPES, catalogue, get_object, parametric_object
+
+    if args.object is not None:
+        for flag, v in (("--shape", args.shape), ("--size-mm", args.size_mm),
+                        ("--material", args.material),
+                        ("--stiffness-n-per-m", args.stiffness_n_per_m),
+                        ("--mass-g", args.mass_g)):
+            if v is not None:
+                raise ConfigError(f"{flag} goes with --shape, not with --object "
+                                  f"{args.object!r}")
+        if args.object not in catalogue():
+            raise InvalidNameError("object", args.object, catalogue())
+        return get_object(args.object)
+    if args.shape is None:
+        raise ConfigError("give --object NAME or --shape {" + ",".join(SHAPES) + "} "
+                          "--size-mm D")
+    if args.shape not in SHAPES:
+        raise InvalidNameError("shape", args.shape, SHAPES)
+    if args.size_mm is None:
+        raise ConfigError(f"--shape {args.shape} needs --size-mm D")
+    _positive("--size-mm", args.size_mm, " [mm]")
+    _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
+    _positive("--mass-g", args.mass_g, " [g]")
+    if args.material is not None and args.material not in MATERIALS:
+        raise InvalidNameError("material", args.material, MATERIALS)
+    return parametric_object(args.shape, args.size_mm * 1e-3, material=args.material,
+                             stiffness_n_per_m=args.stiffness_n_per_m,
+                             mass_kg=None if args.mass_g is None else args.mass_g * 1e-3)
+
+
+def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
+    """Trial settings shared by ``trial`` and ``suite``."""
+    kw: dict[str, Any] = {}
+    if args.timestep_ms is not None:
+        _positive("--timestep-ms", args.timestep_ms, " [ms]")
+        kw["timestep_s"] = args.timestep_ms * 1e-3
+    if args.integrator is not None:
+        kw["integrator"] = args.integrator
+    if args.circuit is not None:
+        kw["circuit_variant"] = args.circuit
+    return kw
+
+
+def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.trial import TrialConfig, run_trial
+
+    _positive("--gap-mm", args.gap_mm, " [mm]")
+    obj = _trial_object(args)
+    if args.seed < 0:
+        raise ConfigError(f"--seed {args.seed} must be >= 0")
+    cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed, record=False,
+                      **_trial_base(args))
+    return run_trial(cfg).to_json()
+
+
+def cmd_objects(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.objects import PAPER_OBJECTS, RIGID_STIFFNESS, SHAPES, catalogue
+
+    objs = []
+    for name, o in catalogue().items():
+        row = o.to_json()
+        row["group"] = "paper" if name in PAPER_OBJECTS else "block"
+        row["description"] = o.description
+        objs.append(row)
+    return {"objects": objs,
+            "parametric": {"shapes": list(SHAPES), "materials": list(MATERIALS),
+                           "rigid_stiffness_n_per_m": RIGID_STIFFNESS}}
+
+
+def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.suite import (
+        SuiteConfig,
+        dumps,
+        progress_bar,
+        run_suite,
+        summary_table,
+    )
+    from bistable_gripper.trial import TrialConfig
+
+    out_path = _out_path("--out", args.out, (".json", ".csv"))
+    for g in args.gap_mm:
+        _positive("--gap-mm", g, " [mm]")
+    for d in args.sizes_mm or ():
+        _positive("--sizes-mm", d, " [mm]")
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    cfg = SuiteConfig(
+        gaps_m=tuple(g * 1e-3 for g in args.gap_mm),
+        sizes_m=None if args.sizes_mm is None else tuple(d * 1e-3 for d in args.sizes_mm),
+        shapes=tuple(args.shapes), materials=tuple(args.materials), workers=workers,
+        backend=args.backend, base=TrialConfig(record=False, **_trial_base(args)))
+    cfg.trials()  # builds every object: bad sizes fail here, before any simulation
+    res = run_suite(cfg, progress=None if args.quiet else progress_bar())
+    print(summary_table(res), file=sys.stderr)
+    if out_path is not None:
+        fmt = "csv" if out_path.suffix.lower() == ".csv" else "json"
+        _write_atomic(out_path, dumps(res, fmt) + ("\n" if fmt == "json" else ""))
+    return res.to_json()
+
+
 def _summary(out: dict[str, Any]) -> str:
-    skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps"}
+    skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps", "rows",
+            "objects", "transitions"}
     return "\n".join(f"{k:28s} {v}" for k, v in out.items() if k not in skip)
 
 
@@ -183,6 +310,52 @@ def build_parser() -> argparse.ArgumentParser:
     bc.add_argument("--plot", metavar="FILE.png", help="write the P-V figure with phases")
     bc.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     bc.set_defaults(func=cmd_bench_chamber)
+
+    def trial_settings(p: argparse.ArgumentParser) -> None:
+        from bistable_gripper.circuit import VARIANTS
+        from bistable_gripper.scene import INTEGRATORS
+
+        p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 1)")
+        p.add_argument("--integrator", choices=list(INTEGRATORS),
+                       help="MuJoCo integrator (default implicitfast)")
+        p.add_argument("--circuit", choices=list(VARIANTS),
+                       help="liquid circuit variant (default tubes)")
+
+    tr = sub.add_parser("trial", help="one grasp trial on the Panda")
+    tr.add_argument("--gap-mm", type=_number, required=True, help="fixture gap [mm]")
+    tr.add_argument("--object", help="a catalogue object (see `objects`)")
+    tr.add_argument("--shape", help="parametric shape: cylinder, box or sphere")
+    tr.add_argument("--size-mm", type=_number, help="parametric object width [mm]")
+    tr.add_argument("--material", help=f"parametric object silicone: {', '.join(MATERIALS)}")
+    tr.add_argument("--stiffness-n-per-m", type=_number,
+                    help="parametric object contact stiffness [N/m]")
+    tr.add_argument("--mass-g", type=_number, help="parametric object mass [g] (default 30)")
+    tr.add_argument("--seed", type=int, default=0, help="seed (placement jitter)")
+    trial_settings(tr)
+    tr.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    tr.set_defaults(func=cmd_trial)
+
+    ob = sub.add_parser("objects", help="the object catalogue")
+    ob.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    ob.set_defaults(func=cmd_objects)
+
+    from bistable_gripper.objects import SHAPES
+
+    su = sub.add_parser("suite", help="size-selectivity suite on a process pool")
+    su.add_argument("--gap-mm", type=_number, nargs="+", default=[40.0, 100.0],
+                    help="fixture gaps [mm]")
+    su.add_argument("--sizes-mm", type=_number, nargs="+",
+                    help="object sizes [mm] (default: 15 sizes around each gap's window)")
+    su.add_argument("--shapes", nargs="+", default=list(SHAPES), help="object shapes")
+    su.add_argument("--materials", nargs="+", default=["rigid", "ecoflex-00-30"],
+                    help=f"rigid or a silicone: {', '.join(MATERIALS)}")
+    su.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    su.add_argument("--backend", default="local", help="local (ray: not yet)")
+    su.add_argument("--out", metavar="FILE.json|FILE.csv", help="write one row per trial")
+    su.add_argument("--quiet", action="store_true", help="no progress bar")
+    trial_settings(su)
+    su.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    su.set_defaults(func=cmd_suite)
     return ap
 
 
@@ -199,6 +372,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if args.json:
         print(json.dumps(out, allow_nan=False))
+    elif args.func is cmd_objects:
+        print(f"{'name':18s} {'shape':8s} {'size mm':>7s} {'height':>6s} {'mass g':>6s} "
+              f"{'k N/m':>7s}  group")
+        for o in out["objects"]:
+            print(f"{o['name']:18s} {o['shape']:8s} {o['size_mm']:7g} {o['height_mm']:6g} "
+                  f"{o['mass_g']:6.1f} {o['stiffness_n_per_m']:7.0f}  {o['group']}")
+        print(f"parametric shapes: {', '.join(out['parametric']['shapes'])}; rigid contact "
+              f"{out['parametric']['rigid_stiffness_n_per_m']:g} N/m")
     else:
         print(_summary(out))
     return 0

@@ -240,11 +240,11 @@ def _paper_objects() -> dict[str, GraspObject]:
                         "100 mm tall, ~35 g; rigid."),
         GraspObject(
             "biscuit-pack", "box", 0.034, 0.060, 0.060, 0.040, friction=0.9,
-            stiffness_n_per_m=BISCUIT_WRAPPER_STIFFNESS, core_size_m=0.026,
+            stiffness_n_per_m=BISCUIT_WRAPPER_STIFFNESS, core_size_m=0.025,
             core_stiffness_n_per_m=RIGID_STIFFNESS,
             description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
-                        "around a firm stack of biscuits (26 mm): the wrapper's 4 mm of slack "
-                        "per side gives like a 300 N/m spring (about 1.2 N over 4 mm, "
+                        "around a firm stack of biscuits (25 mm): the wrapper's 4.5 mm of slack "
+                        "per side gives like a 300 N/m spring (about 1.3 N over 4.5 mm, "
                         "estimated), then the pad meets the rigid stack; 40 g; film on "
                         "silicone ~0.9."),
         GraspObject(

@@ -73,11 +73,13 @@ class HydraulicPlugin:
     The membrane force ``p dV/dx - dE/dx`` is computed from the state at the start of a
     step, so it acts as an explicit spring of stiffness ``k = A^2 / C + d2E/dx2`` (A =
     dV/dx, C the chamber's local compliance). On a 5 g pad against a 1.2e3 N/m wall that
-    is near the explicit limit at 1 ms and rings (measured). With ``implicit_hydraulics``
-    the plugin adds ``h * max(k, 0)`` to the joint's damping each step: MuJoCo integrates
-    damping implicitly, which turns the spring's force at the end of the step,
-    ``F(x_n) - k h v_{n+1}``, into linearly implicit Euler, stable for any step and
-    first-order accurate like the rest of the step.
+    is near the explicit limit at 1 ms. With ``implicit_hydraulics`` the plugin sets the
+    membrane actuator's velocity bias to ``-h * max(k, 0)`` each step (the actuator must
+    be ``general`` with ``biastype="affine"``): implicit integrators differentiate it, so
+    the spring's force at the end of the step, ``F(x_n) - k h v_{n+1}``, is linearly
+    implicit Euler, stable for any step and first-order like the rest of the step. The
+    bias is computed from the same state as the force, so an extra ``mj_forward`` leaves
+    the trajectory bitwise unchanged.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
@@ -117,7 +119,12 @@ class HydraulicPlugin:
         if implicit_hydraulics is None:
             implicit_hydraulics = model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
         self.implicit_hydraulics = bool(implicit_hydraulics)
-        self._base_damping = [float(model.dof_damping[i]) for i in self._dof]
+        if self.implicit_hydraulics:
+            for b, aid in zip(self.bindings, self._act, strict=True):
+                if (model.actuator_biastype[aid] != mujoco.mjtBias.mjBIAS_AFFINE
+                        or model.actuator_gainprm[aid, 0] != 1.0):
+                    raise ModelError(f"actuator {b.actuator!r} must be general with "
+                                     "gainprm 1 and biastype affine for implicit hydraulics")
         self._last_time: float | None = None
         self.steps = 0
         self.samples: list[Sample] = []
@@ -148,7 +155,7 @@ class HydraulicPlugin:
             pressures = self.circuit.evaluate(xs)
         ctrl = data.ctrl
         implicit = self.implicit_hydraulics
-        damping = model.dof_damping
+        bias = model.actuator_biasprm
         circuit = self.circuit
         for i in range(len(xs)):
             law = self._laws[i]
@@ -157,7 +164,7 @@ class HydraulicPlugin:
             f = self._sign[i] * (pressures[i] * area - law.force(x))
             if implicit:
                 k = area * area / circuit.local_compliance(i) + law.stiffness(x)
-                damping[self._dof[i]] = self._base_damping[i] + (self._h * k if k > 0.0 else 0.0)
+                bias[self._act[i], 2] = -self._h * k if k > 0.0 else 0.0
             if not math.isfinite(f):
                 raise DivergenceError(f"chamber {self.bindings[i].name!r} force is {f} at "
                                       f"t={t:.6g} s (x={x:.6g} m); reduce the timestep")

@@ -439,7 +439,8 @@ class GraspTrial:
         elif self.phase is Phase.SETTLE:
             assert self.stop_time is not None
             if state >= GripperState.GRIPPING or t - self.stop_time >= cfg.settle_timeout_s:
-                if not (on_l or on_r):
+                if not (on_l and on_r):
+                    # A pad that cannot reach the object after the snap: nothing to lift.
                     self.phase = Phase.DONE
                     self.outcome = "too_small"
                 else:

@@ -6,7 +6,7 @@
   circuit: a contact chamber at the palm and two gripping chambers on the inner faces of
   two rigid clamping fixtures. This file holds the rigid bodies and joints only; the
   hydraulics (chamber laws, liquid circuit, state machine) run in the gripper plugin
-  (bistable_gripper.plugin), which writes the net membrane forces to the *_membrane motors.
+  (bistable_gripper.plugin), which writes the net membrane forces to the *_membrane actuators.
 
   Frame: the root body "base" is the mounting flange; +z is the approach direction (out of
   the flange, towards the object), x joins the two fixtures (left at -x, right at +x).
@@ -32,7 +32,7 @@
            (bit 8) only, never with each other or with the arm. -->
       <geom contype="4" conaffinity="0" condim="4"/>
       <joint type="slide" limited="true"/>
-      <motor ctrllimited="false"/>
+      <general ctrllimited="false"/>
       <default class="visual">
         <geom group="2" contype="0" conaffinity="0" density="0"/>
       </default>
@@ -144,10 +144,15 @@
   </worldbody>
 
   <actuator>
-    <!-- Net membrane force p dV/dx - dE/dx [N], written by the gripper plugin each step. -->
-    <motor name="left_membrane" joint="left_pad_joint" gear="1"/>
-    <motor name="right_membrane" joint="right_pad_joint" gear="1"/>
-    <motor name="contact_membrane" joint="contact_pad_joint" gear="1"/>
+    <!-- Net membrane force p dV/dx - dE/dx [N] (ctrl), written by the gripper plugin each
+         step; the affine velocity bias carries the membrane's hydraulic stiffness into
+         the implicit integrator (bistable_gripper.plugin). -->
+    <general name="left_membrane" joint="left_pad_joint" gainprm="1" biastype="affine"
+             biasprm="0 0 0"/>
+    <general name="right_membrane" joint="right_pad_joint" gainprm="1" biastype="affine"
+             biasprm="0 0 0"/>
+    <general name="contact_membrane" joint="contact_pad_joint" gainprm="1" biastype="affine"
+             biasprm="0 0 0"/>
   </actuator>
 
   <keyframe>

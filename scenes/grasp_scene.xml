@@ -20,9 +20,9 @@
   <!-- timestep params.TIMESTEP (1 ms; see the work-precision benchmark); implicitfast
        integrates joint damping and the Panda's position servos implicitly. Set again at
        assembly from the trial's settings. -->
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100" noslip_iterations="2">
-    <flag multiccd="enable"/>
-  </option>
+  <!-- Elliptic friction cones with impratio 100: a pinched object is held by friction
+       alone, and pyramidal cones let it creep down the pads (measured). -->
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100"/>
 
   <visual>
     <global azimuth="150" elevation="-25"/>
@@ -44,7 +44,7 @@
         <!-- Switched off until placed (contype/conaffinity 0). priority 1 over the gripper's
              geoms, so the object's solref (its contact stiffness) and friction apply
              against pads and fixtures. condim 4: torsional friction, see the pads. -->
-        <geom contype="0" conaffinity="0" priority="1" condim="3" group="3" density="0"
+        <geom contype="0" conaffinity="0" priority="1" condim="4" group="3" density="0"
               rgba="0.85 0.3 0.3 1"/>
       </default>
     </default>

@@ -66,8 +66,10 @@
   </worldbody>
 
   <actuator>
-    <!-- Net membrane force p dV/dx - dE/dx [N], written by the plugin each step. -->
-    <motor name="membrane_force" joint="membrane_pad_joint" gear="1"/>
+    <!-- Net membrane force p dV/dx - dE/dx [N] (ctrl), written by the plugin each step; the
+         affine velocity bias carries the hydraulic stiffness into the implicit step. -->
+    <general name="membrane_force" joint="membrane_pad_joint" gainprm="1" biastype="affine"
+             biasprm="0 0 0"/>
   </actuator>
 
   <keyframe>

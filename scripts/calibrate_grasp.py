@@ -1,0 +1,86 @@
+"""Fits the grasp trials' one free parameter and prints the fit and the predictions.
+
+Fitted (one parameter, one figure):
+  - params.TRIAL_AIR_FRACTION, the air left in each chamber of the arm-mounted module
+    (paper §III-D: "air could not be fully purged", the reason its grasp pressures sit
+    below the bench's), to FACTS.md's "about 6 kPa for stiff objects": the mean hold
+    pressure of the four stiff paper objects (centrifuge-tube, effervescent-tube,
+    black-box, fish-oil-bottle) is brought to 6.0 kPa by bisection.
+Predicted (not fitted, printed for the README): each stiff object's hold pressure, the
+biscuit pack's (~4 kPa) and the paper cup's (very low), and the snap durations.
+
+Usage: python scripts/calibrate_grasp.py [--target-kpa 6.0] [--tol-kpa 0.02]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+from bistable_gripper.objects import PAPER_OBJECTS
+from bistable_gripper.trial import TrialConfig, run_trial
+
+STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
+GAP = {"centrifuge-tube": 0.04, "effervescent-tube": 0.04, "biscuit-pack": 0.04,
+       "black-box": 0.10, "paper-cup": 0.10, "fish-oil-bottle": 0.10}
+
+
+def _trial(args: tuple[str, float]) -> tuple[str, str, float | None, float | None]:
+    name, air = args
+    r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=GAP[name], air_fraction=air,
+                              record=False))
+    hold = None if r.hold_pressure_pa is None else r.hold_pressure_pa / 1e3
+    return name, r.outcome, hold, r.snap_duration_s
+
+
+def run_all(pool: ProcessPoolExecutor, air: float,
+            names: tuple[str, ...]) -> dict[str, tuple[str, float | None, float | None]]:
+    return {n: (o, h, s) for n, o, h, s in pool.map(_trial, [(n, air) for n in names])}
+
+
+def mean_stiff(res: dict[str, tuple[str, float | None, float | None]]) -> float:
+    holds = [res[n][1] for n in STIFF]
+    if any(h is None for h in holds):
+        raise SystemExit(f"a stiff object was not held: {res}")
+    return sum(h for h in holds if h is not None) / len(holds)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--target-kpa", type=float, default=6.0)
+    ap.add_argument("--tol-kpa", type=float, default=0.02)
+    args = ap.parse_args()
+    lo, hi = 0.0, 0.4
+    with ProcessPoolExecutor() as pool:
+        f_lo = mean_stiff(run_all(pool, lo, STIFF)) - args.target_kpa
+        f_hi = mean_stiff(run_all(pool, hi, STIFF)) - args.target_kpa
+        print(f"air 0.000: mean stiff hold {f_lo + args.target_kpa:.3f} kPa")
+        print(f"air {hi:.3f}: mean stiff hold {f_hi + args.target_kpa:.3f} kPa")
+        if f_lo * f_hi > 0:
+            raise SystemExit("the target is not bracketed by air fractions 0 and 0.4")
+        mid = lo
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            f = mean_stiff(run_all(pool, mid, STIFF)) - args.target_kpa
+            print(f"air {mid:.4f}: mean stiff hold {f + args.target_kpa:.3f} kPa")
+            if abs(f) < args.tol_kpa:
+                break
+            if f * f_lo > 0:
+                lo, f_lo = mid, f
+            else:
+                hi = mid
+        air = round(mid, 3)
+        print(f"\nfitted TRIAL_AIR_FRACTION = {air} (target mean {args.target_kpa} kPa)\n")
+        res = run_all(pool, air, tuple(PAPER_OBJECTS))
+    print(f"{'object':18s} {'outcome':10s} {'hold kPa':>9s} {'snap s':>7s}  role")
+    for name, (outcome, hold, snap) in res.items():
+        role = "fitted (mean)" if name in STIFF else "predicted"
+        print(f"{name:18s} {outcome:10s} {hold if hold is not None else float('nan'):9.2f} "
+              f"{snap if snap is not None else float('nan'):7.3f}  {role}")
+    print(f"mean of the stiff objects: {mean_stiff(res):.3f} kPa")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
