@@ -10,8 +10,9 @@ them (`JointTrajectory`). Nothing here runs per physics step.
 from __future__ import annotations
 
 import bisect
+import itertools
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, TypeAlias
 
 import mink
 import mujoco
@@ -20,6 +21,8 @@ import numpy as np
 from bistable_gripper.exceptions import ConfigError, ModelError
 
 __all__ = ["GRASP_ROTATION", "ArmIK", "JointTrajectory"]
+
+Vector: TypeAlias = Sequence[float] | np.ndarray
 
 #: TCP orientation for a top-down grasp: gripper z (approach) along world -z, gripper x
 #: (the fixtures' axis) along world -y. Columns are the gripper axes in world.
@@ -51,7 +54,7 @@ class ArmIK:
         max_iterations: Iteration budget per waypoint.
     """
 
-    def __init__(self, arm_spec: mujoco.MjSpec, posture: Sequence[float],
+    def __init__(self, arm_spec: mujoco.MjSpec, posture: Vector,
                  position_tol_m: float = 1e-5, orientation_tol_rad: float = 1e-4,
                  max_iterations: int = 300) -> None:
         body = arm_spec.body("attachment")
@@ -71,13 +74,13 @@ class ArmIK:
         self.max_iterations = max_iterations
         self.iterations_total = 0
 
-    def tcp_pose(self, q: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    def tcp_pose(self, q: Vector) -> tuple[np.ndarray, np.ndarray]:
         """TCP position [m] and rotation matrix at joint angles ``q``."""
         self.configuration.update(np.asarray(q, dtype=float))
         T = self.configuration.get_transform_frame_to_world("tcp", "site")
         return T.translation(), T.rotation().as_matrix()
 
-    def solve(self, position: Sequence[float], q_init: Sequence[float],
+    def solve(self, position: Vector, q_init: Vector,
               rotation: np.ndarray = GRASP_ROTATION) -> IKSolution:
         """Joint angles putting the TCP at ``position`` with ``rotation``.
 
@@ -107,7 +110,7 @@ class ArmIK:
             f"(position error {np.linalg.norm(err[:3]) * 1e3:.3g} mm after "
             f"{self.max_iterations} iterations); the target is out of the Panda's reach")
 
-    def line(self, start: Sequence[float], end: Sequence[float], q_init: Sequence[float],
+    def line(self, start: Vector, end: Vector, q_init: Vector,
              step_m: float = 0.01) -> list[np.ndarray]:
         """Joint waypoints along the straight TCP segment start → end (end included)."""
         a = np.asarray(start, dtype=float)
@@ -132,7 +135,7 @@ class JointTrajectory:
     def __init__(self, times_s: Sequence[float], knots: Sequence[np.ndarray]) -> None:
         if len(times_s) != len(knots) or not times_s:
             raise ConfigError("a trajectory needs one joint vector per knot time")
-        if any(b <= a for a, b in zip(times_s, times_s[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(times_s)):
             raise ConfigError("trajectory knot times must increase strictly")
         self.times = list(map(float, times_s))
         self.knots = [np.asarray(k, dtype=float) for k in knots]

@@ -143,7 +143,8 @@ class GraspObject:
         check_finite("friction", self.friction, positive=True)
         k = check_finite("stiffness_n_per_m", self.stiffness_n_per_m, positive=True, unit="N/m")
         if k > 1e6:
-            raise ConfigError(f"stiffness={k:g} N/m is beyond 1e6 N/m (rigid is {RIGID_STIFFNESS:.0f})")
+            raise ConfigError(f"stiffness={k:g} N/m is beyond 1e6 N/m (rigid is "
+                              f"{RIGID_STIFFNESS:.0f})")
         if self.material is not None and self.material not in MATERIALS:
             raise InvalidNameError("material", self.material, MATERIALS)
         if (self.core_size_m is None) != (self.core_stiffness_n_per_m is None):
@@ -153,6 +154,7 @@ class GraspObject:
             if core >= self.size_m:
                 raise ConfigError(f"core_size_m={core * 1e3:g} mm must be smaller than "
                                   f"size_m={self.size_m * 1e3:g} mm")
+            assert self.core_stiffness_n_per_m is not None
             check_finite("core_stiffness_n_per_m", self.core_stiffness_n_per_m, positive=True)
         if self.axial_stiffness_n_per_m is not None:
             if self.core_size_m is not None:

@@ -135,4 +135,4 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # Trapped air per chamber cavity in the arm-mounted module [-]. The paper (§III-D) reports
 # lower pressures than on the bench because air could not be fully purged. fitted:
 # scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects.
-TRIAL_AIR_FRACTION = 0.166
+TRIAL_AIR_FRACTION = 0.128

@@ -67,6 +67,9 @@ _PAD_RADIUS = 0.006  # [m] capsule radius of a gripping pad (models/bistable_gri
 _PAD_TOP = 0.006  # [m] depth of the pad strip's upper end below the palm (chosen).
 _PAD_TIP_CLEARANCE = 0.012  # [m] pad strip ends this far above the fixture tip (chosen).
 
+_OBJECT_GEOM_FIELDS = ("geom_size", "geom_rbound", "geom_aabb", "geom_pos", "geom_contype",
+                       "geom_conaffinity", "geom_friction", "geom_solref", "geom_solimp")
+
 # Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
 _ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
 
@@ -245,6 +248,19 @@ class GraspScene:
             self.model = spec.compile()
         except ValueError as exc:
             raise ModelError(f"the grasp scene does not compile: {exc}") from None
+        self._resolve()
+        # Rebuild the "home" keyframe for the combined model (the attached models' keys
+        # were dropped): its layout is known only after a first compile.
+        home = self._build_home()
+        ctrl = np.zeros(self.model.nu)
+        ctrl[self.arm_act] = PANDA_HOME
+        spec.add_key(name="home", qpos=home.tolist(), ctrl=ctrl.tolist())
+        self.model = spec.compile()
+        self._resolve()
+        self._home_qpos = self._build_home()
+
+    def _resolve(self) -> None:
+        """Resolves every name the trial uses to an id, once per compiled model."""
         m = self.model
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(m)
@@ -282,7 +298,11 @@ class GraspScene:
         self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.table_top_z = 0.0
         self.object: GraspObject | None = None
-        self._home_qpos = self._build_home()
+        # Compiled values of the object geoms, restored before each placement so a reused
+        # model equals a freshly compiled one.
+        gids = [*self.object_geoms.values(), *self.core_geoms.values()]
+        self._geom_defaults = {f: getattr(m, f)[gids].copy() for f in _OBJECT_GEOM_FIELDS}
+        self._gids = gids
 
     def _id(self, kind: mujoco.mjtObj, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -317,11 +337,10 @@ class GraspScene:
             offset_xy_m: Placement offset from `OBJECT_XY` [m].
         """
         m = self.model
-        for s in SHAPES:
-            for gid in (self.object_geoms[s], self.core_geoms[s]):
-                m.geom_contype[gid] = 0
-                m.geom_conaffinity[gid] = 0
-                m.geom_rgba[gid, 3] = 0.0
+        for f, values in self._geom_defaults.items():
+            getattr(m, f)[self._gids] = values
+        for gid in self._gids:
+            m.geom_rgba[gid, 3] = 0.0
         half_h = 0.5 * obj.height_m
         pads = 32 if obj.shape == "sphere" else 16
         split = obj.axial_stiffness_n_per_m is not None

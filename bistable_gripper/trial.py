@@ -178,6 +178,7 @@ class TrialResult(NamedTuple):
     peak_pressure_pa: float
     hold_pressure_pa: float | None
     grip_force_n: float | None  # Mean normal force per gripping pad during the hold.
+    hold_duration_s: float  # How long the object was held at the top [s].
     volume_error_rel: float
     sim_time_s: float
     wall_time_s: float
@@ -201,12 +202,14 @@ class TrialResult(NamedTuple):
             "grasped": self.grasped,
             "triggered": self.triggered,
             "lift_height_mm": round(self.lift_height_m * 1e3, 4),
-            "trigger_time_s": None if self.trigger_time_s is None else round(self.trigger_time_s, 6),
+            "trigger_time_s": (None if self.trigger_time_s is None
+                               else round(self.trigger_time_s, 6)),
             "snap_duration_s": (None if self.snap_duration_s is None
                                 else round(self.snap_duration_s, 6)),
             "peak_pressure_kpa": kpa(self.peak_pressure_pa),
             "hold_pressure_kpa": kpa(self.hold_pressure_pa),
             "grip_force_n": None if self.grip_force_n is None else round(self.grip_force_n, 6),
+            "hold_duration_s": round(self.hold_duration_s, 6),
             "volume_error_rel": self.volume_error_rel,
             "sim_time_s": round(self.sim_time_s, 6),
             "wall_time_s": round(self.wall_time_s, 4),
@@ -374,7 +377,7 @@ class GraspTrial:
 
     def _pads_on_object(self) -> tuple[bool, bool]:
         for k in (0, 1):
-            f = self.pad_force[k]
+            f = float(self.pad_force[k])
             if self._pad_on[k]:
                 self._pad_on[k] = f > PAD_CONTACT_OFF
             else:
@@ -424,7 +427,7 @@ class GraspTrial:
         lift = q[sc.object_qadr + 2] - self.obj_z0
         state = self.machine.update(d.time, contact_push=push, grip_travel=closure,
                                     grip_speed=speed, object_lift_m=lift,
-                                    object_in_contact=on_l and on_r)
+                                    object_in_contact=bool(on_l and on_r))
         t = d.time
         if self.phase is Phase.DESCEND:
             if push >= TRIGGER_PUSH:
@@ -535,7 +538,9 @@ class GraspTrial:
         return TrialResult(
             self.config, self.outcome, self.triggered, max(lift, 0.0),
             trig if trig is not None else (transitions[0][0] if transitions else None),
-            snap, self.peak_pressure, hold_p, hold_f, self.circuit.max_volume_error_rel,
+            snap, self.peak_pressure, hold_p, hold_f,
+            0.0 if self.hold_start is None else float(d.time) - self.hold_start,
+            self.circuit.max_volume_error_rel,
             float(d.time), wall, self.steps, (), transitions, series)
 
 

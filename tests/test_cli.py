@@ -79,3 +79,106 @@ def test_bad_plot_path(tmp_path: Path, plot: str) -> None:
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+TRIAL_FIELDS = ("outcome", "grasped", "triggered", "lift_height_mm", "trigger_time_s",
+                "snap_duration_s", "peak_pressure_kpa", "hold_pressure_kpa", "volume_error_rel",
+                "sim_time_s", "wall_time_s", "steps", "gap_mm", "object", "warnings")
+
+
+def test_trial_json_follows_the_contract() -> None:
+    r = run("trial", "--gap-mm", "40", "--object", "effervescent-tube", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for key in TRIAL_FIELDS:
+        assert key in out, key
+    assert out["outcome"] == "grasped" and out["grasped"] is True
+    assert set(out["object"]) >= {"name", "shape", "size_mm", "stiffness_n_per_m", "mass_g"}
+    assert out["object"]["name"] == "effervescent-tube" and out["gap_mm"] == 40.0
+    assert out["warnings"] == [] and out["volume_error_rel"] <= 1e-9
+
+
+def test_parametric_trial_reports_why_not() -> None:
+    r = run("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "45", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["outcome"] == "too_large" and out["grasped"] is False
+    assert out["object"]["shape"] == "box" and out["object"]["size_mm"] == 45.0
+
+
+def test_objects_json_lists_the_catalogue() -> None:
+    r = run("objects", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    names = [o["name"] for o in out["objects"]]
+    assert names[:6] == ["centrifuge-tube", "effervescent-tube", "biscuit-pack", "black-box",
+                         "paper-cup", "fish-oil-bottle"]
+    assert all(o["description"] for o in out["objects"])
+    assert out["parametric"]["shapes"] == ["cylinder", "box", "sphere"]
+
+
+@pytest.mark.parametrize("suffix", [".json", ".csv"])
+def test_suite_out_file_and_summary(tmp_path: Path, suffix: str) -> None:
+    out = tmp_path / f"suite{suffix}"
+    r = run("suite", "--gap-mm", "40", "--sizes-mm", "16", "30", "44", "--shapes", "box",
+            "--materials", "rigid", "--workers", "2", "--out", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout)
+    assert res["trials"] == 3
+    assert [row["outcome"] for row in res["rows"]] == ["too_small", "grasped", "too_large"]
+    assert "lower edge" in r.stderr and "3 trials on 2 worker(s)" in r.stderr
+    text = out.read_text()
+    if suffix == ".csv":
+        lines = text.strip().splitlines()
+        assert lines[0].startswith("gap_mm,shape,material,size_mm,outcome") and len(lines) == 4
+    else:
+        assert json.loads(text)["rows"] == res["rows"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]  # no temporary left
+
+
+BAD_TRIAL = [
+    (("trial", "--gap-mm", "40", "--object", "teacup"), "teacup", "centrifuge-tube"),
+    (("trial", "--gap-mm", "40", "--shape", "cone", "--size-mm", "30"), "cone", "cylinder"),
+    (("trial", "--gap-mm", "40", "--shape", "box"), "--size-mm", "--size-mm"),
+    (("trial", "--gap-mm", "40"), "--object", "cylinder"),
+    (("trial", "--gap-mm", "0", "--object", "paper-cup"), "0", "> 0"),
+    (("trial", "--gap-mm", "300", "--object", "paper-cup"), "300", "[25, 150]"),
+    (("trial", "--gap-mm", "nan", "--object", "paper-cup"), "nan", "finite"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "-3"), "-3", "> 0"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "300"), "300", "[5, 200]"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--mass-g", "5000"),
+     "5000", "at most 2000"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--material", "wood"),
+     "wood", "ecoflex-00-30"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--stiffness-n-per-m",
+      "inf"), "inf", "finite"),
+    (("trial", "--gap-mm", "40", "--object", "paper-cup", "--timestep-ms", "0"), "0", "> 0"),
+    (("trial", "--gap-mm", "40", "--object", "paper-cup", "--integrator", "verlet"), "verlet",
+     "implicitfast"),
+    (("suite", "--shapes", "cone"), "cone", "cylinder"),
+    (("suite", "--materials", "steel"), "steel", "rigid"),
+    (("suite", "--workers", "0"), "0", ">= 1"),
+    (("suite", "--backend", "ray"), "ray", "local"),
+    (("suite", "--sizes-mm", "nan"), "nan", "finite"),
+]
+
+
+@pytest.mark.parametrize(("args", "value", "choices"), BAD_TRIAL)
+def test_bad_trial_and_suite_input(tmp_path: Path, args: tuple[str, ...], value: str,
+                                   choices: str) -> None:
+    out = tmp_path / "out.json"
+    extra = ("--out", str(out)) if args[0] == "suite" else ()
+    r = run(*args, *extra)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert value in lines[0] and choices in lines[0], lines[0]
+    assert "Traceback" not in r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("path", ["out.txt", "missing/out.json"])
+def test_bad_suite_out_path(tmp_path: Path, path: str) -> None:
+    r = run("suite", "--out", str(tmp_path / path))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []

@@ -20,7 +20,9 @@ XML = """
       <geom type="sphere" size="0.005" mass="0.005" contype="0" conaffinity="0"/>
     </body>
   </worldbody>
-  <actuator><general name="membrane_force" joint="pad_joint" gainprm="1" biastype="affine"/></actuator>
+  <actuator>
+    <general name="membrane_force" joint="pad_joint" gainprm="1" biastype="affine"/>
+  </actuator>
 </mujoco>
 """
 

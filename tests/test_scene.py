@@ -1,0 +1,108 @@
+"""Gripper MJCF, scene assembly on Menagerie's Panda, runtime object placement."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.objects import get_object, parametric_object
+from bistable_gripper.scene import (
+    GRIPPER_XML,
+    GraspScene,
+    gripper_layout,
+    gripper_spec,
+)
+
+
+def test_gripper_model_alone_follows_menagerie_conventions() -> None:
+    model = mujoco.MjModel.from_xml_path(str(GRIPPER_XML))
+    names = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(model.njnt)}
+    assert names == {"contact_pad_joint", "left_chamber_joint", "left_pad_joint",
+                     "right_chamber_joint", "right_pad_joint"}
+    for j in range(model.njnt):  # joints are named <body>_joint
+        body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.jnt_bodyid[j])
+        assert mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) == f"{body}_joint"
+    assert model.nkey == 1 and mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_KEY, 0) == "home"
+    for g in range(model.ngeom):  # visual geoms never collide, collision geoms are group 3
+        if model.geom_group[g] == 2:
+            assert model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    assert data.qpos[model.jnt_qposadr[0]] == pytest.approx(0.012)  # primed contact chamber
+
+
+@pytest.mark.parametrize("gap", [0.040, 0.100])
+def test_layout_puts_the_fixture_faces_at_the_gap(gap: float) -> None:
+    model = gripper_spec(gap).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    faces = []
+    for side in ("left", "right"):
+        g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{side}_fixture")
+        faces.append(abs(data.geom_xpos[g][0]) - model.geom_size[g][0])
+    assert faces == pytest.approx([gap / 2, gap / 2], abs=1e-12)
+
+
+@pytest.mark.parametrize("gap", [0.0, 0.01, 0.2, float("nan")])
+def test_gap_out_of_range(gap: float) -> None:
+    with pytest.raises(ConfigError, match="gap"):
+        gripper_layout(gap)
+
+
+@pytest.fixture(scope="module")
+def scene40() -> GraspScene:
+    return GraspScene(0.040)
+
+
+def test_headless_scene_builds_no_visual_meshes(scene40: GraspScene) -> None:
+    m = scene40.model
+    for g in range(m.ngeom):
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+            assert m.geom_group[g] == 3  # only the Panda's collision meshes remain
+    assert m.nmesh == sum(m.geom_type == mujoco.mjtGeom.mjGEOM_MESH)
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_AUTORESET
+
+
+def test_visual_scene_keeps_the_meshes() -> None:
+    headless, visual = GraspScene(0.04), GraspScene(0.04, visual=True)
+    assert visual.model.nmesh > headless.model.nmesh
+
+
+def test_home_keyframe_of_the_combined_model(scene40: GraspScene) -> None:
+    scene40.place(get_object("centrifuge-tube"))
+    m = scene40.model
+    assert m.nkey == 1
+    np.testing.assert_array_equal(m.key_qpos[0], scene40.home_qpos)
+
+
+def test_runtime_placement_equals_a_fresh_compile() -> None:
+    obj = parametric_object("box", 0.031, material="ecoflex-00-30", mass_kg=0.07)
+    reused = GraspScene(0.040)
+    reused.place(parametric_object("sphere", 0.022))  # something else first
+    reused.place(obj)
+    fresh = GraspScene(0.040)
+    fresh.place(obj)
+    for field in ("geom_size", "geom_rbound", "geom_solref", "geom_conaffinity", "body_mass",
+                  "body_inertia", "body_invweight0", "dof_invweight0", "body_subtreemass"):
+        np.testing.assert_allclose(getattr(reused.model, field), getattr(fresh.model, field),
+                                   rtol=1e-12, atol=0, err_msg=field)
+    for sc in (reused, fresh):
+        mujoco.mj_forward(sc.model, sc.data)
+    np.testing.assert_allclose(reused.data.qacc, fresh.data.qacc, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("gap", [0.040, 0.100])
+def test_scene_runs_one_second_of_random_control_without_warnings(gap: float) -> None:
+    """Menagerie's model test: compile, then step 1 s under random controls."""
+    sc = GraspScene(gap)
+    sc.place(parametric_object("cylinder", gap - 0.01))
+    m, d = sc.model, sc.data
+    rng = np.random.default_rng(0)
+    home = d.ctrl.copy()
+    for _ in range(1000):
+        d.ctrl[:] = home + rng.normal(0.0, 0.05, m.nu)  # arm targets [rad], membranes [N]
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()

@@ -1,0 +1,129 @@
+"""Grasp trials on the Panda: the paper's six objects, stiffness adaptation, payload.
+
+Figures from FACTS.md "Grasping experiments": all six objects grasped with their group's
+gap; hold pressure ~6 kPa for stiff objects (mean fitted, scripts/calibrate_grasp.py; each
+one a prediction), ~4 kPa for the biscuit pack and very low for the paper cup
+(predictions); snap within about a second, the paper cup slower.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+
+import mujoco
+import pytest
+
+from bistable_gripper.objects import PAPER_OBJECTS, get_object, parametric_object
+from bistable_gripper.trial import TrialConfig, TrialResult, run_trial
+
+GAP = {"centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
+       "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
+STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
+KPA = 1e3
+
+
+def _paper(name: str) -> TrialResult:
+    return run_trial(TrialConfig(obj=get_object(name), gap_m=GAP[name]))
+
+
+@pytest.fixture(scope="module")
+def paper() -> dict[str, TrialResult]:
+    with ProcessPoolExecutor(2) as pool:
+        return dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
+
+
+@pytest.mark.parametrize("name", list(PAPER_OBJECTS))
+def test_paper_object_is_grasped_lifted_and_held(paper: dict[str, TrialResult],
+                                                 name: str) -> None:
+    r = paper[name]
+    assert r.outcome == "grasped", r.to_json()
+    assert r.lift_height_m >= 0.090
+    assert r.hold_duration_s >= 2.0 - 1e-9
+    assert r.triggered and r.trigger_time_s is not None
+
+
+@pytest.mark.parametrize("name", STIFF)
+def test_stiff_objects_hold_about_6_kpa(paper: dict[str, TrialResult], name: str) -> None:
+    assert paper[name].hold_pressure_pa / KPA == pytest.approx(6.0, abs=1.5)
+
+
+def test_biscuit_pack_and_paper_cup_hold_less(paper: dict[str, TrialResult]) -> None:
+    biscuit = paper["biscuit-pack"].hold_pressure_pa
+    cup = paper["paper-cup"].hold_pressure_pa
+    assert biscuit is not None and cup is not None
+    assert biscuit / KPA == pytest.approx(4.0, abs=1.0)
+    assert cup / KPA < 2.0 and cup < biscuit
+
+
+def test_snap_durations(paper: dict[str, TrialResult]) -> None:
+    stiff = [paper[n].snap_duration_s for n in STIFF]
+    assert all(s is not None and s < 1.0 for s in stiff)
+    cup = paper["paper-cup"].snap_duration_s
+    assert cup is not None and cup > max(s for s in stiff if s is not None)
+
+
+def test_invariants_in_every_paper_trial(paper: dict[str, TrialResult]) -> None:
+    for r in paper.values():
+        assert r.volume_error_rel <= 1e-9
+        assert r.warnings == ()
+        assert r.series is not None and len(r.series.time_s) == r.steps + 1
+        assert math.isfinite(r.peak_pressure_pa)
+
+
+def test_time_series_on_the_result(paper: dict[str, TrialResult]) -> None:
+    s = paper["centrifuge-tube"].series
+    assert s is not None
+    n = len(s.time_s)
+    assert s.chamber_pressure_pa.shape == (n, 3) and s.membrane_x_m.shape == (n, 3)
+    assert s.chamber_volume_m3.shape == (n, 3) and s.state.shape == (n,)
+    # The contact chamber starts primed (snapped, 12 mm) and ends pushed in.
+    assert s.membrane_x_m[0, 2] == pytest.approx(0.012)
+    assert s.membrane_x_m[-1, 2] < 0.004
+    assert s.state.max() == 4  # HOLD reached
+
+
+def test_autoreset_is_disabled() -> None:
+    from bistable_gripper.scene import GraspScene
+
+    assert GraspScene(0.04).model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_AUTORESET
+
+
+def _tube_with(k: float) -> TrialResult:
+    obj = get_object("centrifuge-tube").with_stiffness(k)
+    return run_trial(TrialConfig(obj=obj, gap_m=0.04, record=False))
+
+
+def test_stiffness_adaptation_comes_from_the_mechanics() -> None:
+    """Same object, same name, only its contact stiffness changed: the pressure follows."""
+    stiffness = (5000.0, 2000.0, 800.0)
+    with ProcessPoolExecutor(2) as pool:
+        runs = list(pool.map(_tube_with, stiffness))
+    assert {r.config.obj.name for r in runs} == {"centrifuge-tube"}
+    assert all(r.outcome == "grasped" for r in runs), [r.outcome for r in runs]
+    p = [r.hold_pressure_pa for r in runs]
+    assert all(v is not None for v in p)
+    assert p[0] > p[1] > p[2]  # softer: the pads travel on, less volume left to pressurise
+    assert p[0] - p[2] > 1.0 * KPA
+
+
+def _outcome_for_mass(mass: float) -> TrialResult:
+    obj = parametric_object("cylinder", 0.030, mass_kg=mass)
+    return run_trial(TrialConfig(obj=obj, gap_m=0.040, record=False))
+
+
+def test_payload_limit_matches_friction_times_grip_force() -> None:
+    light = _outcome_for_mass(0.03)
+    assert light.outcome == "grasped" and light.grip_force_n is not None
+    mu = light.config.obj.friction  # the object's geom has priority: its friction applies
+    predicted = 2.0 * mu * light.grip_force_n / 9.81  # [kg], two pads
+    lo, hi = 0.03, 2.0 * predicted
+    assert _outcome_for_mass(hi).outcome == "slipped"
+    for _ in range(5):  # bisect to ~1/32 of the bracket
+        mid = 0.5 * (lo + hi)
+        if _outcome_for_mass(mid).outcome == "grasped":
+            lo = mid
+        else:
+            hi = mid
+    limit = 0.5 * (lo + hi)
+    assert limit == pytest.approx(predicted, rel=0.20), (limit, predicted)
