@@ -25,17 +25,38 @@ from bistable_gripper.exceptions import (
     ModelError,
 )
 from bistable_gripper.materials import MATERIALS, Material, get_material
+from bistable_gripper.motion import ArmIK, JointTrajectory
+from bistable_gripper.objects import (
+    PAPER_OBJECTS,
+    GraspObject,
+    catalogue,
+    get_object,
+    parametric_object,
+)
 from bistable_gripper.plugin import ChamberBinding, ControlDispatcher, HydraulicPlugin
 from bistable_gripper.pvcurve import PVCurve, pv_curve
+from bistable_gripper.scene import GraspScene, assemble, gripper_layout
 from bistable_gripper.statemachine import (
     BistableStateMachine,
     GripperState,
     Schmitt,
     StateThresholds,
 )
+from bistable_gripper.suite import SuiteConfig, SuiteResult, WindowEdges, run_suite
+from bistable_gripper.trial import (
+    OUTCOMES,
+    GraspTrial,
+    TrialConfig,
+    TrialResult,
+    TrialSeries,
+    run_trial,
+)
 
 __all__ = [
     "MATERIALS",
+    "OUTCOMES",
+    "PAPER_OBJECTS",
+    "ArmIK",
     "BeamSegment",
     "BenchConfig",
     "BenchResult",
@@ -49,26 +70,43 @@ __all__ = [
     "ControlDispatcher",
     "DivergenceError",
     "FixtureBeam",
+    "GraspObject",
+    "GraspScene",
+    "GraspTrial",
     "GripperState",
     "HydraulicPlugin",
     "InvalidNameError",
+    "JointTrajectory",
     "LiquidCircuit",
     "Material",
     "ModelError",
     "PVCurve",
     "Schmitt",
     "StateThresholds",
+    "SuiteConfig",
+    "SuiteResult",
     "TemplateChamberLaw",
+    "TrialConfig",
+    "TrialResult",
+    "TrialSeries",
+    "WindowEdges",
+    "assemble",
     "block_stiffness",
+    "catalogue",
     "chamber_geometry",
     "default_fixture_beam",
     "direct_solref",
     "effective_mass",
     "get_material",
+    "get_object",
+    "gripper_layout",
     "hagen_poiseuille",
     "make_law",
+    "parametric_object",
     "pv_curve",
     "rectangular_second_moment",
     "run_bench",
+    "run_suite",
+    "run_trial",
     "series_stiffness",
 ]
