@@ -25,6 +25,7 @@ import enum
 import math
 import platform
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -259,10 +260,13 @@ class GraspTrial:
         scene: A compiled scene for ``config.gap_m`` to reuse, or None to take the
             process's cached one.
         ik: An IK solver to reuse, or None for the process's cached one.
+        observer: Called as ``observer(trial)`` after every physics step (and once after
+            construction), e.g. a recorder; it must not change the simulation's state.
     """
 
     def __init__(self, config: TrialConfig, scene: GraspScene | None = None,
-                 ik: ArmIK | None = None) -> None:
+                 ik: ArmIK | None = None,
+                 observer: Callable[[GraspTrial], None] | None = None) -> None:
         self.config = cfg = config
         self.scene = scene if scene is not None else _WORKSPACE.scene(cfg)
         self.ik = ik if ik is not None else _WORKSPACE.arm_ik()
@@ -336,7 +340,10 @@ class GraspTrial:
                            for part in ("", "_upper", "_lower")}
         self._pad_geoms[gg["contact_pad"]] = 2
         self._rigid_geoms = {gg["left_fixture"], gg["right_fixture"], gg["palm"]}
+        self.observer = observer
         self._log()
+        if observer is not None:
+            observer(self)
 
     # -- Measurements -------------------------------------------------------------------
     def _contacts(self) -> None:
@@ -464,6 +471,8 @@ class GraspTrial:
             self.phase = Phase.DONE
             self.outcome = "slipped"
         self._log()
+        if self.observer is not None:
+            self.observer(self)
         return self.phase
 
     def _stop(self, t: float, phase: Phase) -> None:
@@ -544,7 +553,8 @@ class GraspTrial:
             float(d.time), wall, self.steps, (), transitions, series)
 
 
-def run_trial(config: TrialConfig, scene: GraspScene | None = None) -> TrialResult:
+def run_trial(config: TrialConfig, scene: GraspScene | None = None,
+              observer: Callable[[GraspTrial], None] | None = None) -> TrialResult:
     """Runs one grasp trial; a pure function of ``config`` (the scene is only a cache).
 
     Raises:
@@ -552,7 +562,7 @@ def run_trial(config: TrialConfig, scene: GraspScene | None = None) -> TrialResu
         ModelError: If the scene cannot be built or a waypoint is out of reach.
         DivergenceError: If the simulation diverges or MuJoCo warns.
     """
-    return GraspTrial(config, scene).run()
+    return GraspTrial(config, scene, observer=observer).run()
 
 
 def with_object(config: TrialConfig, obj: GraspObject) -> TrialConfig:
