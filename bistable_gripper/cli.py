@@ -277,6 +277,32 @@ def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
     return res.to_json()
 
 
+def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.stress import StressConfig, run_stress, soak
+    from bistable_gripper.suite import progress_bar
+
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    cfg = StressConfig(trials=args.trials, seed=args.seed, workers=workers)
+    if args.soak:
+        out = soak(workers=workers)
+        print(f"soak: {out['seeds']} seeds x {out['hold_time_s']:g} s hold; median step "
+              f"{out['median_step_us_first_window']:.1f} us in the first 10 s window, "
+              f"{out['median_step_us_last_window']:.1f} us in the last; peak memory grew "
+              f"{out['rss_growth_mb']:.1f} MB", file=sys.stderr)
+        return out
+    res = run_stress(cfg, progress=None if args.quiet else progress_bar())
+    s = res.summary
+    print("stress: " + ", ".join(f"{k} {s[k]}" for k in (
+        "trials", "completed", "crashes", "nan", "silent_divergence", "detected_divergence",
+        "refused", "chatter")) + f", max volume error {s['max_volume_error_rel']:.2g}, "
+        f"max energy gain {s['max_energy_gain_rel']:.3g}, {s['wall_time_s']:.1f} s",
+        file=sys.stderr)
+    for r in res.rows:
+        if r["status"] in ("crash", "nan", "silent_divergence"):
+            print(f"  trial {r['index']}: {r['status']}: {r['reason']}", file=sys.stderr)
+    return {**s, "rows": res.rows}
+
+
 def _summary(out: dict[str, Any]) -> str:
     skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps", "rows",
             "objects", "transitions"}
@@ -356,6 +382,16 @@ def build_parser() -> argparse.ArgumentParser:
     trial_settings(su)
     su.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     su.set_defaults(func=cmd_suite)
+
+    st = sub.add_parser("stress", help="randomised trials: every failure caught and explained")
+    st.add_argument("--trials", type=int, default=100, help="number of trials")
+    st.add_argument("--seed", type=int, default=0, help="seed of the run")
+    st.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    st.add_argument("--soak", action="store_true",
+                    help="20 seeds x 60 s of hold: step time and memory over time")
+    st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    st.set_defaults(func=cmd_stress)
     return ap
 
 

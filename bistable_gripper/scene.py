@@ -263,6 +263,8 @@ class GraspScene:
         """Resolves every name the trial uses to an id, once per compiled model."""
         m = self.model
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        # Kinetic and potential energy each step, for the trials' divergence guard.
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
         self.data = mujoco.MjData(m)
         # Resolve every name once.
         self.arm_qadr = np.array([m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]

@@ -49,6 +49,7 @@ from bistable_gripper.scene import (
     gripper_layout,
     panda_spec,
 )
+from bistable_gripper.stability import check_stability
 from bistable_gripper.statemachine import BistableStateMachine, GripperState
 
 __all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "run_trial"]
@@ -65,6 +66,12 @@ DEPTH_LIMIT = 0.025
 #: Time the arm gets to catch up with the end of the descent trajectory [s] (chosen: the
 #: Panda's position servos lag ~0.1 s).
 TRACKING_LAG = 0.3
+#: Kinetic energy of the whole scene above which a trial has diverged [J] (chosen: the
+#: arm moving at its trial speeds carries ~0.02 J; 1 J is a 100 g object at 4.5 m/s).
+KINETIC_ENERGY_LIMIT = 1.0
+#: Deepest contact penetration a trial accepts [m] (chosen: a soft object's legitimate
+#: dent under the contact pad stays below 15 mm in the suite).
+PENETRATION_LIMIT = 0.030
 #: Pad normal force above which a pad counts as on the object, and below which it has
 #: left it [N] (hysteresis, chosen well below any grip force and above solver noise).
 PAD_CONTACT_ON = 0.05
@@ -103,6 +110,8 @@ class TrialConfig:
         force_limit_n: Push on the object that stops the descent [N].
         settle_timeout_s: Longest wait for the snap after the descent stopped [s].
         record: Keep the per-step time series on the result.
+        force_unstable: Run even past the measured stable limit (stability.py); the
+            result then carries the pre-check's warning.
     """
 
     obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
@@ -122,6 +131,7 @@ class TrialConfig:
     force_limit_n: float = 20.0
     settle_timeout_s: float = 1.0
     record: bool = True
+    force_unstable: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.obj, GraspObject):
@@ -309,6 +319,9 @@ class GraspTrial:
             [params.TUBE_LENGTH_GRIPPING, params.TUBE_LENGTH_GRIPPING, params.TUBE_LENGTH_CONTACT],
             [0.0, 0.0, contact.travel],
             CircuitConfig(variant=cfg.circuit_variant, air_fraction=cfg.air_fraction))
+        # Refuse (or, forced, warn about) a setting past the measured stable limit.
+        warning = check_stability(m, self.laws, force=cfg.force_unstable)
+        self.warnings: list[str] = [] if warning is None else [warning]
         g = GRIPPER_PREFIX
         bindings = [ChamberBinding("left", grip, g + "left_pad_joint", g + "left_membrane"),
                     ChamberBinding("right", grip, g + "right_pad_joint", g + "right_membrane"),
@@ -324,7 +337,10 @@ class GraspTrial:
         self.hold_start: float | None = None
         self.steps = 0
         self._pad_on = [False, False]
+        self._touch_x: list[float | None] = [None, None]
         self._warn0 = [int(w.number) for w in d.warning]
+        self._warn_total = sum(self._warn0)
+        self.penetration = 0.0
         self._wrench = np.zeros(6)
         self.pad_force = np.zeros(3)
         self.push_force = 0.0
@@ -357,8 +373,11 @@ class GraspTrial:
         pads = self._pad_geoms
         rigid = self._rigid_geoms
         w = self._wrench
+        deepest = 0.0
         for i in range(d.ncon):
             con = d.contact[i]
+            if con.dist < deepest:
+                deepest = con.dist
             g1, g2 = int(con.geom[0]), int(con.geom[1])
             if g1 in objs:
                 other, sgn = g2, -1.0
@@ -381,6 +400,7 @@ class GraspTrial:
             push -= fz
         self.push_force = push
         self.fixture_touch = touch
+        self.penetration = -deepest
 
     def _pads_on_object(self) -> tuple[bool, bool]:
         for k in (0, 1):
@@ -420,6 +440,7 @@ class GraspTrial:
         mujoco.mj_step(m, d)
         self.steps += 1
         self._contacts()
+        self.guard()
         c = self.circuit
         p = c.junction_pressure
         if p > self.peak_pressure:
@@ -427,8 +448,16 @@ class GraspTrial:
         q = d.qpos
         grip_t = self.laws[0].travel
         on_l, on_r = self._pads_on_object()
-        closure = min(1.0 if on_l else q[sc.pad_qadr[0]] / grip_t,
-                      1.0 if on_r else q[sc.pad_qadr[1]] / grip_t)
+        # Closure of each gripping membrane: its travel over the travel it can make, the
+        # full snap or, once it has met the object, where it met it (latched, so a pad
+        # bouncing on the object's surface does not jump between the two measures).
+        closure = 1.0
+        for k, on in enumerate((on_l, on_r)):
+            x = q[sc.pad_qadr[k]]
+            if on and self._touch_x[k] is None:
+                self._touch_x[k] = max(float(x), 1e-4)
+            reach = grip_t if self._touch_x[k] is None else min(grip_t, self._touch_x[k])
+            closure = min(closure, x / reach)
         speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]))
         push = (self.laws[2].travel - q[sc.pad_qadr[2]]) / self.laws[2].travel
         lift = q[sc.object_qadr + 2] - self.obj_z0
@@ -498,30 +527,56 @@ class GraspTrial:
         self.lift_start = t
         self.phase = Phase.LIFT
 
+    def guard(self) -> None:
+        """Per-step divergence guard: raises DivergenceError naming what broke.
+
+        Checked after every physics step: MuJoCo's warning counters (autoreset is off,
+        so a bad state is not hidden), finiteness of qpos, qvel and act (one dot product
+        each: any NaN or infinity survives the sum), the kinetic energy (MuJoCo's energy
+        computation, on in trial scenes) and the deepest contact penetration. The
+        hydraulic state is checked by the circuit and the plugin themselves.
+        """
+        d = self.scene.data
+        q, v = d.qpos, d.qvel
+        total = float(q @ q) + float(v @ v)
+        if d.act.size:
+            total += float(d.act @ d.act)
+        if not math.isfinite(total):
+            bad = ("qpos" if not np.isfinite(q).all() else
+                   "qvel" if not np.isfinite(v).all() else "act")
+            self._diverged(f"{bad} is not finite")
+        warned = sum(int(w.number) for w in d.warning)
+        if warned != self._warn_total:
+            for i, (w, before) in enumerate(zip(d.warning, self._warn0, strict=True)):
+                if int(w.number) != before:
+                    self._diverged(f"MuJoCo warning {mujoco.mjtWarning(i).name}")
+        ke = float(d.energy[1])
+        if not ke <= KINETIC_ENERGY_LIMIT:
+            self._diverged(f"kinetic energy {ke:.3g} J exceeds {KINETIC_ENERGY_LIMIT:g} J "
+                           "(a contact or membrane is gaining energy)")
+        if self.penetration > PENETRATION_LIMIT:
+            self._diverged(f"a contact penetrates {self.penetration * 1e3:.3g} mm, more than "
+                           f"{PENETRATION_LIMIT * 1e3:g} mm")
+
+    def _diverged(self, what: str) -> None:
+        d = self.scene.data
+        h = self.scene.model.opt.timestep
+        raise DivergenceError(f"{what} at t={d.time:.6g} s (step {self.steps}); reduce the "
+                              f"timestep (now {h * 1e3:g} ms) or the contact stiffness")
+
     def check(self) -> None:
         """Raises DivergenceError if the state is not finite or MuJoCo warned."""
-        d = self.scene.data
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise DivergenceError(f"the trial's state is not finite at t={d.time:.4g} s "
-                                  f"(step {self.steps}); reduce the timestep")
-        for i, (w, before) in enumerate(zip(d.warning, self._warn0, strict=True)):
-            if int(w.number) != before:
-                name = mujoco.mjtWarning(i).name
-                raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4g} s (step "
-                                      f"{self.steps}); reduce the timestep")
+        self.guard()
 
     def run(self, max_sim_time_s: float = 60.0) -> TrialResult:
         """Runs to the end and returns the result."""
         start = time.perf_counter()
         d = self.scene.data
-        check_every = 100
         with ControlDispatcher() as dispatch:
             dispatch.add(self.plugin)
             try:
                 while self.phase is not Phase.DONE:
-                    self.step()
-                    if self.steps % check_every == 0:
-                        self.check()
+                    self.step()  # guarded: every step
                     if d.time > max_sim_time_s:
                         raise DivergenceError(f"the trial did not finish in {max_sim_time_s} s "
                                               "of simulated time")
@@ -550,7 +605,7 @@ class GraspTrial:
             snap, self.peak_pressure, hold_p, hold_f,
             0.0 if self.hold_start is None else float(d.time) - self.hold_start,
             self.circuit.max_volume_error_rel,
-            float(d.time), wall, self.steps, (), transitions, series)
+            float(d.time), wall, self.steps, tuple(self.warnings), transitions, series)
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,

@@ -1,0 +1,165 @@
+"""Stability pre-check: contact and hydraulic stiffness against timestep and integrator.
+
+MuJoCo's soft contacts and the plugin's membrane forces are stable only up to a
+stiffness that depends on the timestep and the integrator; past it a contact rings or
+gains energy, often with no NaN and no warning (DESIGN.md pitfalls). The limits here are
+measured (`scripts/stability_grid.py`, re-checked by tests/test_stability.py) on the
+trials' limiting case, a 5 g pad on a soft contact, as the dimensionless S = K h^2 with
+K the contact's mass-normalised solref stiffness [1/s^2].
+
+`check_stability` applies them to a compiled scene before a run: every colliding geom's
+solref (direct ones as K, time-constant ones as K = 1 / (d^2 tau^2 zeta^2)) and, for RK4
+(which gets no implicit help), the membranes' hydraulic stiffness A^2 / C_w over the pad
+mass. Past a limit it raises `StabilityError` (a ConfigError: exit code 2) naming the
+largest safe timestep, or, when forced, returns the same text as a warning.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from bistable_gripper import params
+from bistable_gripper.contact import direct_solref, solimp
+from bistable_gripper.exceptions import ConfigError
+
+__all__ = [
+    "STABILITY_LIMITS",
+    "StabilityError",
+    "StabilityReport",
+    "assess",
+    "check_stability",
+    "probe",
+]
+
+#: Largest S = K h^2 accepted per integrator. Measured (scripts/stability_grid.py): the
+#: implicit family is stable up to S = 1.92 and unstable from 2.5 at every timestep;
+#: RK4 stable up to 1.2-3 and unstable from 1.6-1.9 depending on the timestep (its
+#: damping is explicit too). Taken below the boundary for margin.
+STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1.2}
+#: Explicit limit of the membrane's hydraulic oscillator (omega h)^2 for RK4 (its
+#: stability interval on the imaginary axis is 2.83; halved in omega^2 for margin).
+RK4_HYDRAULIC_LIMIT = 4.0
+#: Explicit limit of a pad's damping c h / m for RK4 (its real-axis interval is 2.79;
+#: measured: the probe's 3 N s/m on 5 g fails at 8 ms, c h / m = 4.8).
+RK4_DAMPING_LIMIT = 2.0
+
+GRID_INTEGRATORS = ("implicitfast", "euler", "rk4", "implicit")
+GRID_TIMESTEPS = (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3)
+GRID_STIFFNESS = (300.0, 1e3, 3e3, 1e4, 3e4, 1e5, 3e5, 1e6)
+
+_XML_NAMES = {"implicitfast": "implicitfast", "implicit": "implicit", "euler": "Euler",
+              "rk4": "RK4"}
+_PROBE = """<mujoco><option timestep="{h}" integrator="{integ}" gravity="0 0 0"/>
+<worldbody><geom type="box" size="0.01 0.05 0.05" pos="0.02 0 0" priority="1" condim="1"/>
+<body name="pad"><joint name="j" type="slide" axis="1 0 0" damping="{c}"/>
+<inertial pos="0 0 0" mass="{m}" diaginertia="1e-7 1e-7 1e-7"/>
+<geom type="sphere" size="0.0095" condim="1"/></body></worldbody>
+<actuator><motor joint="j"/></actuator></mujoco>"""
+
+
+class StabilityError(ConfigError):
+    """A setting past the measured stable limit."""
+
+
+class StabilityReport(NamedTuple):
+    """The worst stability number of a scene and where it comes from."""
+
+    ratio: float  # worst S / limit (> 1 is past the limit)
+    source: str  # what sets it
+    safe_timestep_s: float  # largest timestep with every ratio <= 1
+
+
+def probe(stiffness_n_per_m: float, timestep_s: float, integrator: str,
+          duration_s: float = 0.3) -> tuple[bool, float]:
+    """Runs the grid's probe model; returns (stable, S)."""
+    xml = _PROBE.format(h=timestep_s, integ=_XML_NAMES[integrator], c=params.PAD_DAMPING,
+                        m=params.PAD_MASS)
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    m_eff = 1.0 / float(m.body_invweight0[1, 0])
+    m.geom_solimp[0] = solimp()
+    m.geom_solref[0] = direct_solref(stiffness_n_per_m, m_eff)
+    s = -float(m.geom_solref[0, 0]) * timestep_s**2
+    d = mujoco.MjData(m)
+    d.qpos[0] = 0.0005
+    d.ctrl[0] = 0.5
+    n = max(10, int(duration_s / timestep_s))
+    late = 0.0
+    for i in range(n):
+        mujoco.mj_step(m, d)
+        v = float(d.qvel[0])
+        if not math.isfinite(v) or abs(v) > 100.0:
+            return False, s
+        if i >= int(0.8 * n):
+            late = max(late, abs(v))
+    return late < 0.05, s
+
+
+def _solref_k(solref: np.ndarray, solimp_: np.ndarray) -> float:
+    """Mass-normalised stiffness K [1/s^2] of a geom's solref."""
+    if solref[0] < 0:
+        return -float(solref[0])
+    tau, zeta = float(solref[0]), float(solref[1])
+    dmax = float(solimp_[1])
+    return 1.0 / (dmax * dmax * tau * tau * zeta * zeta)
+
+
+def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.PAD_MASS,
+           ) -> StabilityReport:
+    """The worst stability ratio of the colliding geoms (and RK4 hydraulics) of a model."""
+    h = float(model.opt.timestep)
+    integ = {v: k for k, v in {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                               "euler": mujoco.mjtIntegrator.mjINT_EULER,
+                               "rk4": mujoco.mjtIntegrator.mjINT_RK4}.items()}[
+        model.opt.integrator]
+    limit = STABILITY_LIMITS[integ]
+    items: list[tuple[float, str, float]] = []  # (ratio, source, largest safe h)
+    for g in range(model.ngeom):
+        if not (model.geom_contype[g] or model.geom_conaffinity[g]):
+            continue
+        k = _solref_k(model.geom_solref[g], model.geom_solimp[g])
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom {g}"
+        items.append((k * h * h / limit, f"contact of geom {name!r} (K h^2 = {k * h * h:.3g}, "
+                                         f"limit {limit:g} for {integ})", math.sqrt(limit / k)))
+    if integ == "rk4":
+        cm = params.PAD_DAMPING * h / pad_mass_kg
+        items.append((cm / RK4_DAMPING_LIMIT, f"pad damping (c h / m = {cm:.3g}, limit "
+                                              f"{RK4_DAMPING_LIMIT:g} for rk4)",
+                      RK4_DAMPING_LIMIT * pad_mass_kg / params.PAD_DAMPING))
+        for law in laws:
+            k_h = law.dvolume(0.0) ** 2 / law.wall_compliance + abs(law.stiffness(0.0))
+            w2 = k_h / pad_mass_kg
+            items.append((w2 * h * h / RK4_HYDRAULIC_LIMIT,
+                          f"membrane hydraulics ((omega h)^2 = {w2 * h * h:.3g}, limit "
+                          f"{RK4_HYDRAULIC_LIMIT:g} for rk4)", math.sqrt(RK4_HYDRAULIC_LIMIT / w2)))
+    if not items:
+        return StabilityReport(0.0, "nothing", math.inf)
+    worst = max(items)
+    safe = min(it[2] for it in items)
+    return StabilityReport(worst[0], worst[1], safe)
+
+
+def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False) -> str | None:
+    """Refuses (or, forced, warns about) a model past the measured stable limit.
+
+    Returns:
+        None when within the limits, else the warning text (only when ``force``).
+
+    Raises:
+        StabilityError: Past a limit and not forced; the message gives the largest safe
+            timestep.
+    """
+    rep = assess(model, laws)
+    if rep.ratio <= 1.0:
+        return None
+    h = float(model.opt.timestep)
+    msg = (f"timestep={h * 1e3:g} ms is past the stable limit of the {rep.source}; the "
+           f"largest safe timestep is {rep.safe_timestep_s * 1e3:.3g} ms")
+    if not force:
+        raise StabilityError(msg)
+    return msg

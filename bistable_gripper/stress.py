@@ -1,0 +1,292 @@
+"""Stress test: randomised trials, every failure caught, classified and explained.
+
+Each trial draws a gap, shape, size, material or stiffness, mass, friction, approach
+speed, timestep (0.5-4 ms) and integrator from a seeded generator. A trial ends as
+
+* ``refused``: the stability pre-check refused its setting (stability.py), with the
+  largest safe timestep in its reason;
+* ``detected_divergence``: a guard raised DivergenceError during the run (its reason
+  names the quantity, the time and the step);
+* ``crash``: any other exception (a bug);
+* ``completed``: it ran to an outcome. A completed trial is then re-checked
+  independently of the guards (its final state, invariants and energy): a failure found
+  only there is a ``silent_divergence``; a non-finite figure in its result is ``nan``.
+
+Chatter counts state-machine transitions that undo the previous one within 0.1 s (the
+hysteresis should make every threshold crossing one transition). The energy gain of a
+trial is the rise of the scene's kinetic energy over the hold, where the arm is still and
+the gripper passive, relative to its value at the hold's start plus 1 mJ.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import resource
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from bistable_gripper.exceptions import ConfigError, DivergenceError, check_finite
+from bistable_gripper.materials import MATERIALS
+from bistable_gripper.objects import SHAPES, parametric_object
+from bistable_gripper.scene import INTEGRATORS
+from bistable_gripper.stability import StabilityError
+from bistable_gripper.statemachine import GripperState
+from bistable_gripper.trial import GraspTrial, Phase, TrialConfig
+
+__all__ = ["StressConfig", "random_trial", "run_stress", "soak"]
+
+STRESS_GAPS = (0.030, 0.040, 0.060, 0.100, 0.120)
+ENERGY_FLOOR = 1e-3  # [J] floor of the energy-gain reference
+CHATTER_WINDOW = 0.1  # [s]
+
+
+@dataclass(frozen=True)
+class StressConfig:
+    """A stress run.
+
+    Attributes:
+        trials: Number of randomised trials (>= 1).
+        seed: Seed of the whole run; trial i uses the generator seeded (seed, i).
+        workers: Worker processes (>= 1).
+        hold_time_s: Hold of each trial [s] (shorter than a grasp trial's: throughput).
+    """
+
+    trials: int = 100
+    seed: int = 0
+    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    hold_time_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("trials", "seed", "workers"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ConfigError(f"{name}={v!r} must be an integer")
+        if self.trials < 1:
+            raise ConfigError(f"trials={self.trials} must be >= 1")
+        if self.seed < 0:
+            raise ConfigError(f"seed={self.seed} must be >= 0")
+        if self.workers < 1:
+            raise ConfigError(f"workers={self.workers} must be >= 1")
+        check_finite("hold_time", self.hold_time_s, positive=True, unit="s")
+
+
+def random_trial(seed: int, index: int, hold_time_s: float = 0.5) -> TrialConfig:
+    """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
+    rng = np.random.default_rng([seed, index])
+    gap = float(rng.choice(STRESS_GAPS))
+    shape = str(rng.choice(SHAPES))
+    size = round(gap + rng.uniform(-0.028, 0.006), 5)
+    kind = rng.integers(3)
+    material = None
+    stiffness = None
+    if kind == 1:
+        material = str(rng.choice(list(MATERIALS)))
+    elif kind == 2:
+        stiffness = float(10 ** rng.uniform(2.0, 5.5))  # 100 N/m .. 3e5 N/m
+    mass = float(10 ** rng.uniform(-2.0, math.log10(0.5)))  # 10 g .. 500 g
+    friction = float(rng.uniform(0.3, 1.2))
+    obj = parametric_object(shape, size, material=material, stiffness_n_per_m=stiffness,
+                            mass_kg=mass, friction=friction)
+    return TrialConfig(
+        obj=obj, gap_m=gap, seed=int(rng.integers(1 << 30)), placement_jitter_m=0.001,
+        timestep_s=float(rng.uniform(0.5e-3, 4e-3)),
+        integrator=str(rng.choice(list(INTEGRATORS))),
+        approach_speed_m_s=float(rng.uniform(0.005, 0.040)), hold_time_s=hold_time_s,
+        record=False)
+
+
+class _Watch:
+    """Observer: kinetic energy over the hold, for the energy-gain figure."""
+
+    def __init__(self) -> None:
+        self.hold_start_ke: float | None = None
+        self.hold_max_ke = 0.0
+
+    def __call__(self, trial: GraspTrial) -> None:
+        if trial.phase is Phase.HOLD:
+            ke = float(trial.scene.data.energy[1])
+            if self.hold_start_ke is None:
+                self.hold_start_ke = ke
+            self.hold_max_ke = max(self.hold_max_ke, ke)
+
+
+def _chatter(transitions: tuple[tuple[float, str], ...]) -> int:
+    n = 0
+    prev: tuple[float, str] | None = None
+    before: str | None = "primed"
+    for t, state in transitions:
+        if prev is not None and state == before and t - prev[0] < CHATTER_WINDOW:
+            n += 1
+        before = prev[1] if prev is not None else "primed"
+        prev = (t, state)
+    return n
+
+
+def _recheck(trial: GraspTrial, cfg: TrialConfig) -> str | None:
+    """Independent check of a finished trial; the failure it finds, or None."""
+    d = trial.scene.data
+    if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        return "final state not finite"
+    if trial.circuit.volume_error_rel() > 1e-9 or trial.circuit.max_volume_error_rel > 1e-9:
+        return f"liquid volume error {trial.circuit.max_volume_error_rel:.3g} > 1e-9"
+    if not all(math.isfinite(p) for p in trial.circuit.pressure):
+        return "circuit pressure not finite"
+    z = float(d.qpos[trial.scene.object_qadr + 2])
+    if not -0.05 < z < 1.0:
+        return f"object at z = {z:.3g} m, outside the workspace"
+    xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
+    if float(np.hypot(*(xy - np.asarray((0.5, 0.0))))) > 0.3:
+        return "object flew off the table"
+    lift = z - trial.obj_z0
+    if lift > cfg.lift_height_m + 0.03:
+        return f"object rose {lift * 1e3:.1f} mm, more than the arm lifted"
+    for x in trial.circuit.x:
+        if not -0.005 < x < 0.04:
+            return f"membrane at {x * 1e3:.3g} mm, outside its travel"
+    return None
+
+
+def _one(args: tuple[int, int, float]) -> dict[str, Any]:
+    seed, index, hold = args
+    cfg = random_trial(seed, index, hold)
+    row: dict[str, Any] = {
+        "index": index, "gap_mm": round(cfg.gap_m * 1e3, 3), "shape": cfg.obj.shape,
+        "size_mm": round(cfg.obj.size_m * 1e3, 3), "material": cfg.obj.material,
+        "stiffness_n_per_m": round(cfg.obj.stiffness_n_per_m, 3),
+        "mass_g": round(cfg.obj.mass_kg * 1e3, 3), "friction": round(cfg.obj.friction, 4),
+        "approach_speed_mm_s": round(cfg.approach_speed_m_s * 1e3, 3),
+        "timestep_ms": round(cfg.timestep_s * 1e3, 4), "integrator": cfg.integrator,
+        "status": "", "reason": None, "outcome": None, "volume_error_rel": 0.0,
+        "chatter": 0, "energy_gain_rel": 0.0,
+    }
+    watch = _Watch()
+    try:
+        trial = GraspTrial(cfg, observer=watch)
+    except StabilityError as exc:
+        row.update(status="refused", reason=str(exc))
+        return row
+    except Exception as exc:  # a bug: report, never hide
+        row.update(status="crash", reason=f"{type(exc).__name__}: {exc}")
+        return row
+    try:
+        res = trial.run()
+    except DivergenceError as exc:
+        row.update(status="detected_divergence", reason=str(exc))
+        return row
+    except Exception as exc:
+        row.update(status="crash", reason=f"{type(exc).__name__}: {exc}")
+        return row
+    row["outcome"] = res.outcome
+    row["volume_error_rel"] = res.volume_error_rel
+    row["chatter"] = _chatter(res.transitions)
+    if watch.hold_start_ke is not None:
+        row["energy_gain_rel"] = max(0.0, watch.hold_max_ke - watch.hold_start_ke) / (
+            watch.hold_start_ke + ENERGY_FLOOR)
+    figures = [res.peak_pressure_pa, res.lift_height_m, res.volume_error_rel,
+               *(v for v in (res.hold_pressure_pa, res.snap_duration_s, res.grip_force_n)
+                 if v is not None)]
+    silent = _recheck(trial, cfg)
+    if not all(math.isfinite(v) for v in figures):
+        row.update(status="nan", reason="a result figure is not finite")
+    elif silent is not None:
+        row.update(status="silent_divergence", reason=silent)
+    else:
+        row["status"] = "completed"
+        row["reason"] = "; ".join(res.warnings) or None
+    return row
+
+
+class StressResult(NamedTuple):
+    """Rows and the summary fields of a stress run."""
+
+    rows: list[dict[str, Any]]
+    summary: dict[str, Any]
+
+
+def run_stress(config: StressConfig,
+               progress: Callable[[int, int], None] | None = None) -> StressResult:
+    """Runs the stress trials; rows come back in index order (worker-count independent)."""
+    t0 = time.perf_counter()
+    jobs = [(config.seed, i, config.hold_time_s) for i in range(config.trials)]
+    rows: list[dict[str, Any]] = []
+    if config.workers == 1:
+        for i, job in enumerate(jobs):
+            rows.append(_one(job))
+            if progress is not None:
+                progress(i + 1, len(jobs))
+    else:
+        with ProcessPoolExecutor(max_workers=config.workers) as pool:
+            for i, row in enumerate(pool.map(_one, jobs, chunksize=2)):
+                rows.append(row)
+                if progress is not None:
+                    progress(i + 1, len(jobs))
+    count = {s: sum(r["status"] == s for r in rows) for s in
+             ("completed", "crash", "nan", "silent_divergence", "detected_divergence",
+              "refused")}
+    summary = {
+        "trials": len(rows),
+        **count,
+        "crashes": count.pop("crash"),
+        "max_volume_error_rel": max(r["volume_error_rel"] for r in rows),
+        "chatter": sum(r["chatter"] for r in rows),
+        "max_energy_gain_rel": max(r["energy_gain_rel"] for r in rows),
+        "outcomes": {o: sum(r["outcome"] == o for r in rows)
+                     for o in sorted({r["outcome"] for r in rows if r["outcome"]})},
+        "seed": config.seed,
+        "wall_time_s": round(time.perf_counter() - t0, 3),
+    }
+    summary.pop("crash", None)
+    return StressResult(rows, summary)
+
+
+def _soak_one(args: tuple[int, float, float]) -> dict[str, Any]:
+    seed, hold, window = args
+    cfg = TrialConfig(obj=parametric_object("cylinder", 0.030), gap_m=0.040, seed=seed,
+                      placement_jitter_m=0.001, hold_time_s=hold, record=False)
+    marks: list[tuple[float, float, int, float]] = []  # (sim time, wall, steps, rss MB)
+    state: dict[str, float] = {"next": 0.0}
+
+    def watch(trial: GraspTrial) -> None:
+        if trial.phase is Phase.HOLD and trial.scene.data.time >= state["next"]:
+            if not state["next"]:
+                state["next"] = trial.scene.data.time
+            rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+            marks.append((trial.scene.data.time, time.perf_counter(), trial.steps, rss))
+            state["next"] += window
+
+    res = GraspTrial(cfg, observer=watch).run()
+    step_us = [(b[1] - a[1]) / max(1, b[2] - a[2]) * 1e6 for a, b in itertools.pairwise(marks)]
+    return {"seed": seed, "outcome": res.outcome, "held_s": round(res.hold_duration_s, 3),
+            "step_us": [round(v, 2) for v in step_us], "rss_mb": [round(m[3], 1) for m in marks],
+            "state": GripperState(int(trial_state(res))).name.lower()}
+
+
+def trial_state(res: Any) -> int:
+    """The last state a result reached."""
+    names = [s for _, s in res.transitions]
+    return int(GripperState[names[-1].upper()]) if names else 0
+
+
+def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,
+         workers: int = 1) -> dict[str, Any]:
+    """Long holds: per seed, step time and peak memory per ``window_s`` of the hold."""
+    jobs = [(s, hold_time_s, window_s) for s in range(seeds)]
+    if workers == 1:
+        rows = [_soak_one(j) for j in jobs]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            rows = list(pool.map(_soak_one, jobs))
+    first = [r["step_us"][0] for r in rows if r["step_us"]]
+    last = [r["step_us"][-1] for r in rows if r["step_us"]]
+    return {"seeds": seeds, "hold_time_s": hold_time_s, "window_s": window_s, "rows": rows,
+            "median_step_us_first_window": float(np.median(first)) if first else None,
+            "median_step_us_last_window": float(np.median(last)) if last else None,
+            "rss_growth_mb": max((r["rss_mb"][-1] - r["rss_mb"][0]) for r in rows
+                                 if r["rss_mb"])}
