@@ -43,6 +43,11 @@ STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1
 #: Explicit limit of the membrane's hydraulic oscillator (omega h)^2 for RK4 (its
 #: stability interval on the imaginary axis is 2.83; halved in omega^2 for margin).
 RK4_HYDRAULIC_LIMIT = 4.0
+#: Limit of (omega h)^2 for a joint spring or a position servo, which MuJoCo integrates
+#: explicitly with every integrator: semi-implicit Euler is stable below 4, RK4 below
+#: 7.9; taken below for margin. The fixture beam (k_b = 6106 N/m on 15 g) sets it in the
+#: trials: past 2.7 ms its chamber slide rings up within ~20 steps (measured, stress).
+SPRING_LIMITS = {"implicitfast": 3.0, "implicit": 3.0, "euler": 3.0, "rk4": 5.0}
 #: Explicit limit of a pad's damping c h / m for RK4 (its real-axis interval is 2.79;
 #: measured: the probe's 3 N s/m on 5 g fails at 8 ms, c h / m = 4.8).
 RK4_DAMPING_LIMIT = 2.0
@@ -126,6 +131,24 @@ def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom {g}"
         items.append((k * h * h / limit, f"contact of geom {name!r} (K h^2 = {k * h * h:.3g}, "
                                          f"limit {limit:g} for {integ})", math.sqrt(limit / k)))
+    spring_limit = SPRING_LIMITS[integ]
+    for j in range(model.njnt):
+        k = float(model.jnt_stiffness[j])
+        if k > 0.0:
+            w2 = k * float(model.dof_invweight0[model.jnt_dofadr[j]])
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint {j}"
+            items.append((w2 * h * h / spring_limit,
+                          f"spring of joint {name!r} ((omega h)^2 = {w2 * h * h:.3g}, limit "
+                          f"{spring_limit:g} for {integ})", math.sqrt(spring_limit / w2)))
+    for a in range(model.nu):
+        kp = -float(model.actuator_biasprm[a, 1])
+        if model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE and kp > 0.0:
+            dof = model.jnt_dofadr[model.actuator_trnid[a, 0]]
+            w2 = kp * float(model.actuator_gear[a, 0]) ** 2 * float(model.dof_invweight0[dof])
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"actuator {a}"
+            items.append((w2 * h * h / spring_limit,
+                          f"servo {name!r} ((omega h)^2 = {w2 * h * h:.3g}, limit "
+                          f"{spring_limit:g} for {integ})", math.sqrt(spring_limit / w2)))
     if integ == "rk4":
         cm = params.PAD_DAMPING * h / pad_mass_kg
         items.append((cm / RK4_DAMPING_LIMIT, f"pad damping (c h / m = {cm:.3g}, limit "

@@ -14,8 +14,10 @@ speed, timestep (0.5-4 ms) and integrator from a seeded generator. A trial ends 
 
 Chatter counts state-machine transitions that undo the previous one within 0.1 s (the
 hysteresis should make every threshold crossing one transition). The energy gain of a
-trial is the rise of the scene's kinetic energy over the hold, where the arm is still and
-the gripper passive, relative to its value at the hold's start plus 1 mJ.
+trial is the rise over the hold, where the arm is still and the gripper passive, of the
+held object's kinetic plus gravitational energy, relative to its kinetic energy at the
+hold's start plus 1 mJ; the reference is taken 0.3 s into the hold, once the arm's
+servos have caught up with the lift.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from bistable_gripper.objects import SHAPES, parametric_object
 from bistable_gripper.scene import INTEGRATORS
 from bistable_gripper.stability import StabilityError
 from bistable_gripper.statemachine import GripperState
-from bistable_gripper.trial import GraspTrial, Phase, TrialConfig
+from bistable_gripper.trial import TRACKING_LAG, GraspTrial, Phase, TrialConfig
 
 __all__ = ["StressConfig", "random_trial", "run_stress", "soak"]
 
@@ -61,7 +63,7 @@ class StressConfig:
     trials: int = 100
     seed: int = 0
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)
-    hold_time_s: float = 0.5
+    hold_time_s: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("trials", "seed", "workers"):
@@ -77,7 +79,7 @@ class StressConfig:
         check_finite("hold_time", self.hold_time_s, positive=True, unit="s")
 
 
-def random_trial(seed: int, index: int, hold_time_s: float = 0.5) -> TrialConfig:
+def random_trial(seed: int, index: int, hold_time_s: float = 1.0) -> TrialConfig:
     """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
     rng = np.random.default_rng([seed, index])
     gap = float(rng.choice(STRESS_GAPS))
@@ -103,18 +105,34 @@ def random_trial(seed: int, index: int, hold_time_s: float = 0.5) -> TrialConfig
 
 
 class _Watch:
-    """Observer: kinetic energy over the hold, for the energy-gain figure."""
+    """Observer: the object's mechanical energy over the hold, for the energy-gain figure.
+
+    During the hold the arm is still and the gripper passive, so the held object's kinetic
+    plus gravitational energy can only fall (a slipping object trades height for speed,
+    friction takes the rest); a rise is energy the integration made up. (The whole
+    scene's MuJoCo energy is not used: the arm's servos do work that it does not count.)
+    """
 
     def __init__(self) -> None:
-        self.hold_start_ke: float | None = None
-        self.hold_max_ke = 0.0
+        self.hold_start: tuple[float, float] | None = None  # (energy, kinetic) [J]
+        self.hold_max = -math.inf
 
     def __call__(self, trial: GraspTrial) -> None:
-        if trial.phase is Phase.HOLD:
-            ke = float(trial.scene.data.energy[1])
-            if self.hold_start_ke is None:
-                self.hold_start_ke = ke
-            self.hold_max_ke = max(self.hold_max_ke, ke)
+        # The reference is taken once the arm has caught up with the end of the lift
+        # (the servos lag ~0.1 s and still raise the object a little).
+        if (trial.phase is not Phase.HOLD or trial.hold_start is None
+                or trial.scene.data.time < trial.hold_start + TRACKING_LAG):
+            return
+        sc = trial.scene
+        m, d = sc.model, sc.data
+        b = sc.object_body
+        v = d.qvel[sc.object_vadr:sc.object_vadr + 6]
+        mass = float(m.body_mass[b])
+        ke = 0.5 * mass * float(v[:3] @ v[:3]) + 0.5 * float(v[3:] @ (m.body_inertia[b] * v[3:]))
+        e = ke + mass * 9.81 * float(d.qpos[sc.object_qadr + 2])
+        if self.hold_start is None:
+            self.hold_start = (e, ke)
+        self.hold_max = max(self.hold_max, e)
 
 
 def _chatter(transitions: tuple[tuple[float, str], ...]) -> int:
@@ -186,9 +204,9 @@ def _one(args: tuple[int, int, float]) -> dict[str, Any]:
     row["outcome"] = res.outcome
     row["volume_error_rel"] = res.volume_error_rel
     row["chatter"] = _chatter(res.transitions)
-    if watch.hold_start_ke is not None:
-        row["energy_gain_rel"] = max(0.0, watch.hold_max_ke - watch.hold_start_ke) / (
-            watch.hold_start_ke + ENERGY_FLOOR)
+    if watch.hold_start is not None:
+        e0, ke0 = watch.hold_start
+        row["energy_gain_rel"] = max(0.0, watch.hold_max - e0) / (ke0 + ENERGY_FLOOR)
     figures = [res.peak_pressure_pa, res.lift_height_m, res.volume_error_rel,
                *(v for v in (res.hold_pressure_pa, res.snap_duration_s, res.grip_force_n)
                  if v is not None)]
