@@ -69,6 +69,11 @@ TRACKING_LAG = 0.3
 #: Kinetic energy of the whole scene above which a trial has diverged [J] (chosen: the
 #: arm moving at its trial speeds carries ~0.02 J; 1 J is a 100 g object at 4.5 m/s).
 KINETIC_ENERGY_LIMIT = 1.0
+#: Fastest a membrane pad may move [m/s]. A snap releases at most ~1 mJ per chamber (the
+#: 45° P-V loop's enclosed area is 0.81 mJ) and trials measure at most 0.38 m/s; 1 m/s
+#: on the 5 g pad is 2.5 mJ, energy no snap can supply: a contact or the hydraulics made
+#: it up (an over-stiff contact rings the pads with no NaN and no MuJoCo warning).
+PAD_SPEED_LIMIT = 1.0
 #: Deepest contact penetration a trial accepts [m] (chosen: a soft object's legitimate
 #: dent under the contact pad stays below 15 mm in the suite).
 PENETRATION_LIMIT = 0.030
@@ -453,10 +458,11 @@ class GraspTrial:
         # bouncing on the object's surface does not jump between the two measures).
         closure = 1.0
         for k, on in enumerate((on_l, on_r)):
-            x = q[sc.pad_qadr[k]]
-            if on and self._touch_x[k] is None:
-                self._touch_x[k] = max(float(x), 1e-4)
-            reach = grip_t if self._touch_x[k] is None else min(grip_t, self._touch_x[k])
+            x = float(q[sc.pad_qadr[k]])
+            touched = self._touch_x[k]
+            if on and touched is None:
+                touched = self._touch_x[k] = max(x, 1e-4)
+            reach = grip_t if touched is None else min(grip_t, touched)
             closure = min(closure, x / reach)
         speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]))
         push = (self.laws[2].travel - q[sc.pad_qadr[2]]) / self.laws[2].travel
@@ -550,6 +556,11 @@ class GraspTrial:
             for i, (w, before) in enumerate(zip(d.warning, self._warn0, strict=True)):
                 if int(w.number) != before:
                     self._diverged(f"MuJoCo warning {mujoco.mjtWarning(i).name}")
+        pads = self.scene.pad_vadr
+        speed = max(abs(v[pads[0]]), abs(v[pads[1]]), abs(v[pads[2]]))
+        if speed > PAD_SPEED_LIMIT:
+            self._diverged(f"membrane pad speed {speed:.3g} m/s exceeds {PAD_SPEED_LIMIT:g} "
+                           "m/s (energy no snap can supply)")
         ke = float(d.energy[1])
         if not ke <= KINETIC_ENERGY_LIMIT:
             self._diverged(f"kinetic energy {ke:.3g} J exceeds {KINETIC_ENERGY_LIMIT:g} J "

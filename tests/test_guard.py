@@ -1,0 +1,170 @@
+"""Divergence guard, stability pre-check and determinism (issue: stress and hardening)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import pytest
+
+from bistable_gripper.exceptions import DivergenceError
+from bistable_gripper.objects import get_object, parametric_object
+from bistable_gripper.params import PAD_MASS
+from bistable_gripper.plugin import ControlDispatcher
+from bistable_gripper.scene import GraspScene
+from bistable_gripper.stability import (
+    GRID_INTEGRATORS,
+    GRID_STIFFNESS,
+    GRID_TIMESTEPS,
+    STABILITY_LIMITS,
+    StabilityError,
+    assess,
+    probe,
+)
+from bistable_gripper.stress import StressConfig, run_stress
+from bistable_gripper.suite import SuiteConfig, run_suite
+from bistable_gripper.trial import (
+    PAD_SPEED_LIMIT,
+    GraspTrial,
+    Phase,
+    TrialConfig,
+    run_trial,
+)
+
+
+def _step_until(trial: GraspTrial, n: int) -> None:
+    for _ in range(n):
+        trial.step()
+
+
+class _NanAfter:
+    """A chamber law whose elastic force turns NaN once armed."""
+
+    def __init__(self, law: Any) -> None:
+        self._law = law
+        self.armed = False
+
+    def force(self, x: float) -> float:
+        return math.nan if self.armed else self._law.force(x)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._law, name)
+
+
+def test_nan_in_the_callback_output_is_caught_in_that_step() -> None:
+    trial = GraspTrial(TrialConfig(obj=get_object("centrifuge-tube"), record=False))
+    law = _NanAfter(trial.plugin._laws[0])
+    trial.plugin._laws[0] = law
+    with ControlDispatcher() as dispatch:
+        dispatch.add(trial.plugin)
+        _step_until(trial, 50)
+        law.armed = True
+        with pytest.raises(DivergenceError, match=r"force is nan at t="):
+            trial.step()
+    assert trial.steps == 50  # the step that met the NaN did not complete
+
+
+def test_nan_timestep_set_at_run_time_is_caught_within_one_step() -> None:
+    # A private scene: this test breaks its model.
+    trial = GraspTrial(TrialConfig(obj=get_object("centrifuge-tube"), record=False),
+                       scene=GraspScene(0.040))
+    with ControlDispatcher() as dispatch:
+        dispatch.add(trial.plugin)
+        _step_until(trial, 50)
+        trial.scene.model.opt.timestep = math.nan
+        with pytest.raises(DivergenceError, match=r"(qpos|qvel) is not finite at t=.*\(step 51\)"):
+            trial.step()
+
+
+def test_over_stiff_contact_gains_energy_and_is_caught_at_the_first_bad_step() -> None:
+    """Energy gain with no NaN and no MuJoCo warning: the guard stops it at once."""
+    obj = get_object("centrifuge-tube").with_stiffness(1e6)
+    cfg = TrialConfig(obj=obj, force_unstable=True, record=False)
+    with pytest.raises(StabilityError):  # refused unless forced
+        GraspTrial(TrialConfig(obj=obj, record=False))
+    # Reference: the same trial unguarded; the first step at which a membrane pad holds
+    # more kinetic energy than a snap can release (1 m/s on 5 g: 2.5 mJ; a snap ~0.8 mJ).
+    ref = GraspTrial(cfg)
+    first_bad = None
+    warnings0 = [w.number for w in ref.scene.data.warning]
+    ref.guard = lambda: None  # type: ignore[method-assign]
+    pads = ref.scene.pad_vadr
+    with ControlDispatcher() as dispatch:
+        dispatch.add(ref.plugin)
+        while first_bad is None and ref.phase is not Phase.DONE:
+            ref.step()
+            ke = 0.5 * PAD_MASS * max(float(ref.scene.data.qvel[i]) ** 2 for i in pads)
+            if ke > 0.5 * PAD_MASS * PAD_SPEED_LIMIT**2:
+                first_bad = ref.steps
+    assert first_bad is not None
+    assert [w.number for w in ref.scene.data.warning] == warnings0  # MuJoCo said nothing
+    guarded = GraspTrial(cfg)
+    assert guarded.warnings and "largest safe timestep" in guarded.warnings[0]
+    with pytest.raises(DivergenceError, match=rf"pad speed .*\(step {first_bad}\)"):
+        guarded.run()
+
+
+@pytest.mark.parametrize("integrator", GRID_INTEGRATORS)
+def test_stability_limits_against_fresh_probe_runs(integrator: str) -> None:
+    """Every sampled grid point the limit calls stable is stable in a fresh run, and the
+    limit sits below the first unstable point."""
+    limit = STABILITY_LIMITS[integrator]
+    for h in GRID_TIMESTEPS[1::2]:  # 0.5, 2, 8 ms
+        for k in GRID_STIFFNESS[2::2]:  # 3e3, 3e4, 3e5 N/m
+            ok, s = probe(k, h, integrator)
+            if s <= limit:
+                assert ok, (integrator, h, k, s)
+            elif not ok:
+                assert s > limit
+
+
+def test_pre_check_refuses_with_the_largest_safe_timestep() -> None:
+    sc = GraspScene(0.04, timestep_s=0.004)
+    sc.place(get_object("centrifuge-tube"))
+    rep = assess(sc.model)
+    assert rep.ratio > 1.0 and 0.001 < rep.safe_timestep_s < 0.004
+    with pytest.raises(StabilityError, match=r"largest safe timestep is 2\.\d+ ms"):
+        run_trial(TrialConfig(obj=get_object("centrifuge-tube"), timestep_s=0.004))
+    assert assess(GraspScene(0.04).model).ratio < 1.0  # the default is well inside
+
+
+def _strip(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in d.items() if k != "wall_time_s"}
+
+
+def test_same_config_same_json() -> None:
+    cfg = TrialConfig(obj=parametric_object("sphere", 0.03, material="ecoflex-00-30"),
+                      seed=7, placement_jitter_m=0.001, record=False)
+    a, b = run_trial(cfg).to_json(), run_trial(cfg).to_json()
+    assert _strip(a) == _strip(b)
+    assert a["mujoco_version"] == mujoco.__version__ and a["platform"]
+
+
+def test_suite_and_trial_agree_across_worker_counts() -> None:
+    cfg = SuiteConfig(gaps_m=(0.04,), sizes_m=(0.018, 0.03), shapes=("box",),
+                      materials=("rigid",), workers=1)
+    one = run_suite(cfg).rows
+    two = run_suite(SuiteConfig(**{**cfg.__dict__, "workers": 2})).rows
+    assert [_strip(r) for r in one] == [_strip(r) for r in two]
+    single = run_trial(cfg.trials()[1]).to_json()
+    row = one[1]
+    for key in ("outcome", "hold_pressure_kpa", "peak_pressure_kpa", "snap_duration_s",
+                "lift_height_mm", "steps", "volume_error_rel"):
+        assert row[key] == single[key], key
+
+
+def test_stress_rows_are_deterministic_and_explained() -> None:
+    a = run_stress(StressConfig(trials=6, seed=3, workers=1))
+    b = run_stress(StressConfig(trials=6, seed=3, workers=2))
+    assert a.rows == b.rows
+    s = a.summary
+    for key in ("trials", "completed", "crashes", "nan", "silent_divergence",
+                "detected_divergence", "refused", "max_volume_error_rel", "chatter",
+                "max_energy_gain_rel"):
+        assert key in s, key
+    assert s["crashes"] == s["nan"] == s["silent_divergence"] == 0
+    assert s["trials"] == 6 and s["max_volume_error_rel"] <= 1e-9
+    for r in a.rows:
+        if r["status"] in ("refused", "detected_divergence"):
+            assert r["reason"] and "timestep" in r["reason"]
