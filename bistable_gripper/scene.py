@@ -153,10 +153,21 @@ def panda_spec(visual: bool = False) -> mujoco.MjSpec:
     return spec
 
 
+def _load_spec(path: Path, what: str) -> mujoco.MjSpec:
+    """Parses an MJCF file, turning a missing or malformed file into one ModelError line."""
+    if not path.is_file():
+        raise ModelError(f"the {what} file {str(path)!r} is missing")
+    try:
+        return mujoco.MjSpec.from_file(str(path))
+    except ValueError as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
+        raise ModelError(f"the {what} file {str(path)!r} is malformed: {first}") from None
+
+
 def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None) -> mujoco.MjSpec:
     """models/bistable_gripper.xml laid out for ``gap_m``, with the beam stiffness k_b."""
     layout = gripper_layout(gap_m)
-    spec = mujoco.MjSpec.from_file(str(GRIPPER_XML))
+    spec = _load_spec(GRIPPER_XML, "gripper model")
     k_b = (default_fixture_beam().stiffness_n_per_m if beam_stiffness_n_per_m is None
            else check_finite("beam_stiffness", beam_stiffness_n_per_m, positive=True,
                              unit="N/m"))
@@ -202,9 +213,7 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
         raise InvalidNameError("integrator", integrator, INTEGRATORS)
     gripper = gripper_spec(gap_m, beam_stiffness_n_per_m)
     arm = panda_spec(visual)
-    if not SCENE_XML.is_file():
-        raise ModelError(f"scene file {SCENE_XML} is missing")
-    scene = mujoco.MjSpec.from_file(str(SCENE_XML))
+    scene = _load_spec(SCENE_XML, "grasp scene")
     scene.option.timestep = h
     scene.option.integrator = INTEGRATORS[integrator]
     if not visual:
