@@ -12,8 +12,11 @@ speed, timestep (0.5-4 ms) and integrator from a seeded generator. A trial ends 
   independently of the guards (its final state, invariants and energy): a failure found
   only there is a ``silent_divergence``; a non-finite figure in its result is ``nan``.
 
-Chatter counts state-machine transitions that undo the previous one within 0.1 s (the
-hysteresis should make every threshold crossing one transition). The energy gain of a
+Chatter counts state-machine transitions beyond one per threshold crossing: a transition
+that undoes the previous one (PRESSED back to PRIMED, SNAPPING back to PRESSED) although
+the physical signal it depends on (the contact push, the gripping closure, recorded every
+step) did not cross the opposite threshold of its hysteresis band in between. A pad that
+really bounces off the object crosses both and is not chatter. The energy gain of a
 trial is the rise over the hold, where the arm is still and the gripper passive, of the
 held object's kinetic plus gravitational energy, relative to its kinetic energy at the
 hold's start plus 1 mJ; the reference is taken 0.3 s into the hold, once the arm's
@@ -39,14 +42,13 @@ from bistable_gripper.materials import MATERIALS
 from bistable_gripper.objects import SHAPES, parametric_object
 from bistable_gripper.scene import INTEGRATORS
 from bistable_gripper.stability import StabilityError
-from bistable_gripper.statemachine import GripperState
+from bistable_gripper.statemachine import GripperState, StateThresholds
 from bistable_gripper.trial import TRACKING_LAG, GraspTrial, Phase, TrialConfig
 
 __all__ = ["StressConfig", "random_trial", "run_stress", "soak"]
 
 STRESS_GAPS = (0.030, 0.040, 0.060, 0.100, 0.120)
 ENERGY_FLOOR = 1e-3  # [J] floor of the energy-gain reference
-CHATTER_WINDOW = 0.1  # [s]
 
 
 @dataclass(frozen=True)
@@ -116,8 +118,11 @@ class _Watch:
     def __init__(self) -> None:
         self.hold_start: tuple[float, float] | None = None  # (energy, kinetic) [J]
         self.hold_max = -math.inf
+        self.signals: list[tuple[float, float, float]] = []  # (t, push, closure)
 
     def __call__(self, trial: GraspTrial) -> None:
+        self.signals.append((float(trial.scene.data.time), trial.last_push,
+                             trial.last_closure))
         # The reference is taken once the arm has caught up with the end of the lift
         # (the servos lag ~0.1 s and still raise the object a little).
         if (trial.phase is not Phase.HOLD or trial.hold_start is None
@@ -135,15 +140,20 @@ class _Watch:
         self.hold_max = max(self.hold_max, e)
 
 
-def _chatter(transitions: tuple[tuple[float, str], ...]) -> int:
+def _chatter(transitions: tuple[tuple[float, str], ...],
+             signals: list[tuple[float, float, float]]) -> int:
+    """Transitions undone without their signal crossing back (see the module docstring)."""
+    th = StateThresholds()
+    back = {("pressed", "primed"): (1, th.press_off), ("snapping", "pressed"): (2, th.snap_off)}
     n = 0
-    prev: tuple[float, str] | None = None
-    before: str | None = "primed"
-    for t, state in transitions:
-        if prev is not None and state == before and t - prev[0] < CHATTER_WINDOW:
+    for (t0, s0), (t1, s1) in itertools.pairwise([(0.0, "primed"), *transitions]):
+        key = (s0, s1)
+        if key not in back:
+            continue
+        col, off = back[key]
+        crossed = any(sig[col] <= off for sig in signals if t0 < sig[0] <= t1)
+        if not crossed:
             n += 1
-        before = prev[1] if prev is not None else "primed"
-        prev = (t, state)
     return n
 
 
@@ -203,7 +213,7 @@ def _one(args: tuple[int, int, float]) -> dict[str, Any]:
         return row
     row["outcome"] = res.outcome
     row["volume_error_rel"] = res.volume_error_rel
-    row["chatter"] = _chatter(res.transitions)
+    row["chatter"] = _chatter(res.transitions, watch.signals)
     if watch.hold_start is not None:
         e0, ke0 = watch.hold_start
         row["energy_gain_rel"] = max(0.0, watch.hold_max - e0) / (ke0 + ENERGY_FLOOR)

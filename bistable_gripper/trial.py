@@ -343,6 +343,8 @@ class GraspTrial:
         self.steps = 0
         self._pad_on = [False, False]
         self._touch_x: list[float | None] = [None, None]
+        self.last_push = 0.0  # inputs of the state machine at the last step [-]
+        self.last_closure = 0.0
         self._warn0 = [int(w.number) for w in d.warning]
         self._warn_total = sum(self._warn0)
         self.penetration = 0.0
@@ -462,11 +464,16 @@ class GraspTrial:
             touched = self._touch_x[k]
             if on and touched is None:
                 touched = self._touch_x[k] = max(x, 1e-4)
-            reach = grip_t if touched is None else min(grip_t, touched)
+            # Where a pad met the object right at the face (a too-large object), its reach
+            # is taken as a quarter of the travel, so sub-millimetre jitter of x cannot swing
+            # the fraction across the snap thresholds' band.
+            reach = grip_t if touched is None else min(grip_t, max(touched, 0.25 * grip_t))
             closure = min(closure, x / reach)
         speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]))
         push = (self.laws[2].travel - q[sc.pad_qadr[2]]) / self.laws[2].travel
         lift = q[sc.object_qadr + 2] - self.obj_z0
+        self.last_push = push
+        self.last_closure = closure
         state = self.machine.update(d.time, contact_push=push, grip_travel=closure,
                                     grip_speed=speed, object_lift_m=lift,
                                     object_in_contact=bool(on_l and on_r))
@@ -579,8 +586,15 @@ class GraspTrial:
         """Raises DivergenceError if the state is not finite or MuJoCo warned."""
         self.guard()
 
-    def run(self, max_sim_time_s: float = 60.0) -> TrialResult:
-        """Runs to the end and returns the result."""
+    def run(self, max_sim_time_s: float | None = None) -> TrialResult:
+        """Runs to the end and returns the result.
+
+        Args:
+            max_sim_time_s: Simulated-time budget [s]; None: the hold plus 30 s (every
+                phase but the hold is bounded by a few seconds).
+        """
+        if max_sim_time_s is None:
+            max_sim_time_s = self.config.hold_time_s + 30.0
         start = time.perf_counter()
         d = self.scene.data
         with ControlDispatcher() as dispatch:

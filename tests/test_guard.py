@@ -168,3 +168,15 @@ def test_stress_rows_are_deterministic_and_explained() -> None:
     for r in a.rows:
         if r["status"] in ("refused", "detected_divergence"):
             assert r["reason"] and "timestep" in r["reason"]
+
+
+def test_chatter_counts_only_transitions_their_signal_does_not_explain() -> None:
+    from bistable_gripper.stress import _chatter
+
+    transitions = ((1.0, "pressed"), (1.01, "primed"), (1.02, "pressed"))
+    # The push fell back below press_off (0.05) between 1.0 and 1.01: a real bounce.
+    bounced = [(1.0, 0.12, 0.0), (1.005, 0.03, 0.0), (1.01, 0.03, 0.0), (1.02, 0.12, 0.0)]
+    assert _chatter(transitions, bounced) == 0
+    # It never did: that return to PRIMED is chatter.
+    jitter = [(1.0, 0.12, 0.0), (1.005, 0.08, 0.0), (1.01, 0.08, 0.0), (1.02, 0.12, 0.0)]
+    assert _chatter(transitions, jitter) == 1
