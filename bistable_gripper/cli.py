@@ -68,6 +68,30 @@ def _plot_path(value: str | None) -> Path | None:
     return _out_path("--plot", value, (".png",))
 
 
+def _record_dir(value: str | None) -> Path | None:
+    """Checks --record-dir before any work: an existing folder that takes new files."""
+    if value is None:
+        return None
+    from bistable_gripper.recording import check_record_dir
+
+    return check_record_dir(value, "--record-dir")
+
+
+def _record_fps(value: float | None, recording: bool) -> float:
+    """Checks --record-fps: pose frames per simulated second, only with a recording."""
+    from bistable_gripper.recording import DEFAULT_FPS, MAX_FPS
+
+    if value is None:
+        return DEFAULT_FPS
+    if not recording:
+        raise ConfigError(f"--record-fps {value:g} goes with --record (trial) or "
+                          "--record-dir (suite)")
+    if not math.isfinite(value) or not 0 < value <= MAX_FPS:
+        raise ConfigError(f"--record-fps {value!r} must be a finite number in "
+                          f"(0, {MAX_FPS:g}] [1/s]")
+    return value
+
+
 def _write_atomic(path: Path, text: str) -> None:
     """Writes ``text`` to a temporary name beside ``path``, then renames it."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -228,9 +252,32 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
     obj = _trial_object(args)
     if args.seed < 0:
         raise ConfigError(f"--seed {args.seed} must be >= 0")
-    cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed, record=False,
-                      **_trial_base(args))
-    return run_trial(cfg).to_json()
+    # Every output path is checked before the trial runs (exit 2, nothing written).
+    record = None
+    if args.record is not None:
+        from bistable_gripper.recording import check_record_path
+
+        record = check_record_path(args.record, "--record")
+    fps = _record_fps(args.record_fps, record is not None)
+    plot = _plot_path(args.plot)
+    # The per-step series is kept only for the figure.
+    cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed,
+                      record=plot is not None, **_trial_base(args))
+    if record is not None:
+        from bistable_gripper.recording import record_trial
+
+        res = record_trial(cfg, record, fps)
+    else:
+        res = run_trial(cfg)
+    out = res.to_json()
+    if plot is not None:
+        from bistable_gripper.plots import plot_trial
+
+        plot_trial(res, plot)
+        out["plot"] = str(plot)
+    if record is not None:
+        out["recording"] = str(record)
+    return out
 
 
 def cmd_objects(args: argparse.Namespace) -> dict[str, Any]:
@@ -258,6 +305,9 @@ def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.trial import TrialConfig
 
     out_path = _out_path("--out", args.out, (".json", ".csv"))
+    record_dir = _record_dir(args.record_dir)
+    fps = _record_fps(args.record_fps, record_dir is not None)
+    plot = _plot_path(args.plot)
     for g in args.gap_mm:
         _positive("--gap-mm", g, " [mm]")
     for d in args.sizes_mm or ():
@@ -269,11 +319,16 @@ def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
         shapes=tuple(args.shapes), materials=tuple(args.materials), workers=workers,
         backend=args.backend, base=TrialConfig(record=False, **_trial_base(args)))
     cfg.trials()  # builds every object: bad sizes fail here, before any simulation
-    res = run_suite(cfg, progress=None if args.quiet else progress_bar())
+    res = run_suite(cfg, progress=None if args.quiet else progress_bar(),
+                    record_dir=record_dir, record_fps=fps)
     print(summary_table(res), file=sys.stderr)
     if out_path is not None:
         fmt = "csv" if out_path.suffix.lower() == ".csv" else "json"
         _write_atomic(out_path, dumps(res, fmt) + ("\n" if fmt == "json" else ""))
+    if plot is not None:
+        from bistable_gripper.plots import plot_suite
+
+        plot_suite(res, plot)
     return res.to_json()
 
 
@@ -358,6 +413,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--mass-g", type=_number, help="parametric object mass [g] (default 30)")
     tr.add_argument("--seed", type=int, default=0, help="seed (placement jitter)")
     trial_settings(tr)
+    tr.add_argument("--record", metavar="FILE.rrd", help="write a Rerun recording")
+    tr.add_argument("--record-fps", type=_number,
+                    help="pose frames per simulated second in the recording (default 60)")
+    tr.add_argument("--plot", metavar="FILE.png", help="write the pressure trace with phases")
     tr.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     tr.set_defaults(func=cmd_trial)
 
@@ -379,6 +438,12 @@ def build_parser() -> argparse.ArgumentParser:
     su.add_argument("--backend", default="local", help="local (ray: not yet)")
     su.add_argument("--out", metavar="FILE.json|FILE.csv", help="write one row per trial")
     su.add_argument("--quiet", action="store_true", help="no progress bar")
+    su.add_argument("--record-dir", metavar="DIR",
+                    help="write one Rerun recording per trial into this folder")
+    su.add_argument("--record-fps", type=_number,
+                    help="pose frames per simulated second in the recordings (default 60)")
+    su.add_argument("--plot", metavar="FILE.png",
+                    help="write size against outcome and hold pressure")
     trial_settings(su)
     su.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     su.set_defaults(func=cmd_suite)

@@ -1,8 +1,13 @@
-"""Report figures (PNG) for the design and bench commands. Imported only when plotting."""
+"""Report figures (PNG) for the design, bench, trial and suite commands.
+
+Imported only when plotting.
+"""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -13,7 +18,11 @@ import numpy as np
 from bistable_gripper.bench import READING_VOLUME, BenchResult
 from bistable_gripper.pvcurve import PVCurve
 
-__all__ = ["plot_bench", "plot_pv_curve"]
+if TYPE_CHECKING:
+    from bistable_gripper.suite import SuiteResult
+    from bistable_gripper.trial import TrialResult
+
+__all__ = ["plot_bench", "plot_pv_curve", "plot_suite", "plot_trial"]
 
 
 def _save(fig: plt.Figure, path: Path) -> None:
@@ -88,5 +97,161 @@ def plot_bench(result: BenchResult, path: Path) -> None:
     ax.set_xlabel("injected volume [mm³]")
     ax.set_ylabel("chamber pressure [kPa]")
     ax.grid(alpha=0.3)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+#: Shading of a trial's phases (the script's, trial.Phase) in `plot_trial`.
+_PHASE_STYLE = {"DESCEND": ("0.85", "descend"), "SETTLE": ("tab:orange", "settle"),
+                "LIFT": ("tab:green", "lift"), "HOLD": ("tab:blue", "hold")}
+#: Marker, colour and label of each trial outcome in `plot_suite`.
+_OUTCOME_STYLE = {"grasped": ("o", "tab:green", "grasped"),
+                  "too_small": ("v", "tab:blue", "too small"),
+                  "too_large": ("^", "tab:red", "too large"),
+                  "slipped": ("X", "tab:orange", "slipped"),
+                  "not_triggered": ("s", "0.5", "not triggered")}
+
+
+def plot_trial(result: TrialResult, path: Path) -> None:
+    """Grasp pressure figure: chamber and circuit pressure against time, phases marked.
+
+    Like the paper's grasp pressure traces: the pressure the snap builds and the level it
+    holds at, with the script's phases shaded, the trigger and the end of the snap
+    marked; below, the pads' normal forces and the object's lift.
+
+    Raises:
+        ValueError: If the result has no time series (run with ``record=True``).
+    """
+    from bistable_gripper.trial import Phase
+
+    s = result.series
+    if s is None:
+        raise ValueError("the trial kept no time series; run it with record=True")
+    t = s.time_s
+    fig, (ax, axf) = plt.subplots(2, 1, figsize=(7.2, 5.8), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1.6]})
+    p = s.chamber_pressure_pa / 1e3
+    ax.plot(t, s.circuit_pressure_pa / 1e3, color="k", lw=1.8, label="circuit (T-junction)")
+    ax.plot(t, p[:, 0], color="tab:blue", lw=1.1, label="left gripping chamber")
+    ax.plot(t, p[:, 1], color="tab:orange", lw=1.1, ls="--", label="right gripping chamber")
+    ax.plot(t, p[:, 2], color="tab:green", lw=1.1, label="contact chamber")
+    # Phases: runs of equal phase in the series.
+    phase = s.phase
+    edges = [0, *(np.flatnonzero(np.diff(phase)) + 1).tolist(), len(phase)]
+    for lo, hi in itertools.pairwise(edges):
+        name = Phase(int(phase[lo])).name
+        if name not in _PHASE_STYLE or hi <= lo:
+            continue
+        color, label = _PHASE_STYLE[name]
+        t0, t1 = float(t[lo]), float(t[min(hi, len(t) - 1)])
+        for a in (ax, axf):
+            a.axvspan(t0, t1, color=color, alpha=0.10, lw=0)
+        ax.text(0.5 * (t0 + t1), 0.98, label, transform=ax.get_xaxis_transform(),
+                ha="center", va="top", fontsize=8, weight="bold")
+    if result.trigger_time_s is not None:
+        for a in (ax, axf):
+            a.axvline(result.trigger_time_s, color="tab:red", ls="--", lw=1)
+        ax.annotate("trigger", (result.trigger_time_s, 0.88), xycoords=("data", "axes fraction"),
+                    xytext=(-4, 0), textcoords="offset points", ha="right", fontsize=8,
+                    color="tab:red")
+        if result.snap_duration_s is not None:
+            t_snap = result.trigger_time_s + result.snap_duration_s
+            for a in (ax, axf):
+                a.axvline(t_snap, color="tab:purple", ls=":", lw=1.2)
+            ax.annotate(f"snap complete\n(+{result.snap_duration_s:.2f} s)", (t_snap, 0.88),
+                        xycoords=("data", "axes fraction"), xytext=(4, 0),
+                        textcoords="offset points", ha="left", va="top", fontsize=8,
+                        color="tab:purple")
+    if result.hold_pressure_pa is not None:
+        hold = result.hold_pressure_pa / 1e3
+        ax.axhline(hold, color="0.3", ls="-.", lw=0.9)
+        ax.annotate(f"hold {hold:.2f} kPa", (float(t[-1]), hold), xytext=(-4, 4),
+                    textcoords="offset points", ha="right", fontsize=8)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.set_ylabel("pressure [kPa]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5, loc="center left")
+    cfg = result.config
+    obj = cfg.obj
+    surface = f"{obj.stiffness_n_per_m:g} N/m" + (f" {obj.material}" if obj.material else "")
+    ax.set_title(f"grasp trial: {obj.name} ({obj.shape}, {obj.size_m * 1e3:g} mm, "
+                 f"{surface}), gap {cfg.gap_m * 1e3:g} mm\n"
+                 f"outcome: {result.outcome}; peak {result.peak_pressure_pa / 1e3:.2f} kPa; "
+                 f"lift {result.lift_height_m * 1e3:.1f} mm", fontsize=9)
+    f = s.pad_force_n
+    lines = [*axf.plot(t, f[:, 0], color="tab:blue", lw=1.0, label="left pad"),
+             *axf.plot(t, f[:, 1], color="tab:orange", lw=1.0, ls="--", label="right pad")]
+    axf.set_ylabel("pad normal force [N]")
+    axf.set_xlabel("simulated time [s]")
+    axf.grid(alpha=0.3)
+    axz = axf.twinx()
+    lines += axz.plot(t, (s.object_z_m - s.object_z_m[0]) * 1e3, color="0.35", lw=1.0,
+                      label="object lift")
+    axz.set_ylabel("object lift [mm]")
+    axf.legend(lines, [str(ln.get_label()) for ln in lines], fontsize=7.5, loc="upper left")
+    axf.set_xlim(float(t[0]), float(t[-1]))
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_suite(result: SuiteResult, path: Path) -> None:
+    """Size selectivity: outcome and hold pressure against object size, per gap.
+
+    One column per gap: above, each trial's outcome per shape and material (a marker per
+    size, the measured window edges as bars); below, the hold pressure of the grasped
+    trials. The nominal window (gap - 20 mm, gap) is shaded in both.
+    """
+    rows = result.rows
+    gaps = sorted({r["gap_mm"] for r in rows})
+    combos = sorted({(r["shape"], r["material"]) for r in rows})
+    # Colour and marker per shape: a box and a cylinder of one width hold alike, so their
+    # lines overlap and only the markers tell them apart.
+    shape_style = {"cylinder": ("tab:blue", "o"), "box": ("tab:red", "s"),
+                   "sphere": ("tab:green", "^")}
+    fig, axes = plt.subplots(2, len(gaps), figsize=(5.2 * len(gaps) + 2.4, 6.4),
+                             squeeze=False, gridspec_kw={"height_ratios": [1.3, 2]})
+    edges = {(round(e.gap_m * 1e3, 6), e.shape, e.material): e for e in result.edges}
+    for j, gap in enumerate(gaps):
+        ax, axp = axes[0, j], axes[1, j]
+        for a in (ax, axp):
+            a.axvspan(gap - 20.0, gap, color="tab:green", alpha=0.10, lw=0,
+                      label="nominal window" if a is axp else None)
+        seen: set[str] = set()
+        for k, (shape, mat) in enumerate(combos):
+            mine = sorted((r for r in rows if r["gap_mm"] == gap and r["shape"] == shape
+                           and r["material"] == mat), key=lambda r: r["size_mm"])
+            if not mine:
+                continue
+            for r in mine:
+                marker, color, label = _OUTCOME_STYLE[r["outcome"]]
+                ax.plot(r["size_mm"], k, marker=marker, color=color, ms=6, ls="none",
+                        label=None if label in seen else label)
+                seen.add(label)
+            e = edges.get((gap, shape, mat))
+            for edge in (() if e is None else (e.lower_m, e.upper_m)):
+                if edge is not None:
+                    ax.plot([edge * 1e3] * 2, [k - 0.35, k + 0.35], color="k", lw=1.5)
+            held = [(r["size_mm"], r["hold_pressure_kpa"]) for r in mine
+                    if r["outcome"] == "grasped" and r["hold_pressure_kpa"] is not None]
+            if held:
+                x, y = zip(*held, strict=True)
+                color, marker = shape_style.get(shape, ("0.3", "o"))
+                axp.plot(x, y, marker=marker, ms=5, mfc="none", color=color,
+                         ls="-" if mat == "rigid" else "--", lw=1.0, label=f"{shape}, {mat}")
+        ax.set_yticks(range(len(combos)))
+        ax.set_yticklabels([f"{sh}, {m}" for sh, m in combos], fontsize=8)
+        ax.set_ylim(-0.6, len(combos) - 0.4)
+        ax.set_title(f"gap {gap:g} mm: outcome (bars: measured window edges)", fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+        axp.set_xlabel("object size [mm]")
+        axp.set_ylabel("hold pressure [kPa]")
+        axp.set_title("hold pressure of the grasped objects", fontsize=9)
+        axp.grid(alpha=0.3)
+        axp.set_xlim(ax.get_xlim())
+        if j == len(gaps) - 1:  # one legend each, outside the data
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+            axp.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(f"size selectivity: {len(rows)} trials; nominal window (gap − 20 mm, gap) "
+                 "shaded", fontsize=10)
     fig.tight_layout()
     _save(fig, path)

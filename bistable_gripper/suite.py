@@ -14,6 +14,7 @@ the upper edge midway between the largest grasped size and the next larger one.
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import itertools
 import json
@@ -23,6 +24,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any, NamedTuple
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
@@ -189,8 +191,14 @@ def _row(res: TrialResult) -> dict[str, Any]:
     }
 
 
-def _run_one(cfg: TrialConfig) -> dict[str, Any]:
-    return _row(run_trial(cfg))
+def _run_one(cfg: TrialConfig, record_dir: str | None = None,
+             record_fps: float = 60.0) -> dict[str, Any]:
+    if record_dir is None:
+        return _row(run_trial(cfg))
+    # Imported here: a suite without recordings never loads rerun in its workers.
+    from bistable_gripper.recording import record_trial, recording_name
+
+    return _row(record_trial(cfg, Path(record_dir) / recording_name(cfg), record_fps))
 
 
 def measure_edges(rows: Sequence[dict[str, Any]]) -> list[WindowEdges]:
@@ -215,27 +223,39 @@ def measure_edges(rows: Sequence[dict[str, Any]]) -> list[WindowEdges]:
 
 
 def run_suite(config: SuiteConfig,
-              progress: Callable[[int, int], None] | None = None) -> SuiteResult:
+              progress: Callable[[int, int], None] | None = None,
+              record_dir: str | os.PathLike[str] | None = None,
+              record_fps: float = 60.0) -> SuiteResult:
     """Runs every trial of ``config``; rows come back in the product's order.
 
     Args:
         config: The suite.
         progress: Called as ``progress(done, total)`` after each trial.
+        record_dir: Folder for one Rerun recording per trial
+            (`bistable_gripper.recording.recording_name`), or None for none.
+        record_fps: Pose frames per simulated second in the recordings [1/s].
     """
+    if record_dir is not None:
+        from bistable_gripper.recording import check_fps, check_record_dir
+
+        check_record_dir(record_dir)
+        check_fps(record_fps)
     trials = config.trials()
+    run_one = (_run_one if record_dir is None else
+               functools.partial(_run_one, record_dir=str(record_dir), record_fps=record_fps))
     total = len(trials)
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     if config.workers == 1:
         for i, cfg in enumerate(trials):
-            rows.append(_run_one(cfg))
+            rows.append(run_one(cfg))
             if progress is not None:
                 progress(i + 1, total)
     else:
         # Chunks keep a worker on one gap (one compiled scene) for a while.
         chunk = max(1, total // (4 * config.workers))
         with ProcessPoolExecutor(max_workers=config.workers) as pool:
-            for i, row in enumerate(pool.map(_run_one, trials, chunksize=chunk)):
+            for i, row in enumerate(pool.map(run_one, trials, chunksize=chunk)):
                 rows.append(row)
                 if progress is not None:
                     progress(i + 1, total)

@@ -182,3 +182,153 @@ def test_bad_suite_out_path(tmp_path: Path, path: str) -> None:
     r = run("suite", "--out", str(tmp_path / path))
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+# -- Recordings and figures (issue 4) ---------------------------------------------------
+def _unwritable_dir(tmp_path: Path) -> Path:
+    """A folder that refuses new files: read-only for a user, /proc for root."""
+    d = tmp_path / "read-only"
+    d.mkdir()
+    d.chmod(0o555)
+    try:
+        with open(d / ".probe", "w"):
+            pass
+    except OSError:
+        return d
+    (d / ".probe").unlink()
+    if Path("/proc").is_dir():
+        return Path("/proc")  # root writes anywhere else; /proc takes no new files
+    pytest.skip("no unwritable folder for this user")
+
+
+def _bad_record_cases(tmp_path: Path) -> list[tuple[list[str], str, str]]:
+    ro = _unwritable_dir(tmp_path)
+    trial = ["trial", "--gap-mm", "40", "--object", "centrifuge-tube"]
+    suite = ["suite", "--gap-mm", "40", "--sizes-mm", "30", "--shapes", "box", "--materials",
+             "rigid", "--workers", "1"]
+    afile = tmp_path / "a-file"
+    afile.write_text("")
+    return [
+        ([*trial, "--record", str(tmp_path / "missing" / "t.rrd")], "missing", "does not exist"),
+        ([*trial, "--record", str(tmp_path / "t.mcap")], "t.mcap", ".rrd"),
+        ([*trial, "--record", str(ro / "t.rrd")], "t.rrd", "not writable"),
+        ([*trial, "--record", str(tmp_path / "t.rrd"), "--record-fps", "0"], "0", "(0, 100000]"),
+        ([*trial, "--record", str(tmp_path / "t.rrd"), "--record-fps", "nan"], "nan", "finite"),
+        ([*trial, "--record-fps", "30"], "30", "--record"),
+        ([*trial, "--plot", str(tmp_path / "t.svg")], "t.svg", ".png"),
+        ([*trial, "--plot", str(tmp_path / "missing" / "t.png")], "missing", "does not exist"),
+        ([*suite, "--record-dir", str(tmp_path / "missing")], "missing", "existing folder"),
+        ([*suite, "--record-dir", str(afile)], "a-file", "existing folder"),
+        ([*suite, "--record-dir", str(ro)], str(ro), "not writable"),
+        ([*suite, "--record-dir", str(tmp_path), "--record-fps", "-1"], "-1", "(0, 100000]"),
+        ([*suite, "--plot", str(tmp_path / "s.txt")], "s.txt", ".png"),
+    ]
+
+
+def test_bad_record_and_plot_paths_fail_before_any_simulation(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """In process, with every way into a simulation made to fail loudly."""
+    import bistable_gripper.suite as suite_mod
+    from bistable_gripper import cli
+    from bistable_gripper.scene import GraspScene
+    from bistable_gripper.trial import GraspTrial
+
+    def started(*_: object, **__: object) -> None:
+        raise AssertionError("a simulation started before the paths were checked")
+
+    monkeypatch.setattr(GraspScene, "__init__", started)
+    monkeypatch.setattr(GraspTrial, "__init__", started)
+    monkeypatch.setattr(suite_mod, "run_suite", started)
+    for argv, value, choices in _bad_record_cases(tmp_path):
+        before = sorted(tmp_path.rglob("*"))
+        assert cli.main(argv) == 2, argv
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1, (argv, err)
+        assert value in err[0] and choices in err[0], (argv, err[0])
+        assert sorted(tmp_path.rglob("*")) == before, argv  # nothing written
+
+
+@pytest.mark.parametrize("case", [0, 1, 2, 8, 10])
+def test_bad_record_paths_exit_2_with_one_line(tmp_path: Path, case: int) -> None:
+    argv, value, choices = _bad_record_cases(tmp_path)[case]
+    before = sorted(tmp_path.rglob("*"))
+    r = run(*argv)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and value in lines[0] and choices in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+_IMPORTS = ("import json, sys; from bistable_gripper.cli import main; rc = main(sys.argv[1:]); "
+            "print(json.dumps({'rc': rc, 'rerun': 'rerun' in sys.modules}), file=sys.stderr)")
+
+
+def _run_reporting_imports(*args: str) -> tuple[int, bool, subprocess.CompletedProcess[str]]:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), RERUN_ANALYTICS="false")
+    r = subprocess.run([sys.executable, "-c", _IMPORTS, *args], capture_output=True,
+                       text=True, env=env, timeout=300)
+    report = json.loads(r.stderr.strip().splitlines()[-1])
+    return report["rc"], report["rerun"], r
+
+
+def test_no_rerun_without_record(tmp_path: Path) -> None:
+    png = tmp_path / "trial.png"
+    rc, rerun_loaded, r = _run_reporting_imports("trial", "--gap-mm", "40", "--object",
+                                                 "effervescent-tube", "--plot", str(png),
+                                                 "--json")
+    assert rc == 0, r.stderr
+    assert rerun_loaded is False
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads(r.stdout)["plot"] == str(png)
+
+
+def test_trial_record_writes_a_readable_recording(tmp_path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    rrd = tmp_path / "tube.rrd"
+    rc, rerun_loaded, r = _run_reporting_imports("trial", "--gap-mm", "40", "--object",
+                                                 "centrifuge-tube", "--record", str(rrd),
+                                                 "--record-fps", "20", "--json")
+    assert rc == 0, r.stderr
+    assert rerun_loaded is True  # the check above can see an import
+    out = json.loads(r.stdout)
+    assert out["outcome"] == "grasped" and out["recording"] == str(rrd)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tube.rrd"]  # no temporary left
+    rows: dict[str, int] = {}
+    frame_t: list[float] = []
+    for chunk in RrdReader(rrd).stream().to_chunks():
+        b = chunk.to_record_batch()
+        if "sim_time" in b.schema.names:
+            rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+            if chunk.entity_path == "/world/object":
+                frame_t += (b.column("sim_time").cast("int64").to_numpy() * 1e-9).tolist()
+    assert rows["/plots/pressure/circuit"] == out["steps"] + 1
+    # --record-fps 20: a pose every 50 ms of simulated time (to a 1 ms step), and the end.
+    gaps = [b - a for a, b in zip(sorted(frame_t)[:-2], sorted(frame_t)[1:-1], strict=True)]
+    assert all(abs(g - 0.05) <= 1.001e-3 for g in gaps)
+    assert len(frame_t) == pytest.approx(out["sim_time_s"] * 20 + 1, abs=1.5)
+
+
+def test_suite_record_dir_and_plot(tmp_path: Path) -> None:
+    recs = tmp_path / "recordings"
+    recs.mkdir()
+    png = tmp_path / "suite.png"
+    r = run("suite", "--gap-mm", "40", "--sizes-mm", "16", "30", "--shapes", "box",
+            "--materials", "rigid", "--workers", "2", "--quiet", "--record-dir", str(recs),
+            "--plot", str(png), "--json")
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout)
+    assert [row["outcome"] for row in res["rows"]] == ["too_small", "grasped"]
+    assert sorted(p.name for p in recs.iterdir()) == ["gap40mm_box_rigid_16mm.rrd",
+                                                      "gap40mm_box_rigid_30mm.rrd"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 30_000
+    from rerun.chunk import RrdReader
+
+    for row in res["rows"]:
+        path = recs / f"gap40mm_box_rigid_{row['size_mm']:g}mm.rrd"
+        n = sum(c.num_rows for c in RrdReader(path).stream().to_chunks()
+                if c.entity_path == "/plots/pressure/circuit"
+                and "sim_time" in c.to_record_batch().schema.names)
+        assert n == row["steps"] + 1
