@@ -12,6 +12,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -56,11 +57,20 @@ def _out_path(flag: str, value: str | None, suffixes: Sequence[str]) -> Path | N
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK):
+    if not os.access(folder, os.W_OK) or not _can_create(folder):
         raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} is not writable")
     if path.is_dir():
         raise ConfigError(f"{flag} {value!r} is a folder")
     return path
+
+
+def _can_create(folder: Path) -> bool:
+    """Whether a file can be created in ``folder`` (os.access says yes to root anywhere)."""
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            return True
+    except OSError:
+        return False
 
 
 def _plot_path(value: str | None) -> Path | None:
@@ -345,7 +355,7 @@ def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
               f"{out['median_step_us_last_window']:.1f} us in the last; peak memory grew "
               f"{out['rss_growth_mb']:.1f} MB", file=sys.stderr)
         return out
-    res = run_stress(cfg, progress=None if args.quiet else progress_bar())
+    res = run_stress(cfg, progress=None if args.quiet else progress_bar(label="stress trials"))
     s = res.summary
     print("stress: " + ", ".join(f"{k} {s[k]}" for k in (
         "trials", "completed", "crashes", "nan", "silent_divergence", "detected_divergence",

@@ -262,7 +262,8 @@ def run_suite(config: SuiteConfig,
     return SuiteResult(rows, measure_edges(rows), time.perf_counter() - t0, config.workers)
 
 
-def progress_bar(stream: Any = None, width: int = 30) -> Callable[[int, int], None]:
+def progress_bar(stream: Any = None, width: int = 30,
+                 label: str = "trials") -> Callable[[int, int], None]:
     """A text progress bar on ``stream`` (stderr); one line per 10 % when not a terminal."""
     out = sys.stderr if stream is None else stream
     tty = hasattr(out, "isatty") and out.isatty()
@@ -274,7 +275,7 @@ def progress_bar(stream: Any = None, width: int = 30) -> Callable[[int, int], No
         elapsed = time.perf_counter() - start
         if tty:
             n = int(width * frac)
-            out.write(f"\r[{'#' * n}{'.' * (width - n)}] {done}/{total} trials "
+            out.write(f"\r[{'#' * n}{'.' * (width - n)}] {done}/{total} {label} "
                       f"{elapsed:6.1f} s")
             if done == total:
                 out.write("\n")
@@ -283,7 +284,7 @@ def progress_bar(stream: Any = None, width: int = 30) -> Callable[[int, int], No
             decile = int(10 * frac)
             if decile != last[0]:
                 last[0] = decile
-                out.write(f"suite: {done}/{total} trials, {elapsed:.1f} s\n")
+                out.write(f"{label}: {done}/{total}, {elapsed:.1f} s\n")
                 out.flush()
     return update
 

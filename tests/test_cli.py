@@ -184,6 +184,63 @@ def test_bad_suite_out_path(tmp_path: Path, path: str) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
+BAD_MORE = [
+    (("stress", "--trials", "0"), "0", ">= 1"),
+    (("stress", "--seed", "-1"), "-1", ">= 0"),
+    (("stress", "--workers", "0"), "0", ">= 1"),
+    (("stress", "--trials", "many"), "many", "int"),
+    (("trial", "--gap-mm", "10", "--object", "paper-cup"), "10", "[25, 150]"),
+    (("suite", "--gap-mm", "400"), "400", "[25, 150]"),
+    (("objects", "--colour"), "--colour", "unrecognized"),
+    (("frobnicate",), "frobnicate", "trial"),
+]
+
+
+@pytest.mark.parametrize(("args", "value", "choices"), BAD_MORE)
+def test_bad_stress_and_misc_input(args: tuple[str, ...], value: str, choices: str) -> None:
+    r = run(*args)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and value in lines[0] and choices in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_unwritable_output_folder() -> None:
+    # Root may write anywhere os.access looks; /proc refuses new files even to root.
+    for args in (("pv-curve", "--plot", "/proc/pv.png"),
+                 ("suite", "--out", "/proc/suite.json")):
+        r = run(*args)
+        assert r.returncode == 2 and "not writable" in r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_missing_menagerie_copy(tmp_path: Path) -> None:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MENAGERIE_ROOT=str(tmp_path / "none"))
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "trial", "--gap-mm", "40",
+                        "--object", "paper-cup"], capture_output=True, text=True, env=env,
+                       timeout=120)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "MENAGERIE_ROOT" in lines[0] and "franka_emika_panda" in lines[0]
+
+
+@pytest.mark.parametrize("content", [None, "<mujoco><worldbody><body></mujoco>"])
+def test_missing_or_malformed_gripper_model(tmp_path: Path, content: str | None) -> None:
+    model = tmp_path / "gripper.xml"
+    if content is not None:
+        model.write_text(content)
+    code = ("import sys; from pathlib import Path; import bistable_gripper.scene as s; "
+            f"s.GRIPPER_XML = Path({str(model)!r}); from bistable_gripper.cli import main; "
+            "sys.exit(main(['trial', '--gap-mm', '40', '--object', 'paper-cup']))")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "gripper model" in lines[0] and str(model) in lines[0]
+    assert ("missing" if content is None else "malformed") in lines[0]
+
+
 # -- Recordings and figures (issue 4) ---------------------------------------------------
 def _unwritable_dir(tmp_path: Path) -> Path:
     """A folder that refuses new files: read-only for a user, /proc for root."""
