@@ -12,7 +12,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +28,7 @@ from bistable_gripper.exceptions import (
     InvalidNameError,
 )
 from bistable_gripper.materials import BLOCK_NAMES, MATERIALS
+from bistable_gripper.paths import writable
 
 __all__ = ["main"]
 
@@ -57,20 +57,11 @@ def _out_path(flag: str, value: str | None, suffixes: Sequence[str]) -> Path | N
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK) or not _can_create(folder):
+    if not writable(folder):
         raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} is not writable")
     if path.is_dir():
         raise ConfigError(f"{flag} {value!r} is a folder")
     return path
-
-
-def _can_create(folder: Path) -> bool:
-    """Whether a file can be created in ``folder`` (os.access says yes to root anywhere)."""
-    try:
-        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
-            return True
-    except OSError:
-        return False
 
 
 def _plot_path(value: str | None) -> Path | None:

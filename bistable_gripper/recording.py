@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import uuid
 from pathlib import Path
 from types import TracebackType
@@ -36,6 +35,7 @@ import mujoco
 import numpy as np
 
 from bistable_gripper.exceptions import ConfigError, check_finite
+from bistable_gripper.paths import writable
 from bistable_gripper.statemachine import GripperState
 
 if TYPE_CHECKING:
@@ -71,21 +71,6 @@ def _rerun() -> Any:
     return rerun
 
 
-def _writable(folder: Path) -> bool:
-    """Whether a file can be created in ``folder``.
-
-    os.access alone says yes to root almost anywhere (and /proc is not writable to root
-    either), so a temporary file is made and removed.
-    """
-    if not os.access(folder, os.W_OK):
-        return False
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
-
-
 def check_record_dir(folder: str | os.PathLike[str], flag: str = "record_dir") -> Path:
     """Checks a folder for recordings before any work: it exists and takes new files.
 
@@ -95,7 +80,7 @@ def check_record_dir(folder: str | os.PathLike[str], flag: str = "record_dir") -
     p = Path(folder)
     if not p.is_dir():
         raise ConfigError(f"{flag} {str(folder)!r} is not an existing folder")
-    if not _writable(p):
+    if not writable(p):
         raise ConfigError(f"{flag} {str(folder)!r} is not writable")
     return p
 
@@ -112,7 +97,7 @@ def check_record_path(path: str | os.PathLike[str], flag: str = "path") -> Path:
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         raise ConfigError(f"{flag} {str(path)!r}: folder {str(folder)!r} does not exist")
-    if not _writable(folder):
+    if not writable(folder):
         raise ConfigError(f"{flag} {str(path)!r}: folder {str(folder)!r} is not writable")
     if p.is_dir():
         raise ConfigError(f"{flag} {str(path)!r} is a folder")

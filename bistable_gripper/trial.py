@@ -345,8 +345,7 @@ class GraspTrial:
         self._touch_x: list[float | None] = [None, None]
         self.last_push = 0.0  # inputs of the state machine at the last step [-]
         self.last_closure = 0.0
-        self._warn0 = [int(w.number) for w in d.warning]
-        self._warn_total = sum(self._warn0)
+        self._warn0 = d.warning.number.copy()
         self.penetration = 0.0
         self._wrench = np.zeros(6)
         self.pad_force = np.zeros(3)
@@ -558,11 +557,11 @@ class GraspTrial:
             bad = ("qpos" if not np.isfinite(q).all() else
                    "qvel" if not np.isfinite(v).all() else "act")
             self._diverged(f"{bad} is not finite")
-        warned = sum(int(w.number) for w in d.warning)
-        if warned != self._warn_total:
-            for i, (w, before) in enumerate(zip(d.warning, self._warn0, strict=True)):
-                if int(w.number) != before:
-                    self._diverged(f"MuJoCo warning {mujoco.mjtWarning(i).name}")
+        # The counters as one array: iterating data.warning builds 8 objects a step.
+        counts = d.warning.number
+        if not np.array_equal(counts, self._warn0):
+            i = int(np.flatnonzero(counts != self._warn0)[0])
+            self._diverged(f"MuJoCo warning {mujoco.mjtWarning(i).name}")
         pads = self.scene.pad_vadr
         speed = max(abs(v[pads[0]]), abs(v[pads[1]]), abs(v[pads[2]]))
         if speed > PAD_SPEED_LIMIT:
