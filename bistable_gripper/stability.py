@@ -9,8 +9,9 @@ K the contact's mass-normalised solref stiffness [1/s^2].
 
 `check_stability` applies them to a compiled scene before a run: every colliding geom's
 solref (direct ones as K, time-constant ones as K = 1 / (d^2 tau^2 zeta^2)) and, for RK4
-(which gets no implicit help), the membranes' hydraulic stiffness A^2 / C_w over the pad
-mass. Past a limit it raises `StabilityError` (a ConfigError: exit code 2) naming the
+and Euler (which get no implicit help there), the membranes' hydraulic stiffness
+A^2 / C_w plus the elastic stiffness over the pad mass. Past a limit it raises
+`StabilityError` (a ConfigError: exit code 2) naming the
 largest safe timestep, or, when forced, returns the same text as a warning.
 """
 
@@ -40,9 +41,11 @@ __all__ = [
 #: RK4 stable up to 1.2-3 and unstable from 1.6-1.9 depending on the timestep (its
 #: damping is explicit too). Taken below the boundary for margin.
 STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1.2}
-#: Explicit limit of the membrane's hydraulic oscillator (omega h)^2 for RK4 (its
-#: stability interval on the imaginary axis is 2.83; halved in omega^2 for margin).
-RK4_HYDRAULIC_LIMIT = 4.0
+#: Explicit limits of the membrane's hydraulic oscillator (omega h)^2 where the plugin's
+#: force is explicit (Euler, RK4; implicit and implicitfast take it implicitly through the
+#: actuator's velocity bias): semi-implicit Euler is stable below 4, RK4 below 2.83^2 = 8;
+#: halved for margin, since the pad also sits on a contact.
+EXPLICIT_HYDRAULIC_LIMITS = {"euler": 2.0, "rk4": 4.0}
 #: Limit of (omega h)^2 for a joint spring or a position servo, which MuJoCo integrates
 #: explicitly with every integrator: semi-implicit Euler is stable below 4, RK4 below
 #: 7.9; taken below for margin. The fixture beam (k_b = 6106 N/m on 15 g) sets it in the
@@ -154,12 +157,14 @@ def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.
         items.append((cm / RK4_DAMPING_LIMIT, f"pad damping (c h / m = {cm:.3g}, limit "
                                               f"{RK4_DAMPING_LIMIT:g} for rk4)",
                       RK4_DAMPING_LIMIT * pad_mass_kg / params.PAD_DAMPING))
+    if integ in EXPLICIT_HYDRAULIC_LIMITS:
+        lim = EXPLICIT_HYDRAULIC_LIMITS[integ]
         for law in laws:
             k_h = law.dvolume(0.0) ** 2 / law.wall_compliance + abs(law.stiffness(0.0))
             w2 = k_h / pad_mass_kg
-            items.append((w2 * h * h / RK4_HYDRAULIC_LIMIT,
+            items.append((w2 * h * h / lim,
                           f"membrane hydraulics ((omega h)^2 = {w2 * h * h:.3g}, limit "
-                          f"{RK4_HYDRAULIC_LIMIT:g} for rk4)", math.sqrt(RK4_HYDRAULIC_LIMIT / w2)))
+                          f"{lim:g} for {integ})", math.sqrt(lim / w2)))
     if not items:
         return StabilityReport(0.0, "nothing", math.inf)
     worst = max(items)

@@ -572,8 +572,12 @@ class GraspTrial:
             self._diverged(f"kinetic energy {ke:.3g} J exceeds {KINETIC_ENERGY_LIMIT:g} J "
                            "(a contact or membrane is gaining energy)")
         if self.penetration > PENETRATION_LIMIT:
-            self._diverged(f"a contact penetrates {self.penetration * 1e3:.3g} mm, more than "
-                           f"{PENETRATION_LIMIT * 1e3:g} mm")
+            d = self.scene.data
+            raise DivergenceError(
+                f"a contact penetrates {self.penetration * 1e3:.3g} mm, more than "
+                f"{PENETRATION_LIMIT * 1e3:g} mm, at t={d.time:.6g} s (step {self.steps}): "
+                "the object is too soft for the force on it (raise its stiffness) or the "
+                "timestep too large")
 
     def _diverged(self, what: str) -> None:
         d = self.scene.data
