@@ -81,9 +81,6 @@ class LiquidCircuit:
         initial_pressure_pa: Gauge pressure at filling [Pa].
     """
 
-    _NEWTON_TOL = 1e-13  # relative residual of the volume constraint
-    _NEWTON_MAX = 50
-
     def __init__(self, laws: Sequence[ChamberLaw], rest_volumes_m3: Sequence[float],
                  tube_lengths_m: Sequence[float], initial_x_m: Sequence[float],
                  config: CircuitConfig | None = None, initial_pressure_pa: float = 0.0) -> None:
@@ -138,33 +135,34 @@ class LiquidCircuit:
             d += a * pa / (pa + p) ** 2
         return d
 
-    def _residual(self, i: int, x: float, p: float, m: float) -> tuple[float, float]:
-        """Constraint residual and its derivative in p."""
-        r = self.cavity_volume(i, x, p) - m * (1.0 - p / self._k) - self._air(i, p)
-        return r, self._dresidual(i, p, m)
+    @staticmethod
+    def _root(c: float, b0: float, air: float) -> float:
+        """Gauge pressure solving ``b0 + c p - air P_atm / (P_atm + p) = 0`` [Pa].
+
+        ``c`` is the compliance (wall plus liquid) [m^3/Pa], ``b0`` the volume mismatch at
+        zero gauge pressure [m^3], ``air`` the trapped air at atmospheric pressure [m^3].
+        Times (P_atm + p) it is the quadratic ``c p^2 + (b0 + c P_atm) p + (b0 - air)
+        P_atm``, which has exactly one root above -P_atm (the residual is negative there
+        and grows without bound): its larger root, in the cancellation-free form. Closed
+        form, so the pressure depends on the state only and costs no iterations.
+        """
+        if not air:
+            return -b0 / c
+        pa = params.ATMOSPHERIC_PRESSURE
+        bq = b0 + c * pa
+        cq = (b0 - air) * pa
+        disc = bq * bq - 4.0 * c * cq
+        if not disc >= 0.0:  # also NaN
+            raise DivergenceError("circuit pressure has no solution (state not finite); "
+                                  "reduce the timestep")
+        root = math.sqrt(disc)
+        return (-bq + root) / (2.0 * c) if bq < 0.0 else 2.0 * cq / (-bq - root)
 
     def _solve_chamber(self, i: int, x: float, m: float) -> float:
-        """Pressure of chamber ``i`` holding liquid ``m`` at position ``x`` [Pa].
-
-        Newton from the air-free closed form, so the result depends on the state only
-        (an extra evaluation at the same state gives the same bits).
-        """
+        """Pressure of chamber ``i`` holding liquid ``m`` at position ``x`` [Pa]."""
         law = self.laws[i]
         base = self.rest[i] + law.volume(x)
-        p = (m - base) / (law.wall_compliance + m / self._k)
-        if not self.air0[i]:
-            return p
-        p = max(p, -0.5 * params.ATMOSPHERIC_PRESSURE)
-        scale = m
-        for _ in range(self._NEWTON_MAX):
-            r, d = self._residual(i, x, p, m)
-            step = r / d
-            p -= step
-            p = max(p, -0.9 * params.ATMOSPHERIC_PRESSURE)
-            if abs(r) <= self._NEWTON_TOL * scale:
-                return p
-        raise DivergenceError(f"circuit pressure solve did not converge in chamber {i} "
-                              f"(x={x:.6g} m, residual {r:.3g} m^3); reduce the timestep")
+        return self._root(law.wall_compliance + m / self._k, base - m, self.air0[i])
 
     def _solve_single(self, xs: Sequence[float], total: float) -> float:
         """One pressure for all chambers holding ``total`` liquid [Pa]."""
@@ -174,21 +172,7 @@ class LiquidCircuit:
             law = self.laws[i]
             base += self.rest[i] + law.volume(xs[i])
             comp += law.wall_compliance
-        p = (total - base) / (comp + total / self._k)
-        if not any(self.air0):
-            return p
-        for _ in range(self._NEWTON_MAX):
-            r = -total * (1.0 - p / self._k)
-            d = total / self._k
-            for i in range(self.n):
-                ri, di = self._residual(i, xs[i], p, 0.0)
-                r += ri
-                d += di
-            p -= r / d
-            if abs(r) <= self._NEWTON_TOL * total:
-                return p
-        raise DivergenceError("single-node circuit pressure solve did not converge; "
-                              "reduce the timestep")
+        return self._root(comp + total / self._k, base - total, math.fsum(self.air0))
 
     # -- Public API -----------------------------------------------------------------------
     @property
