@@ -263,7 +263,8 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
     plot = _plot_path(args.plot)
     # The per-step series is kept only for the figure.
     cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed,
-                      record=plot is not None, **_trial_base(args))
+                      record=plot is not None, force_unstable=args.force_unstable,
+                      **_trial_base(args))
     if record is not None:
         from bistable_gripper.recording import record_trial
 
@@ -413,6 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="parametric object contact stiffness [N/m]")
     tr.add_argument("--mass-g", type=_number, help="parametric object mass [g] (default 30)")
     tr.add_argument("--seed", type=int, default=0, help="seed (placement jitter)")
+    tr.add_argument("--force-unstable", action="store_true",
+                    help="run past the measured stable limit (warned in the result)")
     trial_settings(tr)
     tr.add_argument("--record", metavar="FILE.rrd", help="write a Rerun recording")
     tr.add_argument("--record-fps", type=_number,

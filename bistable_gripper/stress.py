@@ -28,6 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import platform
 import resource
 import time
 from collections.abc import Callable
@@ -35,6 +36,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
+import mujoco
 import numpy as np
 
 from bistable_gripper.exceptions import ConfigError, DivergenceError, check_finite
@@ -268,6 +270,8 @@ def run_stress(config: StressConfig,
         "outcomes": {o: sum(r["outcome"] == o for r in rows)
                      for o in sorted({r["outcome"] for r in rows if r["outcome"]})},
         "seed": config.seed,
+        "mujoco_version": mujoco.__version__,
+        "platform": platform.platform(),
         "wall_time_s": round(time.perf_counter() - t0, 3),
     }
     summary.pop("crash", None)

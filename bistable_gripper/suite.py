@@ -19,6 +19,7 @@ import io
 import itertools
 import json
 import os
+import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -26,6 +27,8 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NamedTuple
+
+import mujoco
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.materials import MATERIALS
@@ -148,6 +151,8 @@ class SuiteResult(NamedTuple):
         return {
             "trials": len(self.rows),
             "workers": self.workers,
+            "mujoco_version": mujoco.__version__,
+            "platform": platform.platform(),
             "wall_time_s": round(self.wall_time_s, 3),
             "outcomes": _count(self.rows),
             "edges": [{"gap_mm": round(e.gap_m * 1e3, 6), "shape": e.shape,

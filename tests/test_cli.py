@@ -389,3 +389,23 @@ def test_suite_record_dir_and_plot(tmp_path: Path) -> None:
                 if c.entity_path == "/plots/pressure/circuit"
                 and "sim_time" in c.to_record_batch().schema.names)
         assert n == row["steps"] + 1
+
+
+def test_timestep_past_the_stable_limit_is_refused_or_forced() -> None:
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "3")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "largest safe timestep is 2.21 ms" in lines[0]
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "2.5",
+            "--force-unstable", "--json")
+    assert r.returncode in (0, 3), r.stderr  # runs: done, or caught by the guard
+    if r.returncode == 0:
+        out = json.loads(r.stdout)
+        assert any("largest safe timestep" in w for w in out["warnings"])
+
+
+def test_suite_and_stress_json_carry_versions() -> None:
+    r = run("stress", "--trials", "2", "--workers", "1", "--quiet", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["mujoco_version"] and out["platform"] and out["trials"] == 2
