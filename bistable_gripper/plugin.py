@@ -68,9 +68,10 @@ class HydraulicPlugin:
         record: Keep a `Sample` per step in `samples`.
         on_step: Called once per advanced step with (plugin, data), e.g. a state machine.
         implicit_hydraulics: Treat each membrane's hydraulic stiffness implicitly (see
-            below). None: on for ``implicit`` and ``implicitfast``, the integrators that
-            differentiate actuator velocity terms (Euler damps only joints implicitly, so
-            the bias would be an explicit damper there, unstable past (omega h)^2 = 2).
+            below). None: on for ``implicit``, ``implicitfast`` and ``discrete``, the
+            integrators that differentiate actuator velocity terms (Euler damps only
+            joints implicitly, so the bias would be an explicit damper there, unstable
+            past (omega h)^2 = 2).
 
     The membrane force ``p dV/dx - dE/dx`` is computed from the state at the start of a
     step, so it acts as an explicit spring of stiffness ``k = A^2 / C + d2E/dx2`` (A =
@@ -120,7 +121,8 @@ class HydraulicPlugin:
         self._h = float(model.opt.timestep)
         if implicit_hydraulics is None:
             implicit_hydraulics = model.opt.integrator in (
-                mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+                mujoco.mjtIntegrator.mjINT_IMPLICIT, mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                mujoco.mjtIntegrator.mjINT_DISCRETE)
         self.implicit_hydraulics = bool(implicit_hydraulics)
         if self.implicit_hydraulics:
             for b, aid in zip(self.bindings, self._act, strict=True):

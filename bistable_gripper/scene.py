@@ -50,6 +50,7 @@ INTEGRATORS = {
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
 }
 #: Where objects stand on the table [m] (chosen: 0.5 m in front of the base, well inside
 #: the Panda's workspace for a vertical approach).

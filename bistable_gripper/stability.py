@@ -39,28 +39,33 @@ __all__ = [
 #: Largest S = K h^2 accepted per integrator. Measured (scripts/stability_grid.py): the
 #: implicit family is stable up to S = 1.92 and unstable from 2.5 at every timestep;
 #: RK4 stable up to 1.2-3 and unstable from 1.6-1.9 depending on the timestep (its
-#: damping is explicit too). Taken below the boundary for margin.
-STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1.2}
+#: damping is explicit too); ``discrete`` stable at every grid point (up to S = 640).
+#: Taken below the boundary for margin.
+STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1.2,
+                    "discrete": math.inf}
 #: Explicit limits of the membrane's hydraulic oscillator (omega h)^2 where the plugin's
 #: force is explicit (Euler, RK4; implicit and implicitfast take it implicitly through the
 #: actuator's velocity bias): semi-implicit Euler is stable below 4, RK4 below 2.83^2 = 8;
 #: halved for margin, since the pad also sits on a contact.
 EXPLICIT_HYDRAULIC_LIMITS = {"euler": 2.0, "rk4": 4.0}
 #: Limit of (omega h)^2 for a joint spring or a position servo, which MuJoCo integrates
-#: explicitly with every integrator: semi-implicit Euler is stable below 4, RK4 below
-#: 7.9; taken below for margin. The fixture beam (k_b = 6106 N/m on 15 g) sets it in the
-#: trials: past 2.7 ms its chamber slide rings up within ~20 steps (measured, stress).
-SPRING_LIMITS = {"implicitfast": 3.0, "implicit": 3.0, "euler": 3.0, "rk4": 5.0}
+#: explicitly with every integrator but ``discrete``: semi-implicit Euler is stable below
+#: 4, RK4 below 7.9; taken below for margin. The fixture beam (k_b = 6106 N/m on 15 g)
+#: sets it in the trials: past 2.7 ms its chamber slide rings up within ~20 steps
+#: (measured, stress). ``discrete`` (mujoco 4's step map with the constraint solve in the
+#: effective metric) held every grid point and ran the trials at 4 ms (measured).
+SPRING_LIMITS = {"implicitfast": 3.0, "implicit": 3.0, "euler": 3.0, "rk4": 5.0,
+                 "discrete": math.inf}
 #: Explicit limit of a pad's damping c h / m for RK4 (its real-axis interval is 2.79;
 #: measured: the probe's 3 N s/m on 5 g fails at 8 ms, c h / m = 4.8).
 RK4_DAMPING_LIMIT = 2.0
 
-GRID_INTEGRATORS = ("implicitfast", "euler", "rk4", "implicit")
+GRID_INTEGRATORS = ("implicitfast", "euler", "rk4", "implicit", "discrete")
 GRID_TIMESTEPS = (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3)
 GRID_STIFFNESS = (300.0, 1e3, 3e3, 1e4, 3e4, 1e5, 3e5, 1e6)
 
 _XML_NAMES = {"implicitfast": "implicitfast", "implicit": "implicit", "euler": "Euler",
-              "rk4": "RK4"}
+              "rk4": "RK4", "discrete": "discrete"}
 _PROBE = """<mujoco><option timestep="{h}" integrator="{integ}" gravity="0 0 0"/>
 <worldbody><geom type="box" size="0.01 0.05 0.05" pos="0.02 0 0" priority="1" condim="1"/>
 <body name="pad"><joint name="j" type="slide" axis="1 0 0" damping="{c}"/>
@@ -123,7 +128,8 @@ def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.
     integ = {v: k for k, v in {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
                                "euler": mujoco.mjtIntegrator.mjINT_EULER,
-                               "rk4": mujoco.mjtIntegrator.mjINT_RK4}.items()}[
+                               "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+                               "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE}.items()}[
         model.opt.integrator]
     limit = STABILITY_LIMITS[integ]
     items: list[tuple[float, str, float]] = []  # (ratio, source, largest safe h)
