@@ -360,9 +360,35 @@ def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
     return {**s, "rows": res.rows}
 
 
+def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.benchmark import run_benchmarks
+
+    plot = _plot_path(args.plot)
+    out = run_benchmarks(quick=args.quick)
+    d = out["work_precision"]["default"]
+    print(f"bench: plugin_step_ratio {out['plugin_step_ratio']:.2f}, trial_vs_physics_ratio "
+          f"{out['trial_vs_physics_ratio']:.2f}, realtime_factor {out['realtime_factor']:.1f}, "
+          + (f"suite_seconds {out['suite_seconds']:.1f}, " if "suite_seconds" in out else "")
+          + f"suite_speedup {out['suite_speedup']:.2f}, default hold error "
+          f"{d.get('hold_error_rel')}, hold scaling r2 {out['hold_scaling']['r2']:.4f}",
+          file=sys.stderr)
+    for row in out["work_precision"]["rows"]:
+        errs = ", ".join(f"{k.removesuffix('_error_rel')} {row[k]:.2e}" for k in (
+            "hold_error_rel", "peak_error_rel", "snap_error_rel", "height_error_rel")
+            if row.get(k) is not None)
+        print(f"  {row['timestep_ms']:5g} ms {row['integrator']:12s} {row['circuit_variant']:11s}"
+              f" {row['status']:8s} {row.get('wall_time_s', 0.0):7.2f} s  {errs}",
+              file=sys.stderr)
+    if plot is not None:
+        from bistable_gripper.plots import plot_work_precision
+
+        plot_work_precision(out, plot)
+    return out
+
+
 def _summary(out: dict[str, Any]) -> str:
     skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps", "rows",
-            "objects", "transitions"}
+            "objects", "transitions", "work_precision", "hold_scaling"}
     return "\n".join(f"{k:28s} {v}" for k, v in out.items() if k not in skip)
 
 
@@ -451,6 +477,12 @@ def build_parser() -> argparse.ArgumentParser:
     trial_settings(su)
     su.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     su.set_defaults(func=cmd_suite)
+
+    be = sub.add_parser("bench", help="benchmarks: run time against error")
+    be.add_argument("--quick", action="store_true", help="a smaller, faster set")
+    be.add_argument("--plot", metavar="FILE.png", help="write the work-precision diagram")
+    be.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    be.set_defaults(func=cmd_bench)
 
     st = sub.add_parser("stress", help="randomised trials: every failure caught and explained")
     st.add_argument("--trials", type=int, default=100, help="number of trials")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import itertools
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -254,4 +254,41 @@ def plot_suite(result: SuiteResult, path: Path) -> None:
     fig.suptitle(f"size selectivity: {len(rows)} trials; nominal window (gap − 20 mm, gap) "
                  "shaded", fontsize=10)
     fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_work_precision(bench: dict[str, Any], path: Path) -> None:
+    """Work–precision diagram: worst relative error against wall time, the default circled."""
+    wp = bench["work_precision"]
+    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    markers = {"implicitfast": "o", "rk4": "s", "discrete": "^"}
+    colors = {"implicitfast": "tab:blue", "rk4": "tab:orange", "discrete": "tab:green"}
+    for row in wp["rows"]:
+        if row.get("status") != "ran":
+            continue
+        errs = [row[k] for k in ("hold_error_rel", "peak_error_rel", "snap_error_rel",
+                                 "height_error_rel") if row.get(k) is not None]
+        err = max(max(errs), 1e-6) if errs else 1e-6
+        color = colors.get(row["integrator"], "k")
+        filled = row["circuit_variant"] == "tubes"  # hollow: single-node circuit
+        ax.scatter(row["wall_time_s"], err, marker=markers.get(row["integrator"], "x"),
+                   s=40, facecolors=color if filled else "none", edgecolors=color,
+                   label=f"{row['integrator']}, {row['circuit_variant']}")
+        ax.annotate(f"{row['timestep_ms']:g}", (row["wall_time_s"], err), fontsize=7,
+                    xytext=(3, 3), textcoords="offset points")
+    d = wp["default"]
+    if d.get("status") == "ran":
+        errs = [d[k] for k in ("hold_error_rel", "peak_error_rel", "snap_error_rel",
+                               "height_error_rel") if d.get(k) is not None]
+        ax.scatter(d["wall_time_s"], max(max(errs), 1e-6) if errs else 1e-6, s=300,
+                   facecolors="none", edgecolors="r", linewidths=1.5, label="default")
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles, strict=True))
+    ax.legend(uniq.values(), uniq.keys(), fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time of the trials [s]")
+    ax.set_ylabel("worst relative error vs 1/16-timestep reference [-]")
+    ax.set_title("work–precision (labels: timestep in ms)")
+    ax.grid(True, which="both", alpha=0.3)
     _save(fig, path)

@@ -409,3 +409,10 @@ def test_suite_and_stress_json_carry_versions() -> None:
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["mujoco_version"] and out["platform"] and out["trials"] == 2
+
+
+@pytest.mark.parametrize("plot", ["wp.jpg", "missing/wp.png"])
+def test_bench_checks_its_plot_path_before_any_work(tmp_path: Path, plot: str) -> None:
+    r = run("bench", "--quick", "--plot", str(tmp_path / plot))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
