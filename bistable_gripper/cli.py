@@ -28,7 +28,7 @@ from bistable_gripper.exceptions import (
     InvalidNameError,
 )
 from bistable_gripper.materials import BLOCK_NAMES, MATERIALS
-from bistable_gripper.paths import writable
+from bistable_gripper.paths import check_output_path
 
 __all__ = ["main"]
 
@@ -51,17 +51,7 @@ def _out_path(flag: str, value: str | None, suffixes: Sequence[str]) -> Path | N
     """Checks an output path before any work: suffix, existing writable folder."""
     if value is None:
         return None
-    path = Path(value)
-    if path.suffix.lower() not in suffixes:
-        raise ConfigError(f"{flag} {value!r} must end in {' or '.join(suffixes)}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} does not exist")
-    if not writable(folder):
-        raise ConfigError(f"{flag} {value!r}: folder {str(folder)!r} is not writable")
-    if path.is_dir():
-        raise ConfigError(f"{flag} {value!r} is a folder")
-    return path
+    return check_output_path(flag, value, suffixes)
 
 
 def _plot_path(value: str | None) -> Path | None:

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["writable"]
+from bistable_gripper.exceptions import ConfigError
+
+__all__ = ["check_output_path", "writable"]
 
 
 def writable(folder: Path) -> bool:
@@ -22,3 +25,25 @@ def writable(folder: Path) -> bool:
             return True
     except OSError:
         return False
+
+
+def check_output_path(flag: str, value: str | os.PathLike[str],
+                      suffixes: Sequence[str]) -> Path:
+    """Checks an output file's path before any work: suffix, existing writable folder.
+
+    Raises:
+        ConfigError: On a wrong suffix, a missing or unwritable folder, or a folder path;
+            the message names the flag and the value.
+    """
+    text = str(value)
+    path = Path(value)
+    if path.suffix.lower() not in suffixes:
+        raise ConfigError(f"{flag} {text!r} must end in {' or '.join(suffixes)}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise ConfigError(f"{flag} {text!r}: folder {str(folder)!r} does not exist")
+    if not writable(folder):
+        raise ConfigError(f"{flag} {text!r}: folder {str(folder)!r} is not writable")
+    if path.is_dir():
+        raise ConfigError(f"{flag} {text!r} is a folder")
+    return path

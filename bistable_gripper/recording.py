@@ -35,7 +35,7 @@ import mujoco
 import numpy as np
 
 from bistable_gripper.exceptions import ConfigError, check_finite
-from bistable_gripper.paths import writable
+from bistable_gripper.paths import check_output_path, writable
 from bistable_gripper.statemachine import GripperState
 
 if TYPE_CHECKING:
@@ -91,17 +91,7 @@ def check_record_path(path: str | os.PathLike[str], flag: str = "path") -> Path:
     Raises:
         ConfigError: On a wrong suffix, a missing or unwritable folder, or a folder path.
     """
-    p = Path(path)
-    if p.suffix.lower() != ".rrd":
-        raise ConfigError(f"{flag} {str(path)!r} must end in .rrd")
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise ConfigError(f"{flag} {str(path)!r}: folder {str(folder)!r} does not exist")
-    if not writable(folder):
-        raise ConfigError(f"{flag} {str(path)!r}: folder {str(folder)!r} is not writable")
-    if p.is_dir():
-        raise ConfigError(f"{flag} {str(path)!r} is a folder")
-    return p
+    return check_output_path(flag, path, (".rrd",))
 
 
 def check_fps(fps: float) -> float:
