@@ -31,19 +31,16 @@ import numpy as np
 
 from bistable_gripper import params
 from bistable_gripper.exceptions import DivergenceError
-from bistable_gripper.objects import PAPER_OBJECTS, get_object
+from bistable_gripper.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
 from bistable_gripper.plugin import ControlDispatcher
 from bistable_gripper.stability import StabilityError
 from bistable_gripper.suite import SuiteConfig, run_suite
-from bistable_gripper.trial import _WORKSPACE, GraspTrial, Phase, TrialConfig, run_trial
+from bistable_gripper.trial import GraspTrial, Phase, TrialConfig, clear_caches, run_trial
 
 __all__ = ["run_benchmarks"]
 
-_GAP = {n: (0.040 if o.size_m < 0.05 else 0.100) for n, o in PAPER_OBJECTS.items()}
-
-
 def _default(name: str = "centrifuge-tube", **kw: Any) -> TrialConfig:
-    return TrialConfig(obj=get_object(name), gap_m=_GAP[name], record=False, **kw)
+    return TrialConfig(obj=get_object(name), gap_m=PAPER_GAPS[name], record=False, **kw)
 
 
 def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
@@ -86,13 +83,11 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
 def trial_vs_physics() -> dict[str, float]:
     """A whole trial (build, plan, simulate, caches cleared) over bare stepping."""
     cfg = _default()
-    _WORKSPACE.scenes.clear()
-    _WORKSPACE.ik = None
+    clear_caches()
     t0 = time.perf_counter()
     res = run_trial(cfg)
     whole = time.perf_counter() - t0
-    sc = _WORKSPACE.scene(cfg)
-    sc.place(cfg.obj)
+    sc = GraspTrial(cfg).scene  # the cached scene, placed, the arm at its pre-grasp pose
     m, d = sc.model, sc.data
     t0 = time.perf_counter()
     for _ in range(res.steps):

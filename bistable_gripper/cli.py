@@ -193,7 +193,7 @@ def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _trial_object(args: argparse.Namespace) -> Any:
-    from bistable_gripper.objects import SHAPES, catalogue, get_object, parametric_object
+    from bistable_gripper.objects import SHAPES, get_object, parametric_object
 
     if args.object is not None:
         for flag, v in (("--shape", args.shape), ("--size-mm", args.size_mm),
@@ -203,9 +203,7 @@ def _trial_object(args: argparse.Namespace) -> Any:
             if v is not None:
                 raise ConfigError(f"{flag} goes with --shape, not with --object "
                                   f"{args.object!r}")
-        if args.object not in catalogue():
-            raise InvalidNameError("object", args.object, catalogue())
-        return get_object(args.object)
+        return get_object(args.object)  # an unknown name lists the catalogue
     if args.shape is None:
         raise ConfigError("give --object NAME or --shape {" + ",".join(SHAPES) + "} "
                           "--size-mm D")

@@ -72,7 +72,6 @@ class ArmIK:
         self.position_tol = position_tol_m
         self.orientation_tol = orientation_tol_rad
         self.max_iterations = max_iterations
-        self.iterations_total = 0
 
     def tcp_pose(self, q: Vector) -> tuple[np.ndarray, np.ndarray]:
         """TCP position [m] and rotation matrix at joint angles ``q``."""
@@ -102,7 +101,6 @@ class ArmIK:
             err = self.frame.compute_error(cfg)
             if (np.linalg.norm(err[:3]) < self.position_tol
                     and np.linalg.norm(err[3:]) < self.orientation_tol):
-                self.iterations_total += it
                 return IKSolution(cfg.q.copy(), float(np.linalg.norm(err[:3])),
                                   float(np.linalg.norm(err[3:])), it)
         raise ModelError(

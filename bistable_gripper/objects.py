@@ -26,6 +26,7 @@ from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_fin
 from bistable_gripper.materials import BLOCK_NAMES, MATERIALS, get_material
 
 __all__ = [
+    "PAPER_GAPS",
     "PAPER_OBJECTS",
     "RIGID_STIFFNESS",
     "SHAPES",
@@ -273,6 +274,11 @@ def _paper_objects() -> dict[str, GraspObject]:
 
 
 PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects()
+#: The gap of each paper object's group [m] (FACTS.md "Grasping experiments": 4 cm for the
+#: tubes and the biscuit pack, 10 cm for the box, the cup and the bottle).
+PAPER_GAPS: dict[str, float] = {
+    "centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
+    "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
 
 
 def _block_objects() -> dict[str, GraspObject]:

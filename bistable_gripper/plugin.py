@@ -102,7 +102,6 @@ class HydraulicPlugin:
         self.on_step = on_step
         # Resolve every name once; the hot path only indexes arrays.
         self._qadr: list[int] = []
-        self._dof: list[int] = []
         self._act: list[int] = []
         for b in self.bindings:
             jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, b.joint)
@@ -113,7 +112,6 @@ class HydraulicPlugin:
                 raise ModelError(f"actuator {b.actuator!r} of chamber {b.name!r} is not in "
                                  "the model")
             self._qadr.append(int(model.jnt_qposadr[jid]))
-            self._dof.append(int(model.jnt_dofadr[jid]))
             self._act.append(aid)
         self._sign = [b.sign for b in self.bindings]
         self._offset = [b.offset_m for b in self.bindings]

@@ -279,8 +279,6 @@ class GraspScene:
         # Resolve every name once.
         self.arm_qadr = np.array([m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
                                   for j in PANDA_JOINTS])
-        self.arm_vadr = np.array([m.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
-                                  for j in PANDA_JOINTS])
         self.arm_act = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a)
                                  for a in PANDA_ACTUATORS])
         g = GRIPPER_PREFIX
@@ -290,9 +288,6 @@ class GraspScene:
                                   for j in self.pad_joints])
         self.pad_vadr = np.array([m.jnt_dofadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, j)]
                                   for j in self.pad_joints])
-        self.chamber_qadr = np.array([
-            m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, f"{g}{s}_chamber_joint")]
-            for s in ("left", "right")])
         obj_joint = self._id(mujoco.mjtObj.mjOBJ_JOINT, "object_joint")
         self.object_qadr = int(m.jnt_qposadr[obj_joint])
         self.object_vadr = int(m.jnt_dofadr[obj_joint])
@@ -394,11 +389,8 @@ class GraspScene:
         # qpos0 stays as compiled: MuJoCo's hinge kinematics are relative to it.
         if m.nkey:
             m.key_qpos[0] = q
-        data = self.data
-        mujoco.mj_resetData(m, data)
-        data.qpos[:] = q
-        data.ctrl[self.arm_act] = PANDA_HOME
-        mujoco.mj_setConst(m, data)  # invweight0 and the other qpos0-derived constants
+        # invweight0 and the other qpos0-derived constants (from qpos0, not the data's state)
+        mujoco.mj_setConst(m, self.data)
         # Contact stiffness needs the effective mass MuJoCo uses for a pad-object row.
         m_eff = effective_mass(m, GRIPPER_PREFIX + "left_pad", "object")
         # A pad meets a box or a cylinder at two points: each row carries half of the
@@ -411,11 +403,8 @@ class GraspScene:
                            1 if obj.axial_stiffness_n_per_m is not None else rows)):
             if k is not None and m.geom_contype[gid]:
                 m.geom_solref[gid] = direct_solref(k / n, m_eff)
-        mujoco.mj_resetData(m, data)
-        data.qpos[:] = q
-        data.ctrl[self.arm_act] = PANDA_HOME
-        mujoco.mj_forward(m, data)
         self.object = obj
+        self._reset_home()
 
     def _set_geom(self, gid: int, shape: str, size: float, depth: float, half_h: float,
                   friction: float, conaffinity: int) -> None:
@@ -446,6 +435,9 @@ class GraspScene:
         """Back to home with the current object."""
         if self.object is None:
             raise ModelError("place an object first")
+        self._reset_home()
+
+    def _reset_home(self) -> None:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self._home_qpos
         self.data.ctrl[self.arm_act] = PANDA_HOME

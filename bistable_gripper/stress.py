@@ -42,9 +42,9 @@ import numpy as np
 from bistable_gripper.exceptions import ConfigError, DivergenceError, check_finite
 from bistable_gripper.materials import MATERIALS
 from bistable_gripper.objects import SHAPES, parametric_object
-from bistable_gripper.scene import INTEGRATORS
+from bistable_gripper.scene import INTEGRATORS, OBJECT_XY
 from bistable_gripper.stability import StabilityError
-from bistable_gripper.statemachine import GripperState, StateThresholds
+from bistable_gripper.statemachine import StateThresholds
 from bistable_gripper.trial import TRACKING_LAG, GraspTrial, Phase, TrialConfig
 
 __all__ = ["StressConfig", "random_trial", "run_stress", "soak"]
@@ -172,7 +172,7 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig) -> str | None:
     if not -0.05 < z < 1.0:
         return f"object at z = {z:.3g} m, outside the workspace"
     xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
-    if float(np.hypot(*(xy - np.asarray((0.5, 0.0))))) > 0.3:
+    if float(np.hypot(*(xy - np.asarray(OBJECT_XY)))) > 0.3:
         return "object flew off the table"
     lift = z - trial.obj_z0
     if lift > cfg.lift_height_m + 0.03:
@@ -297,13 +297,7 @@ def _soak_one(args: tuple[int, float, float]) -> dict[str, Any]:
     step_us = [(b[1] - a[1]) / max(1, b[2] - a[2]) * 1e6 for a, b in itertools.pairwise(marks)]
     return {"seed": seed, "outcome": res.outcome, "held_s": round(res.hold_duration_s, 3),
             "step_us": [round(v, 2) for v in step_us], "rss_mb": [round(m[3], 1) for m in marks],
-            "state": GripperState(int(trial_state(res))).name.lower()}
-
-
-def trial_state(res: Any) -> int:
-    """The last state a result reached."""
-    names = [s for _, s in res.transitions]
-    return int(GripperState[names[-1].upper()]) if names else 0
+            "state": res.transitions[-1][1] if res.transitions else "primed"}
 
 
 def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,

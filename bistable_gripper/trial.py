@@ -26,7 +26,7 @@ import math
 import platform
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import mujoco
@@ -52,7 +52,8 @@ from bistable_gripper.scene import (
 from bistable_gripper.stability import check_stability
 from bistable_gripper.statemachine import BistableStateMachine, GripperState
 
-__all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "run_trial"]
+__all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "clear_caches",
+           "run_trial"]
 
 OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
 
@@ -265,6 +266,12 @@ class _Workspace:
 
 
 _WORKSPACE = _Workspace()
+
+
+def clear_caches() -> None:
+    """Forgets this process's compiled scenes and IK model (the next trial builds anew)."""
+    _WORKSPACE.scenes.clear()
+    _WORKSPACE.ik = None
 
 
 class GraspTrial:
@@ -529,13 +536,12 @@ class GraspTrial:
         q_now = self.trajectory(t)
         pos, _ = ik.tcp_pose(q_now)
         top = pos + np.array([0.0, 0.0, cfg.lift_height_m])
-        n_way = max(1, math.ceil(cfg.lift_height_m / 0.01))
         if cfg.lift_height_m > 0:
             way = ik.line(pos, top, q_now, step_m=0.01)
             seg = cfg.lift_height_m / len(way) / cfg.fast_speed_m_s
             self.trajectory = JointTrajectory.along(t, q_now, way, seg)
         else:
-            self.trajectory = JointTrajectory([t, t + 1e-3 * n_way], [q_now, q_now])
+            self.trajectory = JointTrajectory([t, t + 1e-3], [q_now, q_now])
         self.lift_start = t
         self.phase = Phase.LIFT
 
@@ -585,10 +591,6 @@ class GraspTrial:
         raise DivergenceError(f"{what} at t={d.time:.6g} s (step {self.steps}); reduce the "
                               f"timestep (now {h * 1e3:g} ms) or the contact stiffness")
 
-    def check(self) -> None:
-        """Raises DivergenceError if the state is not finite or MuJoCo warned."""
-        self.guard()
-
     def run(self, max_sim_time_s: float | None = None) -> TrialResult:
         """Runs to the end and returns the result.
 
@@ -610,7 +612,7 @@ class GraspTrial:
                                               "of simulated time")
             finally:
                 dispatch.remove(self.plugin)
-        self.check()
+        self.guard()
         return self._result(time.perf_counter() - start)
 
     def _result(self, wall: float) -> TrialResult:
@@ -647,7 +649,3 @@ def run_trial(config: TrialConfig, scene: GraspScene | None = None,
     """
     return GraspTrial(config, scene, observer=observer).run()
 
-
-def with_object(config: TrialConfig, obj: GraspObject) -> TrialConfig:
-    """The same trial with another object."""
-    return replace(config, obj=obj)

@@ -18,17 +18,15 @@ import argparse
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
-from bistable_gripper.objects import PAPER_OBJECTS
+from bistable_gripper.objects import PAPER_GAPS, PAPER_OBJECTS
 from bistable_gripper.trial import TrialConfig, run_trial
 
 STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
-GAP = {"centrifuge-tube": 0.04, "effervescent-tube": 0.04, "biscuit-pack": 0.04,
-       "black-box": 0.10, "paper-cup": 0.10, "fish-oil-bottle": 0.10}
 
 
 def _trial(args: tuple[str, float]) -> tuple[str, str, float | None, float | None]:
     name, air = args
-    r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=GAP[name], air_fraction=air,
+    r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name], air_fraction=air,
                               record=False))
     hold = None if r.hold_pressure_pa is None else r.hold_pressure_pa / 1e3
     return name, r.outcome, hold, r.snap_duration_s
