@@ -132,7 +132,8 @@ class LiquidCircuit:
         a = self.air0[i]
         if a:
             pa = params.ATMOSPHERIC_PRESSURE
-            d += a * pa / (pa + p) ** 2
+            q = pa + p
+            d += a * pa / (q * q)  # a product, not ** 2: the compiled path's exact bits
         return d
 
     @staticmethod

@@ -338,6 +338,37 @@ class BistableStateMachine:
         """Time [s] GRIPPING was entered, or None."""
         return self._settled_time_s
 
+    def load_state(self, state: GripperState, transitions: list[tuple[float, GripperState,
+                                                                        GripperState]], *,
+                   comparators: tuple[bool, bool, bool, bool], last_time_s: float,
+                   settle_since_s: float | None, press_time_s: float | None,
+                   trigger_time_s: float | None, snap_start_time_s: float | None,
+                   settled_time_s: float | None, hold_reached: bool) -> None:
+        """Sets the whole state, as the compiled trial loop (`fastpath`) hands it back.
+
+        Args:
+            state: Current state.
+            transitions: (time, source, target) of every transition, oldest first.
+            comparators: Outputs of the push, travel, settle-speed and lift comparators.
+            last_time_s: Time of the last update [s].
+            settle_since_s, press_time_s, trigger_time_s, snap_start_time_s,
+                settled_time_s: The timers [s] (None: unset).
+            hold_reached: Whether HOLD was reached.
+        """
+        self._state = GripperState(state)
+        self._transitions = [Transition(t, GripperState(a), GripperState(b))
+                             for t, a, b in transitions]
+        for comp, on in zip((self._press, self._snap, self._settle, self._lift), comparators,
+                            strict=True):
+            comp.reset(on)
+        self._last_time_s = last_time_s
+        self._settle_since_s = settle_since_s
+        self._press_time_s = press_time_s
+        self._trigger_time_s = trigger_time_s
+        self._snap_start_time_s = snap_start_time_s
+        self._settled_time_s = settled_time_s
+        self._hold_reached = hold_reached
+
     def _go(self, target: GripperState, time_s: float) -> None:
         self._transitions.append(Transition(time_s, self._state, target))
         self._state = target

@@ -32,10 +32,17 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
-from bistable_gripper.chamber import make_law
+from bistable_gripper import fastpath, params
+from bistable_gripper.chamber import TemplateChamberLaw, make_law
 from bistable_gripper.circuit import VARIANTS, CircuitConfig, LiquidCircuit
-from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
+from bistable_gripper.exceptions import (
+    ConfigError,
+    DivergenceError,
+    InvalidNameError,
+    ModelError,
+    check_finite,
+)
+from bistable_gripper.fastpath import ENGINES
 from bistable_gripper.materials import MATERIALS
 from bistable_gripper.motion import ArmIK, JointTrajectory
 from bistable_gripper.objects import GraspObject, get_object
@@ -50,7 +57,7 @@ from bistable_gripper.scene import (
     panda_spec,
 )
 from bistable_gripper.stability import check_stability
-from bistable_gripper.statemachine import BistableStateMachine, GripperState
+from bistable_gripper.statemachine import _TIME_EPS_S, BistableStateMachine, GripperState
 
 __all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "clear_caches",
            "run_trial"]
@@ -118,6 +125,11 @@ class TrialConfig:
         record: Keep the per-step time series on the result.
         force_unstable: Run even past the measured stable limit (stability.py); the
             result then carries the pre-check's warning.
+        engine: ``compiled`` (the numba loop of `fastpath`), ``python`` (the readable
+            reference: the plugin as a MuJoCo control callback, the state machine and
+            the script in Python) or ``auto`` (compiled wherever it applies: numba
+            importable, an integrator that calls the callback once per step, no
+            observer). Both give the same trial to round-off (tests/test_fastpath.py).
     """
 
     obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
@@ -138,6 +150,7 @@ class TrialConfig:
     settle_timeout_s: float = 1.0
     record: bool = True
     force_unstable: bool = False
+    engine: str = "auto"
 
     def __post_init__(self) -> None:
         if not isinstance(self.obj, GraspObject):
@@ -159,6 +172,8 @@ class TrialConfig:
         frac = check_finite("air_fraction", self.air_fraction, nonnegative=True)
         if frac >= 0.5:
             raise ConfigError(f"air_fraction={frac:g} must be below 0.5")
+        if self.engine not in ENGINES:
+            raise InvalidNameError("engine", self.engine, ENGINES)
         if self.chamber_material not in MATERIALS:
             raise InvalidNameError("material", self.chamber_material, MATERIALS)
         for name, lo, hi in (("approach_speed_m_s", 1e-3, 0.2), ("fast_speed_m_s", 1e-3, 0.5),
@@ -203,6 +218,7 @@ class TrialResult(NamedTuple):
     warnings: tuple[str, ...]
     transitions: tuple[tuple[float, str], ...]  # (time, state entered).
     series: TrialSeries | None
+    engine: str = "python"  # Which path ran it: ``compiled`` or ``python``.
 
     @property
     def grasped(self) -> bool:
@@ -237,6 +253,7 @@ class TrialResult(NamedTuple):
             "timestep_ms": round(cfg.timestep_s * 1e3, 9),
             "integrator": cfg.integrator,
             "circuit_variant": cfg.circuit_variant,
+            "engine": self.engine,
             "transitions": [{"time_s": round(t, 6), "state": s} for t, s in self.transitions],
             "warnings": list(self.warnings),
             "mujoco_version": mujoco.__version__,
@@ -370,9 +387,32 @@ class GraspTrial:
         self._pad_geoms[gg["contact_pad"]] = 2
         self._rigid_geoms = {gg["left_fixture"], gg["right_fixture"], gg["palm"]}
         self.observer = observer
+        self._fast_rows: np.ndarray | None = None
+        self.engine = self._choose_engine(cfg.engine)
         self._log()
         if observer is not None:
             observer(self)
+
+    def _choose_engine(self, engine: str) -> str:
+        """``compiled`` or ``python`` for this trial (see `TrialConfig.engine`)."""
+        if engine == "python":
+            return "python"
+        why = ""
+        if not fastpath.available():
+            why = fastpath.unavailable_reason()
+        elif not fastpath.compiled_integrator(self.scene.model):
+            why = (f"integrator {self.config.integrator!r} calls the control callback more "
+                   "than once per step")
+        elif self.observer is not None:
+            why = "an observer needs the Python loop"
+        elif not all(isinstance(law, TemplateChamberLaw) for law in self.laws):
+            why = "the compiled path implements TemplateChamberLaw only"
+        if not why:
+            return "compiled"
+        if engine == "compiled":
+            raise ConfigError(f"engine='compiled' cannot run this trial: {why}; use "
+                              "engine 'python' or 'auto'")
+        return "python"
 
     # -- Measurements -------------------------------------------------------------------
     def _contacts(self) -> None:
@@ -531,6 +571,12 @@ class GraspTrial:
         self.phase = phase
 
     def _start_lift(self, t: float) -> None:
+        self._plan_lift(t)
+        self.lift_start = t
+        self.phase = Phase.LIFT
+
+    def _plan_lift(self, t: float) -> None:
+        """The lift's joint trajectory from where the arm is tracking at ``t``."""
         cfg = self.config
         ik = self.ik
         q_now = self.trajectory(t)
@@ -542,8 +588,6 @@ class GraspTrial:
             self.trajectory = JointTrajectory.along(t, q_now, way, seg)
         else:
             self.trajectory = JointTrajectory([t, t + 1e-3], [q_now, q_now])
-        self.lift_start = t
-        self.phase = Phase.LIFT
 
     def guard(self) -> None:
         """Per-step divergence guard: raises DivergenceError naming what broke.
@@ -601,6 +645,10 @@ class GraspTrial:
         if max_sim_time_s is None:
             max_sim_time_s = self.config.hold_time_s + 30.0
         start = time.perf_counter()
+        if self.engine == "compiled":
+            _CompiledLoop(self, max_sim_time_s).run()
+            self.guard()
+            return self._result(time.perf_counter() - start)
         d = self.scene.data
         with ControlDispatcher() as dispatch:
             dispatch.add(self.plugin)
@@ -628,6 +676,8 @@ class GraspTrial:
         series = None
         if self._rows is not None:
             series = TrialSeries(**{k: np.asarray(v) for k, v in self._rows.items()})
+            if self._fast_rows is not None:
+                series = self._fast_series(series, self._fast_rows)
         transitions = tuple((tr.time_s, tr.target.name.lower()) for tr in m.transitions)
         return TrialResult(
             self.config, self.outcome, self.triggered, max(lift, 0.0),
@@ -635,7 +685,193 @@ class GraspTrial:
             snap, self.peak_pressure, hold_p, hold_f,
             0.0 if self.hold_start is None else float(d.time) - self.hold_start,
             self.circuit.max_volume_error_rel,
-            float(d.time), wall, self.steps, tuple(self.warnings), transitions, series)
+            float(d.time), wall, self.steps, tuple(self.warnings), transitions, series,
+            self.engine)
+
+    def _fast_series(self, first: TrialSeries, rows: np.ndarray) -> TrialSeries:
+        """The initial row (logged in Python) followed by the compiled loop's rows."""
+        area = np.array([law.volume(1.0) for law in self.laws])  # V(x) = area x
+        x = rows[:, 5:8]
+        cols = {
+            "time_s": rows[:, 0], "circuit_pressure_pa": rows[:, 1],
+            "chamber_pressure_pa": rows[:, 2:5], "chamber_volume_m3": x * area,
+            "membrane_x_m": x, "pad_force_n": rows[:, 8:11], "object_z_m": rows[:, 11],
+            "state": rows[:, 12].astype(np.int64), "phase": rows[:, 13].astype(np.int64)}
+        return TrialSeries(**{k: np.concatenate([np.asarray(getattr(first, k)), v])
+                              for k, v in cols.items()})
+
+
+class _CompiledLoop:
+    """Runs a `GraspTrial` through `fastpath.run_loop` and hands its state back.
+
+    Packs the trial's parameters and state into the loop's records, re-enters the loop
+    after each event (plan the lift, keep a full row buffer) and on the way out writes
+    the loop's state into the trial's Python objects, so that `GraspTrial._result`, the
+    final guard and anyone inspecting the trial see what the reference would leave.
+    """
+
+    def __init__(self, trial: GraspTrial, max_sim_time_s: float) -> None:
+        fp = fastpath
+        self.trial = tr = trial
+        sc = tr.scene
+        m, d = sc.model, sc.data
+        self.layout = lay = fp.DataLayout(d)
+        plugin, c, th = tr.plugin, tr.circuit, tr.machine.thresholds
+        if list(plugin._qadr[:2]) != [int(v) for v in sc.pad_qadr[:2]]:
+            raise ModelError("plugin and scene disagree on the gripping pads' joints")
+        self.P = P = np.zeros(1, fp.PARAM_DTYPE)
+        p = P[0]
+        cfg = tr.config
+        p["h"] = plugin._h
+        p["implicit"] = int(plugin.implicit_hydraulics)
+        p["single"] = int(c._single)
+        p["bulk"] = c._k
+        p["patm"] = params.ATMOSPHERIC_PRESSURE
+        p["rest"], p["air0"], p["resistance"] = c.rest, c.air0, c.resistance
+        p["sign"], p["offset"] = plugin._sign, plugin._offset
+        p["qadr"], p["act"] = plugin._qadr, plugin._act
+        p["initial_total"] = c.initial_total
+        for j, law in enumerate(tr.laws):
+            fp.fill_law(p, j, law)
+        p["vadr"] = sc.pad_vadr
+        p["object_qadr"] = sc.object_qadr
+        p["obj_z0"] = tr.obj_z0
+        p["lift_height"], p["hold_time"] = cfg.lift_height_m, cfg.hold_time_s
+        p["force_limit"], p["settle_timeout"] = cfg.force_limit_n, cfg.settle_timeout_s
+        p["descent_end"], p["tracking_lag"] = tr.descent.end_time_s, TRACKING_LAG
+        p["trigger_push"] = TRIGGER_PUSH
+        p["pad_on"], p["pad_off"] = PAD_CONTACT_ON, PAD_CONTACT_OFF
+        p["pad_speed_limit"], p["ke_limit"] = PAD_SPEED_LIMIT, KINETIC_ENERGY_LIMIT
+        p["penetration_limit"] = PENETRATION_LIMIT
+        p["max_sim_time"] = max_sim_time_s
+        for name in ("press_on", "press_off", "snap_on", "snap_off", "settle_time_s",
+                     "lift_on_m", "lift_off_m"):
+            p[name.removesuffix("_s").removesuffix("_m")] = getattr(th, name)
+        p["settle_on"], p["settle_off"] = th.settle_speed_on, th.settle_speed_off
+        p["time_eps"] = _TIME_EPS_S
+        p["time_idx"], p["ncon_idx"] = lay.time_off // 8, lay.ncon_off // 4
+        p["energy_idx"], p["warn_idx"] = lay.energy_off // 8, lay.warn_off // 4
+        p["warn_stride"], p["nwarn"] = 2, lay.nwarn
+        self.w = np.zeros(6)  # mj_contactForce's output
+        p["fn_step"], p["fn_contact_force"] = fp.entry_points()
+        p["m_addr"], p["d_addr"], p["w_addr"] = m._address, d._address, self.w.ctypes.data
+        self.S = S = np.zeros(1, fp.STATE_DTYPE)
+        s = S[0]
+        s["peak_pressure"] = tr.peak_pressure
+        s["liquid"], s["pressure"], s["x"] = c.liquid, c.pressure, c.x
+        s["junction"] = c.junction_pressure
+        s["phase"] = int(tr.phase)
+        s["sm_last_time"] = -math.inf
+        role = np.full(m.ngeom, -2, dtype=np.int64)
+        for g in tr._object_geoms:
+            role[g] = -3
+        for g, k in tr._pad_geoms.items():
+            role[g] = k
+        for g in tr._rigid_geoms:
+            role[g] = -1
+        self.role = role
+        self.rows = np.zeros((fastpath.CHUNK_ROWS, fastpath.ROW_COLS))
+        self.transitions = np.zeros((fastpath.MAX_TRANSITIONS, 3))
+        self.hold_q = np.zeros(len(sc.arm_act))
+        self._load_trajectory(tr.trajectory)
+
+    def _load_trajectory(self, traj: JointTrajectory) -> None:
+        self.times = np.array(traj.times, dtype=float)
+        self.knots = np.array(traj.knots, dtype=float).reshape(len(traj.times), -1)
+
+    def run(self) -> None:
+        tr, fp = self.trial, fastpath
+        sc = tr.scene
+        m, d = sc.model, sc.data
+        lay = self.layout
+        s = self.S[0]
+        chunks: list[np.ndarray] = []
+        previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(None)  # the loop computes the plugin's forces itself
+        try:
+            while True:
+                code = fp.run_loop(self.P, self.S, d.qpos, d.qvel, d.act, d.ctrl,
+                                   m.actuator_biasprm, sc.arm_act, self.times, self.knots,
+                                   self.hold_q, lay.f8, lay.i4, lay.arena_f8, lay.arena_i4,
+                                   self.role, self.w, tr._warn0, self.rows, self.transitions)
+                if s["nrows"] and (code != fp.EV_ERROR):
+                    chunks.append(self.rows[: s["nrows"]].copy())
+                    s["nrows"] = 0
+                if code == fp.EV_DONE:
+                    break
+                if code == fp.EV_LIFT:
+                    tr.trajectory = JointTrajectory([float(s["stop_time"])],
+                                                    [self.hold_q.copy()])
+                    tr._plan_lift(float(s["lift_start"]))
+                    self._load_trajectory(tr.trajectory)
+                    s["traj_const"] = 0
+                elif code == fp.EV_TIMEOUT:
+                    raise DivergenceError(f"the trial did not finish in "
+                                          f"{self.P[0]['max_sim_time']} s of simulated time")
+                elif code == fp.EV_ERROR:
+                    fp.raise_error(int(s["err_code"]), s["err_val"], float(d.time),
+                                   int(s["steps"]), float(m.opt.timestep),
+                                   tuple(b.name for b in tr.plugin.bindings))
+                if s["n_transitions"] > len(self.transitions):
+                    raise DivergenceError(f"the state machine took more than "
+                                          f"{len(self.transitions)} transitions (chatter)")
+        finally:
+            mujoco.set_mjcb_control(previous)
+            self._hand_back(chunks)
+
+    def _hand_back(self, chunks: list[np.ndarray]) -> None:
+        """Writes the loop's state into the trial's Python objects."""
+        tr = self.trial
+        s = self.S[0]
+        c, plugin = tr.circuit, tr.plugin
+        c.liquid = [float(v) for v in s["liquid"]]
+        c.pressure = [float(v) for v in s["pressure"]]
+        c.x = [float(v) for v in s["x"]]
+        c.junction_pressure = float(s["junction"])
+        c.max_volume_error_rel = float(s["max_volume_error"])
+        plugin.steps = int(s["plugin_steps"])
+        plugin._last_time = float(s["last_time"]) if s["has_last"] else None
+        plugin.forces = [float(v) for v in s["forces"]]
+        tr.phase = Phase(int(s["phase"]))
+        name = fastpath.OUTCOME_NAMES[int(s["outcome"])]
+        tr.outcome = name if name is not None else tr.outcome
+        tr.triggered = bool(s["triggered"])
+        tr.stop_time = float(s["stop_time"]) if s["has_stop"] else None
+        tr.lift_start = float(s["lift_start"]) if s["has_lift"] else None
+        tr.hold_start = float(s["hold_start"]) if s["has_hold"] else None
+        tr.steps = int(s["steps"])
+        tr._pad_on = [bool(v) for v in s["pad_on_flag"]]
+        tr._touch_x = [float(s["touch_x"][k]) if s["has_touch"][k] else None for k in (0, 1)]
+        tr.last_push, tr.last_closure = float(s["last_push"]), float(s["last_closure"])
+        tr.penetration = float(s["penetration"])
+        tr.pad_force[:] = s["pad_force"]
+        tr.push_force = float(s["push_force"])
+        tr.fixture_touch = bool(s["fixture_touch"])
+        tr.peak_pressure = float(s["peak_pressure"])
+        if s["traj_const"] and s["has_stop"]:
+            tr.trajectory = JointTrajectory([float(s["stop_time"])], [self.hold_q.copy()])
+        n = min(int(s["n_transitions"]), len(self.transitions))
+        def opt(flag: str, value: str) -> float | None:
+            return float(s[value]) if s[flag] else None
+        tr.machine.load_state(
+            GripperState(int(s["sm_state"])),
+            [(float(t), GripperState(int(a)), GripperState(int(b)))
+             for t, a, b in self.transitions[:n]],
+            comparators=(bool(s["sm_press"]), bool(s["sm_snap"]), bool(s["sm_settle"]),
+                         bool(s["sm_lift"])),
+            last_time_s=float(s["sm_last_time"]),
+            settle_since_s=opt("sm_has_settle_since", "sm_settle_since"),
+            press_time_s=opt("sm_has_press_time", "sm_press_time"),
+            trigger_time_s=opt("sm_has_trigger", "sm_trigger_time"),
+            snap_start_time_s=opt("sm_has_snap_start", "sm_snap_start"),
+            settled_time_s=opt("sm_has_settled", "sm_settled_time"),
+            hold_reached=bool(s["sm_hold_reached"]))
+        rows = np.concatenate(chunks) if chunks else np.zeros((0, fastpath.ROW_COLS))
+        hold = rows[:, 14] == 1.0
+        tr._hold_p = list(rows[hold, 1])
+        tr._hold_f = list(0.5 * (rows[hold, 8] + rows[hold, 9]))
+        if tr._rows is not None:
+            tr._fast_rows = rows
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,
