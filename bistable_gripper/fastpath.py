@@ -323,8 +323,11 @@ def _template_f_df(p: Any, j: int, xi: float) -> tuple[float, float]:
 # -- Circuit (LiquidCircuit) -----------------------------------------------------------
 @_njit
 def _fsum(v: Any, n: int) -> float:
-    """math.fsum of v[:n] (CPython's algorithm: exact partials, one correct rounding)."""
-    partials = np.empty(n + 1)
+    """math.fsum of v[:n] (CPython's algorithm: exact partials, one correct rounding).
+
+    ``v`` holds at least 2n + 1 entries: v[n:] is the partials' scratch.
+    """
+    partials = v[n:]
     np_ = 0
     for k in range(n):
         x = v[k]
@@ -453,8 +456,9 @@ def _local_compliance(p: Any, s: Any, i: int, tmp: Any) -> float:
 @_njit
 def _advance(p: Any, s: Any, xs: Any, dt: float, tmp: Any) -> None:
     if not p.single:
-        pstar = np.empty(3)
-        g = np.empty(3)
+        pstar = tmp[8:11]
+        g = tmp[11:14]
+        flows = tmp[14:17]
         for i in range(3):
             pstar[i] = _solve_chamber(p, s, i, xs[i], s.liquid[i])
         num = 0.0
@@ -468,7 +472,6 @@ def _advance(p: Any, s: Any, xs: Any, dt: float, tmp: Any) -> None:
             den += gi
         pj = num / den
         s.junction = pj
-        flows = np.empty(3)
         for i in range(3):
             flows[i] = g[i] * (pj - pstar[i])
         k = 0
@@ -502,8 +505,12 @@ def _advance(p: Any, s: Any, xs: Any, dt: float, tmp: Any) -> None:
 @_njit
 def _control(p: Any, s: Any, t: float, qpos: Any, ctrl: Any, biasprm: Any,
              tmp: Any) -> bool:
-    """Returns True if the hydraulic state advanced (the reference logs then)."""
-    xs = np.empty(3)
+    """Returns True if the hydraulic state advanced (the reference logs then).
+
+    ``tmp`` is scratch of at least 20 entries: tmp[:7] for `_fsum`, tmp[8:17] for
+    `_advance`, tmp[17:20] for the membrane coordinates.
+    """
+    xs = tmp[17:20]
     for i in range(3):
         xs[i] = p.offset[i] + p.sign[i] * qpos[p.qadr[i]]
     advanced = False
@@ -747,7 +754,7 @@ def run_loop(P: Any, S: Any, qpos: Any, qvel: Any, act: Any, ctrl: Any, biasprm:
     """Steps until an event; returns its code (EV_*). P, S: 1-record arrays."""
     p = P[0]
     s = S[0]
-    tmp = np.empty(4)
+    tmp = np.empty(20)
     target = np.empty(arm_act.shape[0])
     while True:
         if s.phase == _DONE:
@@ -868,7 +875,7 @@ def step_plugin_only(P: Any, S: Any, qpos: Any, ctrl: Any, biasprm: Any, f8: Any
     """n physics steps with the compiled plugin and nothing else (the benchmark's)."""
     p = P[0]
     s = S[0]
-    tmp = np.empty(4)
+    tmp = np.empty(20)
     for _ in range(n):
         _control(p, s, f8[p.time_idx], qpos, ctrl, biasprm, tmp)
         if s.err_code:
