@@ -20,22 +20,33 @@ process as its baseline (machines here are shared and noisy):
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import os
 import statistics
+import subprocess
+import sys
 import time
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper import fastpath, params
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
 from bistable_gripper.plugin import ControlDispatcher
+from bistable_gripper.scene import GraspScene
 from bistable_gripper.stability import StabilityError
 from bistable_gripper.suite import SuiteConfig, run_suite
-from bistable_gripper.trial import GraspTrial, Phase, TrialConfig, clear_caches, run_trial
+from bistable_gripper.trial import (
+    GraspTrial,
+    Phase,
+    TrialConfig,
+    _CompiledLoop,
+    clear_caches,
+    run_trial,
+)
 
 __all__ = ["run_benchmarks"]
 
@@ -44,8 +55,14 @@ def _default(name: str = "centrifuge-tube", **kw: Any) -> TrialConfig:
 
 
 def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
-    """Per-step cost of the plugin from a saved mid-grasp state (median of repeats)."""
-    trial = GraspTrial(_default())
+    """Per-step cost of the plugin from a saved mid-grasp state (median of repeats).
+
+    ``plugin_step_ratio`` is the compiled plugin (`fastpath.step_plugin_only`: the
+    hydraulics and the membrane forces, then `mj_step`) over the same loop stepping with
+    the forces held fixed (`fastpath.step_bare`). The Python reference is measured the
+    same way: its control callback against a Python loop of `mujoco.mj_step`.
+    """
+    trial = GraspTrial(_default(engine="python"))
     m, d = trial.scene.model, trial.scene.data
     with ControlDispatcher() as dispatch:
         dispatch.add(trial.plugin)
@@ -56,49 +73,174 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
     mujoco.mj_getState(m, d, state, spec)
     circuit = copy.deepcopy(trial.circuit)
     ctrl = d.ctrl.copy()
-    with_cb, without = [], []
-    for _ in range(repeats):
+    loop = _CompiledLoop(trial, 1e9)  # the compiled plugin's records at this state
+    s0 = loop.S.copy()
+    f8 = loop.layout.f8
+    times: dict[str, list[float]] = {k: [] for k in ("fast", "fast_bare", "py", "py_bare")}
+
+    def timed(key: str, run: Any) -> None:
         mujoco.mj_setState(m, d, state, spec)
-        trial.plugin.circuit = copy.deepcopy(circuit)
+        d.ctrl[:] = ctrl  # the plugin's forces at the saved state
+        t0 = time.perf_counter()
+        run()
+        times[key].append((time.perf_counter() - t0) / steps)
+
+    def python_plugin() -> None:
+        trial.plugin.circuit = trial.circuit = copy.deepcopy(circuit)
         trial.plugin._last_time = None
-        trial.circuit = trial.plugin.circuit
         with ControlDispatcher() as dispatch:
             dispatch.add(trial.plugin)
-            t0 = time.perf_counter()
             for _ in range(steps):
                 mujoco.mj_step(m, d)
-            with_cb.append((time.perf_counter() - t0) / steps)
-        mujoco.mj_setState(m, d, state, spec)
-        d.ctrl[:] = ctrl  # the plugin's forces at the saved state, held fixed
-        t0 = time.perf_counter()
+
+    def python_bare() -> None:
         for _ in range(steps):
             mujoco.mj_step(m, d)
-        without.append((time.perf_counter() - t0) / steps)
-    ratios = [a / b for a, b in zip(with_cb, without, strict=True)]
-    return {"plugin_step_ratio": statistics.median(ratios),
-            "step_us_with_plugin": statistics.median(with_cb) * 1e6,
-            "step_us_fixed_forces": statistics.median(without) * 1e6}
+
+    previous = mujoco.get_mjcb_control()
+    try:
+        mujoco.set_mjcb_control(None)
+        for _ in range(repeats):
+            timed("fast", lambda: fastpath.step_plugin_only(
+                loop.P, s0.copy(), d.qpos, d.ctrl, m.actuator_biasprm, f8, steps))
+            timed("fast_bare", lambda: fastpath.step_bare(loop.P, steps))
+            timed("py", python_plugin)
+            timed("py_bare", python_bare)
+    finally:
+        mujoco.set_mjcb_control(previous)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    ratio = statistics.median(a / b for a, b in zip(times["fast"], times["fast_bare"],
+                                                     strict=True))
+    ratio_py = statistics.median(a / b for a, b in zip(times["py"], times["py_bare"],
+                                                        strict=True))
+    return {"plugin_step_ratio": ratio,
+            "step_us_with_plugin": med["fast"] * 1e6,
+            "step_us_fixed_forces": med["fast_bare"] * 1e6,
+            "plugin_step_ratio_python_reference": ratio_py,
+            "step_us_python_callback": med["py"] * 1e6,
+            "step_us_python_loop_fixed_forces": med["py_bare"] * 1e6}
 
 
-def trial_vs_physics() -> dict[str, float]:
-    """A whole trial (build, plan, simulate, caches cleared) over bare stepping."""
+def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
+    """A whole trial (build, plan, simulate) over bare stepping of the same scene.
+
+    ``trial_vs_physics_ratio`` reuses the worker's compiled scene and IK model, as the
+    suite does (the trial places the object, plans by IK, builds the hydraulics and runs);
+    ``trial_vs_physics_ratio_cold`` clears those caches first, so it also pays the scene
+    compile. Bare stepping is a Python loop of `mujoco.mj_step` on the same scene from the
+    pre-grasp state, for the trial's number of steps. Medians of ``repeats``.
+    """
     cfg = _default()
+    run_trial(cfg)  # warm: scene, IK model, the compiled loop's machine code
+    walls, bares = [], []
+    res = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = run_trial(cfg)
+        walls.append(time.perf_counter() - t0)
+        sc = GraspTrial(cfg).scene  # the cached scene, placed, the arm at its pre-grasp pose
+        m, d = sc.model, sc.data
+        t0 = time.perf_counter()
+        for _ in range(res.steps):
+            mujoco.mj_step(m, d)
+        bares.append(time.perf_counter() - t0)
+    assert res is not None
     clear_caches()
     t0 = time.perf_counter()
+    run_trial(cfg)
+    cold = time.perf_counter() - t0
+    wall, bare = statistics.median(walls), statistics.median(bares)
+    return {"trial_vs_physics_ratio": wall / bare, "trial_wall_s": wall,
+            "bare_physics_s": bare, "steps": res.steps, "engine": res.engine,
+            "trial_vs_physics_ratio_cold": cold / bare, "trial_cold_wall_s": cold,
+            "realtime_factor": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
+
+
+def _median_time(run: Any, repeats: int) -> float:
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run()
+        walls.append(time.perf_counter() - t0)
+    return statistics.median(walls)
+
+
+def _bare_step_s(scene: GraspScene, steps: int = 2000, repeats: int = 5) -> float:
+    """Median time of one bare `mj_step` from the scene's current (pre-grasp) state."""
+    m, d = scene.model, scene.data
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+
+    def run() -> None:
+        mujoco.mj_setState(m, d, state, spec)
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+    t = _median_time(run, repeats) / steps
+    mujoco.mj_setState(m, d, state, spec)
+    return t
+
+
+def skips(repeats: int = 3) -> list[dict[str, Any]]:
+    """What a headless trial does not build or run, each measured without and with it.
+
+    Rows: ``skip``, ``what`` (the measured quantity), ``with_s`` (the cost if it were not
+    skipped), ``without_s`` (as the package runs) and their ``ratio``.
+    """
+    rows: list[dict[str, Any]] = []
+
+    def row(skip: str, what: str, with_s: float, without_s: float, **extra: Any) -> None:
+        rows.append({"skip": skip, "what": what, "with_s": with_s, "without_s": without_s,
+                     "ratio": with_s / without_s if without_s else None, **extra})
+
+    gap = PAPER_GAPS["centrifuge-tube"]
+    row("visual meshes (headless)", "scene compile",
+        _median_time(lambda: GraspScene(gap, visual=True), repeats),
+        _median_time(lambda: GraspScene(gap), repeats))
+    code = "import time; t = time.perf_counter(); import {}; print(time.perf_counter() - t)"
+    def imported(module: str) -> float:
+        out = subprocess.run([sys.executable, "-c", code.format(module)], check=True,
+                             capture_output=True, text=True).stdout
+        return float(out.strip().splitlines()[-1])
+    row("rerun import (no recording)", "import in a fresh process",
+        statistics.median(imported("rerun") for _ in range(repeats)), 0.0,
+        imported_by_trials="rerun" in sys.modules)
+    # Arm self-collisions: the same scene with the arm's geoms colliding with each other.
+    cfg = _default()
+    trial = GraspTrial(cfg)
+    sc = trial.scene
+    m = sc.model
+    arm = np.flatnonzero(m.geom_contype == 2)
+    off = _bare_step_s(sc)
+    saved = m.geom_conaffinity[arm].copy()
+    m.geom_conaffinity[arm] = 2
+    try:
+        on = _bare_step_s(sc)
+    finally:
+        m.geom_conaffinity[arm] = saved
+    row("arm-link self-collisions", "physics step", on, off)
+    # The compiled model reused across a worker's trials.
+    def cold() -> None:
+        clear_caches()
+        run_trial(cfg)
+    run_trial(cfg)
+    warm_s = _median_time(lambda: run_trial(cfg), repeats)
+    row("scene recompiled per trial", "trial wall time", _median_time(cold, repeats), warm_s)
+    # IK per waypoint rather than per physics step.
+    trial = GraspTrial(cfg)
+    ik = trial.ik
+    pre = trial.ik.tcp_pose(trial.descent.knots[0])[0]
+    per_solve = _median_time(lambda: ik.solve(pre + np.array([0.0, 0.0, 0.002]),
+                                              trial.descent.knots[0]), 5 * repeats)
     res = run_trial(cfg)
-    whole = time.perf_counter() - t0
-    sc = GraspTrial(cfg).scene  # the cached scene, placed, the arm at its pre-grasp pose
-    m, d = sc.model, sc.data
-    t0 = time.perf_counter()
-    for _ in range(res.steps):
-        mujoco.mj_step(m, d)
-    bare = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    warm = run_trial(cfg)
-    reused = time.perf_counter() - t0
-    return {"trial_vs_physics_ratio": whole / bare, "trial_wall_s": whole,
-            "bare_physics_s": bare, "steps": res.steps,
-            "realtime_factor": warm.sim_time_s / reused, "trial_reused_wall_s": reused}
+    waypoints = len(trial.descent.times) + round(cfg.lift_height_m / 0.01) + 1
+    row("IK per physics step", "IK in a trial", per_solve * res.steps, per_solve * waypoints,
+        waypoints=waypoints, steps=res.steps)
+    # The Python reference's per-step callback and script.
+    py = dataclasses.replace(cfg, engine="python")
+    row("Python between physics steps (compiled loop)", "trial wall time",
+        _median_time(lambda: run_trial(py), repeats), warm_s)
+    return rows
 
 
 def suite_timing(quick: bool) -> dict[str, float]:
