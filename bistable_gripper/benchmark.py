@@ -262,12 +262,12 @@ def suite_timing(quick: bool) -> dict[str, float]:
     return out
 
 
-def _figures(cfg: TrialConfig) -> tuple[dict[str, float | None], float, str]:
+def _figures(cfg: TrialConfig) -> tuple[dict[str, float | None], float, str, str]:
     t0 = time.perf_counter()
     r = run_trial(cfg)
     wall = time.perf_counter() - t0
     return ({"hold": r.hold_pressure_pa, "peak": r.peak_pressure_pa,
-             "snap": r.snap_duration_s, "height": r.lift_height_m}, wall, r.outcome)
+             "snap": r.snap_duration_s, "height": r.lift_height_m}, wall, r.outcome, r.engine)
 
 
 def _rel(a: float | None, b: float | None) -> float | None:
@@ -277,14 +277,26 @@ def _rel(a: float | None, b: float | None) -> float | None:
 
 
 def work_precision(quick: bool) -> dict[str, Any]:
-    """Wall time and relative errors per setting against a 1/16-timestep reference."""
+    """Wall time and relative errors per setting against a 1/16-timestep reference.
+
+    The reference runs the default integrator and circuit at 1/16 of the default
+    timestep, on the six paper objects (two in quick mode). A row's wall time is the sum
+    over the objects; its errors are the worst over them.
+    """
     names = ("centrifuge-tube", "paper-cup") if quick else tuple(PAPER_OBJECTS)
-    h0 = params.TIMESTEP
-    ref = {n: _figures(_default(n, timestep_s=h0 / 16))[0] for n in names}
+    d0 = TrialConfig()
+    h0 = d0.timestep_s
+    ref: dict[str, dict[str, float | None]] = {}
+    ref_outcome: dict[str, str] = {}
+    for n in names:
+        ref[n], _, ref_outcome[n], _ = _figures(_default(n, timestep_s=h0 / 16))
     timesteps = (0.5e-3, 1e-3, 2e-3) if quick else (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3)
+    if h0 not in timesteps:
+        timesteps = tuple(sorted((*timesteps, h0)))
+    integrators = tuple(dict.fromkeys((d0.integrator, "implicitfast", "rk4", "discrete")))
     rows = []
     for h in timesteps:
-        for integ in ("implicitfast", "rk4", "discrete"):
+        for integ in integrators:
             for variant in ("tubes", "single-node"):
                 row: dict[str, Any] = {"timestep_ms": h * 1e3, "integrator": integ,
                                        "circuit_variant": variant}
@@ -292,17 +304,19 @@ def work_precision(quick: bool) -> dict[str, Any]:
                                                                  "height")}
                 wall = 0.0
                 outcomes_match = True
+                engine = ""
                 try:
                     for n in names:
-                        fig, w, outcome = _figures(_default(n, timestep_s=h, integrator=integ,
-                                                            circuit_variant=variant))
+                        fig, w, outcome, engine = _figures(_default(
+                            n, timestep_s=h, integrator=integ, circuit_variant=variant))
                         wall += w
-                        outcomes_match &= outcome == "grasped"
+                        outcomes_match &= outcome == ref_outcome[n]
                         for k in errs:
                             e = _rel(fig[k], ref[n][k])
                             if e is not None:
                                 errs[k].append(e)
-                    row.update(status="ran", wall_time_s=wall, outcomes_match=outcomes_match,
+                    row.update(status="ran", engine=engine, wall_time_s=wall,
+                               outcomes_match=outcomes_match,
                                **{f"{k}_error_rel": (max(v) if v else None)
                                   for k, v in errs.items()})
                 except StabilityError as exc:
@@ -311,9 +325,37 @@ def work_precision(quick: bool) -> dict[str, Any]:
                     row.update(status="diverged", reason=str(exc))
                 rows.append(row)
     default = next(r for r in rows if r["timestep_ms"] == h0 * 1e3
-                   and r["integrator"] == "implicitfast" and r["circuit_variant"] == "tubes")
-    return {"objects": list(names), "reference_timestep_ms": h0 / 16 * 1e3, "rows": rows,
-            "default": default}
+                   and r["integrator"] == d0.integrator
+                   and r["circuit_variant"] == d0.circuit_variant)
+    return {"objects": list(names), "reference_timestep_ms": h0 / 16 * 1e3,
+            "reference": {n: {**ref[n], "outcome": ref_outcome[n]} for n in names},
+            "rows": rows, "default": default}
+
+
+def suite_outcomes(quick: bool) -> dict[str, Any]:
+    """The standard suite at the default timestep against the same suite at 1/16 of it.
+
+    Every trial must end with the reference's outcome; the mismatches are listed. Quick
+    mode runs the 40 mm gap's rigid trials only.
+    """
+    base = SuiteConfig()
+    if quick:
+        base = dataclasses.replace(base, gaps_m=(0.040,), materials=("rigid",))
+    ref_base = dataclasses.replace(base.base, timestep_s=base.base.timestep_s / 16)
+    t0 = time.perf_counter()
+    default = run_suite(base)
+    t1 = time.perf_counter()
+    ref = run_suite(dataclasses.replace(base, base=ref_base))
+    t2 = time.perf_counter()
+    keys = ("gap_mm", "shape", "material", "size_mm")
+    mismatches = [{**{k: a[k] for k in keys}, "outcome": a["outcome"],
+                   "reference_outcome": b["outcome"]}
+                  for a, b in zip(default.rows, ref.rows, strict=True)
+                  if a["outcome"] != b["outcome"]]
+    return {"trials": len(default.rows), "timestep_ms": base.base.timestep_s * 1e3,
+            "reference_timestep_ms": ref_base.timestep_s * 1e3,
+            "outcomes_match": not mismatches, "mismatches": mismatches,
+            "wall_s": t1 - t0, "reference_wall_s": t2 - t1}
 
 
 def hold_scaling(holds: tuple[float, ...] = (0.5, 2.0, 4.0, 8.0)) -> dict[str, Any]:
@@ -340,6 +382,8 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
     out.update(trial_vs_physics())
     out.update(suite_timing(quick))
     out["work_precision"] = work_precision(quick)
+    out["suite_outcomes"] = suite_outcomes(quick)
+    out["skips"] = skips(repeats=2 if quick else 3)
     out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0) if quick else (0.5, 2.0, 4.0, 8.0))
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__

@@ -231,6 +231,8 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
         kw["integrator"] = args.integrator
     if args.circuit is not None:
         kw["circuit_variant"] = args.circuit
+    if args.engine is not None:
+        kw["engine"] = args.engine
     return kw
 
 
@@ -410,6 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     def trial_settings(p: argparse.ArgumentParser) -> None:
         from bistable_gripper.circuit import VARIANTS
+        from bistable_gripper.fastpath import ENGINES
         from bistable_gripper.scene import INTEGRATORS
 
         p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 1)")
@@ -417,6 +420,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="MuJoCo integrator (default implicitfast)")
         p.add_argument("--circuit", choices=list(VARIANTS),
                        help="liquid circuit variant (default tubes)")
+        p.add_argument("--engine", choices=list(ENGINES),
+                       help="compiled loop or the Python reference (default auto: compiled "
+                            "where it applies)")
 
     tr = sub.add_parser("trial", help="one grasp trial on the Panda")
     tr.add_argument("--gap-mm", type=_number, required=True, help="fixture gap [mm]")
