@@ -32,7 +32,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from bistable_gripper import fastpath, params
+from bistable_gripper import fastpath
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
 from bistable_gripper.plugin import ControlDispatcher
