@@ -501,6 +501,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ConfigError, BistableGripperError) as exc:
         print(f"bistable-gripper: error: {exc}", file=sys.stderr)
         return 2
+    try:
+        _print(args, out)
+    except BrokenPipeError:  # stdout closed early (``| head``): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 0
+
+
+def _print(args: argparse.Namespace, out: dict[str, Any]) -> None:
     if args.json:
         print(json.dumps(out, allow_nan=False))
     elif args.func is cmd_objects:
@@ -513,7 +521,6 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{out['parametric']['rigid_stiffness_n_per_m']:g} N/m")
     else:
         print(_summary(out))
-    return 0
 
 
 if __name__ == "__main__":
