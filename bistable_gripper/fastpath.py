@@ -737,9 +737,9 @@ def _guard(p: Any, s: Any, qpos: Any, qvel: Any, act: Any, f8: Any, i4: Any,
 
 
 @_njit
-def _stop(s: Any, t: float, phase: int, times: Any, knots: Any, hold_q: Any) -> None:
-    if not s.traj_const:
-        _trajectory(times, knots, t, hold_q)
+def _stop(s: Any, t: float, phase: int, qpos: Any, arm_qadr: Any, hold_q: Any) -> None:
+    for j in range(arm_qadr.shape[0]):  # GraspTrial._stop: the measured joint positions
+        hold_q[j] = qpos[arm_qadr[j]]
     s.traj_const = 1
     s.stop_time = t
     s.has_stop = 1
@@ -748,7 +748,7 @@ def _stop(s: Any, t: float, phase: int, times: Any, knots: Any, hold_q: Any) -> 
 
 @_njit
 def run_loop(P: Any, S: Any, qpos: Any, qvel: Any, act: Any, ctrl: Any, biasprm: Any,
-             arm_act: Any, times: Any, knots: Any, hold_q: Any, f8: Any, i4: Any,
+             arm_act: Any, arm_qadr: Any, times: Any, knots: Any, hold_q: Any, f8: Any, i4: Any,
              arena_f8: Any, arena_i4: Any, role: Any, w: Any, warn0: Any, rows: Any,
              tr: Any) -> int:
     """Steps until an event; returns its code (EV_*). P, S: 1-record arrays."""
@@ -803,7 +803,7 @@ def run_loop(P: Any, S: Any, qpos: Any, qvel: Any, act: Any, ctrl: Any, biasprm:
             v = x / reach
             if v < closure:
                 closure = v
-        speed = max(abs(qvel[p.vadr[0]]), abs(qvel[p.vadr[1]]))
+        speed = max(abs(qvel[p.vadr[0]]), abs(qvel[p.vadr[1]]), abs(qvel[p.vadr[2]]))
         push = (p.travel[2] - qpos[p.qadr[2]]) / p.travel[2]
         lift = qpos[p.object_qadr + 2] - p.obj_z0
         s.last_push = push
@@ -819,12 +819,12 @@ def run_loop(P: Any, S: Any, qpos: Any, qvel: Any, act: Any, ctrl: Any, biasprm:
         if ph == _DESCEND:
             if push >= p.trigger_push:
                 s.triggered = 1
-                _stop(s, t, _SETTLE, times, knots, hold_q)
+                _stop(s, t, _SETTLE, qpos, arm_qadr, hold_q)
             elif s.push_force >= p.force_limit:
-                _stop(s, t, _DONE, times, knots, hold_q)
+                _stop(s, t, _DONE, qpos, arm_qadr, hold_q)
                 s.outcome = OUT_TOO_LARGE if s.fixture_touch else OUT_NOT_TRIGGERED
             elif t >= p.descent_end + p.tracking_lag:
-                _stop(s, t, _DONE, times, knots, hold_q)
+                _stop(s, t, _DONE, qpos, arm_qadr, hold_q)
                 s.outcome = OUT_NOT_TRIGGERED
         elif ph == _SETTLE:
             if state >= _GRIPPING or t - s.stop_time >= p.settle_timeout:

@@ -515,7 +515,12 @@ class GraspTrial:
             # the fraction across the snap thresholds' band.
             reach = grip_t if touched is None else min(grip_t, max(touched, 0.25 * grip_t))
             closure = min(closure, x / reach)
-        speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]))
+        # Settled means the whole liquid column is at rest: while the descent still pushes
+        # the contact membrane, the gripping pads creep on the object at ~1-8 mm/s, right
+        # at the settle threshold, so with their speed alone the settle was found during
+        # the descent or after it depending on round-off (snap 0.43 vs 0.51 s).
+        speed = max(abs(d.qvel[sc.pad_vadr[0]]), abs(d.qvel[sc.pad_vadr[1]]),
+                    abs(d.qvel[sc.pad_vadr[2]]))
         push = (self.laws[2].travel - q[sc.pad_qadr[2]]) / self.laws[2].travel
         lift = q[sc.object_qadr + 2] - self.obj_z0
         self.last_push = push
@@ -564,8 +569,14 @@ class GraspTrial:
         return self.phase
 
     def _stop(self, t: float, phase: Phase) -> None:
-        """Freeze the arm where it is tracking now."""
-        q_now = self.trajectory(t)
+        """Hold the arm still where it is now: its measured joint positions.
+
+        Not the trajectory's current point: the servos lag it by kv/kp = 0.1 s (2.2 mm at
+        the approach speed), so the arm would creep on into the object during the settle
+        and the contact chamber's final push, hence the hold pressure, would depend on when
+        the snap is detected (measured: 0.3 kPa per 50 ms of settle).
+        """
+        q_now = self.scene.data.qpos[self.scene.arm_qadr].copy()
         self.trajectory = JointTrajectory([t], [q_now])
         self.stop_time = t
         self.phase = phase
@@ -791,7 +802,8 @@ class _CompiledLoop:
         try:
             while True:
                 code = fp.run_loop(self.P, self.S, d.qpos, d.qvel, d.act, d.ctrl,
-                                   m.actuator_biasprm, sc.arm_act, self.times, self.knots,
+                                   m.actuator_biasprm, sc.arm_act, sc.arm_qadr, self.times,
+                                   self.knots,
                                    self.hold_q, lay.f8, lay.i4, lay.arena_f8, lay.arena_i4,
                                    self.role, self.w, tr._warn0, self.rows, self.transitions)
                 if s["nrows"] and (code != fp.EV_ERROR):
