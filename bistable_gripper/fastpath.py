@@ -160,8 +160,9 @@ STATE_DTYPE = np.dtype([
 ])
 
 #: Columns of a row (float64): time, junction pressure, 3 chamber pressures, 3 membrane
-#: coordinates, 3 pad forces, object z, state, phase, hold-sample flag.
-ROW_COLS = 16
+#: coordinates, 3 pad forces, object z, state, phase, hold-sample flag, and the two
+#: gripping membranes' coordinates after the step.
+ROW_COLS = 17
 #: Transitions the loop can record (time, source, target).
 MAX_TRANSITIONS = 64
 
@@ -862,6 +863,8 @@ def run_loop(P: Any, S: Any, qpos: Any, qvel: Any, act: Any, ctrl: Any, biasprm:
         rows[r, 12] = s.sm_state
         rows[r, 13] = s.phase
         rows[r, 14] = hold_sample
+        rows[r, 15] = qpos[p.qadr[0]]  # gripping membranes after the step (snap_end_time)
+        rows[r, 16] = qpos[p.qadr[1]]
         s.nrows = r + 1
         if t > p.max_sim_time:
             return EV_TIMEOUT

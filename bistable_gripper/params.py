@@ -97,6 +97,14 @@ PV_STOP_FACTOR = 1.5
 
 # --- Membrane pad dynamics (MuJoCo) ----------------------------------------------------
 PAD_MASS = 5.0e-3  # [kg] chosen: membrane (~0.6 g) plus the water moving with it.
+# [kg] chosen: the contact membrane (~1 g) plus the water moving with it. Its stroke sweeps
+# 70 % of its 8.4 cm^3 cavity, so most of that water moves with it, and the water of its
+# 2 mm tube moves 156x faster than the membrane (fully coupled it would weigh kilograms;
+# the trapped air decouples it above ~5 Hz). Within that range, 20 g is the smallest value
+# at which the 1 ms default resolves the membrane's bounce on an object's top (work-
+# precision benchmark: with 10 g the biscuit pack's peak pressure is 1.5 % off, with 20 g
+# 0.4 %; with 5 g, 5 %).
+CONTACT_PAD_MASS = 20.0e-3
 PAD_DAMPING = 3.0  # [N s/m] chosen: viscous losses of the snapping membrane, about 0.6 of
 # critical damping against the hydraulic spring A^2 / C_w at Dragon Skin 30.
 PAD_RADIUS = 9.5e-3  # [m] chosen: sqrt(GRIPPING_SWEPT_AREA / pi), the pad's contact disc.
@@ -109,7 +117,11 @@ BEAM_SEGMENT_LENGTHS = (18.0e-3, 12.0e-3, 18.0e-3)  # [m] chosen (see above).
 BEAM_SEGMENT_ANGLES_DEG = (0.0, 60.0, 0.0)  # [deg] chosen (see above).
 BEAM_WIDTH = 8.0e-3  # [m] chosen.
 BEAM_THICKNESS = 4.5e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
-BEAM_BODY_MASS = 10.0e-3  # [kg] chosen: the chamber's base plate moving with the beam tip.
+# [kg] what moves with the beam tip: the gripping chamber's silicone and base plate
+# (~12 g, chosen) and the 28 g of water in its cavity (GRIPPING_CAVITY_VOLUME). (It was
+# 10 g, the plate alone: the chamber then rang on the beam at 125 Hz, which 1 ms steps
+# under-resolve; the 40 g mode at 62 Hz they resolve.)
+BEAM_BODY_MASS = 40.0e-3
 BEAM_DAMPING = 1.0  # [N s/m] chosen: structural damping of the printed beam.
 
 # --- Contact with silicone blocks (bench) ---------------------------------------------------
@@ -135,4 +147,4 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # Trapped air per chamber cavity in the arm-mounted module [-]. The paper (§III-D) reports
 # lower pressures than on the bench because air could not be fully purged. fitted:
 # scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects.
-TRIAL_AIR_FRACTION = 0.128
+TRIAL_AIR_FRACTION = 0.088

@@ -384,6 +384,8 @@ class TrialRecorder:
             self._last_phase = phase
 
     def _detect_events(self, trial: GraspTrial, t: float) -> None:
+        from bistable_gripper.trial import SNAP_BAND
+
         seen = self._seen
         machine = trial.machine
         trig = machine.trigger_time_s
@@ -398,11 +400,12 @@ class TrialRecorder:
             seen["stop"] = True
             self._event(t, "INFO", "descent stopped: contact membrane pushed through its "
                                    "snap")
-        settled = machine.settled_time_s
-        if settled is not None and not seen.get("snap"):
+        end = trial.snap_end_s
+        if end is not None and not seen.get("snap"):
             seen["snap"] = True
-            snap = "" if trig is None else f" ({settled - trig:.3f} s after the trigger)"
-            self._event(settled, "INFO", f"snap complete: gripping chambers settled{snap}")
+            snap = "" if trig is None else f" ({end - trig:.3f} s after the trigger)"
+            self._event(end, "INFO", "snap complete: gripping membranes within "
+                                     f"{SNAP_BAND * 1e3:g} mm of where they settled{snap}")
         if trial.lift_start is not None and not seen.get("lift"):
             seen["lift"] = True
             if machine.state < GripperState.GRIPPING:

@@ -191,7 +191,7 @@ def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None) -> m
     for name in ("base", "left_fixture", "right_fixture"):
         spec.body(name).gravcomp = 1.0  # the module is the controller's known payload
     spec.joint("contact_pad_joint").damping[0] = params.PAD_DAMPING
-    spec.body("contact_pad").mass = params.PAD_MASS
+    spec.body("contact_pad").mass = params.CONTACT_PAD_MASS
     for name in ("palm", "palm_visual"):
         spec.geom(name).size = [layout.palm_half_width_m, 0.025, 0.005]
     for key in list(spec.keys):

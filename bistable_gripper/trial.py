@@ -91,6 +91,39 @@ PAD_CONTACT_ON = 0.05
 PAD_CONTACT_OFF = 0.01
 
 
+#: How close to where they settled the gripping membranes must stay for the snap to
+#: count as complete [m] (chosen: 2 % of their 10 mm travel, above the creep that follows
+#: an arrival on a rigid object, below any snap's stroke).
+SNAP_BAND = 0.2e-3
+
+
+def snap_end_time(track: np.ndarray, trigger_s: float | None, settled_s: float) -> float | None:
+    """When the snap completed: from then on both gripping membranes stay in the band.
+
+    ``snap_duration_s`` is the trigger to this time. The state machine's GRIPPING (speed
+    below 5 mm/s for 50 ms) says *that* the membranes settled; *when* they did is taken
+    from their positions, because the speed crosses its threshold on the slowly decaying
+    tail of their creep, where a slightly different decay rate moves the crossing by tens
+    of milliseconds (measured: 4 % between two reference timesteps), while the positions
+    enter a 0.2 mm band during the fast arrival.
+
+    Args:
+        track: Rows (time [s], left x [m], right x [m]), one per step, up to ``settled_s``.
+        trigger_s: The snap's trigger time [s] (None: no snap).
+        settled_s: The time GRIPPING was entered [s].
+    """
+    if trigger_s is None or len(track) == 0:
+        return None
+    t = track[:, 0]
+    rows = (t >= trigger_s) & (t <= settled_s)
+    if not rows.any():
+        return None
+    seg = track[rows]
+    final = seg[-1, 1:]
+    out = np.flatnonzero((np.abs(seg[:, 1:] - final) > SNAP_BAND).any(axis=1))
+    return float(seg[0, 0] if out.size == 0 else seg[min(out[-1] + 1, len(seg) - 1), 0])
+
+
 class Phase(enum.IntEnum):
     """Phase of a trial's script (the state machine tracks the gripper separately)."""
 
@@ -388,6 +421,9 @@ class GraspTrial:
         self._rigid_geoms = {gg["left_fixture"], gg["right_fixture"], gg["palm"]}
         self.observer = observer
         self._fast_rows: np.ndarray | None = None
+        # (time, left, right gripping membrane) per step until the snap settles [s, m].
+        self._grip_track: list[tuple[float, float, float]] | None = []
+        self._snap_end: float | None = None
         self.engine = self._choose_engine(cfg.engine)
         self._log()
         if observer is not None:
@@ -413,6 +449,11 @@ class GraspTrial:
             raise ConfigError(f"engine='compiled' cannot run this trial: {why}; use "
                               "engine 'python' or 'auto'")
         return "python"
+
+    @property
+    def snap_end_s(self) -> float | None:
+        """When the snap completed (`snap_end_time`) [s]; None until it has settled."""
+        return self._snap_end
 
     # -- Measurements -------------------------------------------------------------------
     def _contacts(self) -> None:
@@ -528,6 +569,13 @@ class GraspTrial:
         state = self.machine.update(d.time, contact_push=push, grip_travel=closure,
                                     grip_speed=speed, object_lift_m=lift,
                                     object_in_contact=bool(on_l and on_r))
+        if self._grip_track is not None:  # until the snap has settled (snap_end_time)
+            self._grip_track.append((d.time, float(q[sc.pad_qadr[0]]), float(q[sc.pad_qadr[1]])))
+            if self.machine.settled_time_s is not None:
+                self._snap_end = snap_end_time(np.asarray(self._grip_track),
+                                               self.machine.trigger_time_s,
+                                               self.machine.settled_time_s)
+                self._grip_track = None
         t = d.time
         if self.phase is Phase.DESCEND:
             if push >= TRIGGER_PUSH:
@@ -680,7 +728,8 @@ class GraspTrial:
         assert self.outcome is not None
         trig = m.trigger_time_s
         settled = m.settled_time_s
-        snap = None if trig is None or settled is None else settled - trig
+        snap = (None if trig is None or settled is None or self._snap_end is None
+                else self._snap_end - trig)
         lift = float(d.qpos[self.scene.object_qadr + 2] - self.obj_z0)
         hold_p = float(np.mean(self._hold_p)) if self._hold_p else None
         hold_f = float(np.mean(self._hold_f)) if self._hold_f else None
@@ -884,6 +933,12 @@ class _CompiledLoop:
         tr._hold_f = list(0.5 * (rows[hold, 8] + rows[hold, 9]))
         if tr._rows is not None:
             tr._fast_rows = rows
+        settled = tr.machine.settled_time_s
+        tr._grip_track = None
+        if settled is not None:
+            track = rows[:, [0, 15, 16]]
+            tr._snap_end = snap_end_time(track[track[:, 0] <= settled],
+                                         tr.machine.trigger_time_s, settled)
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,

@@ -96,8 +96,8 @@
            travel, params.CONTACT_TRAVEL). damping = params.PAD_DAMPING [N s/m]. -->
       <body name="contact_pad" pos="0 0 0.010">
         <joint name="contact_pad_joint" axis="0 0 1" range="0 0.015" damping="3.0"/>
-        <!-- params.PAD_MASS: membrane plus entrained water [kg]. -->
-        <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
+        <!-- params.CONTACT_PAD_MASS: membrane plus entrained water [kg]. -->
+        <inertial pos="0 0 0" mass="0.02" diaginertia="4e-7 4e-7 4e-7"/>
         <geom name="contact_pad" class="contact_pad" pos="0 0 -0.010"/>
       </body>
 
@@ -110,8 +110,8 @@
         <body name="left_chamber" pos="0.005 0 0">
           <joint name="left_chamber_joint" axis="-1 0 0" range="0 0.02" stiffness="6106"
                  damping="1.0"/>
-          <!-- params.BEAM_BODY_MASS: chamber base plate moving with the beam tip [kg]. -->
-          <inertial pos="0 0 0.02" mass="0.01" diaginertia="1e-6 1e-6 1e-6"/>
+          <!-- params.BEAM_BODY_MASS: chamber, its water and base plate on the beam [kg]. -->
+          <inertial pos="0 0 0.02" mass="0.04" diaginertia="4e-6 4e-6 4e-6"/>
           <!-- Gripping membrane: slides +x towards the object; range -2 mm .. 30 mm so the
                stiffening tail of the law, not a joint limit, stops it. -->
           <body name="left_pad" pos="0 0 0.017">
@@ -130,7 +130,7 @@
         <body name="right_chamber" pos="-0.005 0 0">
           <joint name="right_chamber_joint" axis="1 0 0" range="0 0.02" stiffness="6106"
                  damping="1.0"/>
-          <inertial pos="0 0 0.02" mass="0.01" diaginertia="1e-6 1e-6 1e-6"/>
+          <inertial pos="0 0 0.02" mass="0.04" diaginertia="4e-6 4e-6 4e-6"/>
           <body name="right_pad" pos="0 0 0.017">
             <joint name="right_pad_joint" axis="-1 0 0" range="-0.002 0.03" damping="3.0"/>
             <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>

@@ -392,11 +392,11 @@ def test_suite_record_dir_and_plot(tmp_path: Path) -> None:
 
 
 def test_timestep_past_the_stable_limit_is_refused_or_forced() -> None:
-    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "3")
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "6")
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "largest safe timestep is 2.21 ms" in lines[0]
-    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "2.5",
+    assert len(lines) == 1 and "largest safe timestep is 4.42 ms" in lines[0]
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "5",
             "--force-unstable", "--json")
     assert r.returncode in (0, 3), r.stderr  # runs: done, or caught by the guard
     if r.returncode == 0:

@@ -107,7 +107,7 @@ def test_the_trial_left_behind_matches_the_reference() -> None:
 
 def test_divergence_is_caught_at_the_same_step_with_the_same_message() -> None:
     obj = get_object("centrifuge-tube").with_stiffness(1e6)
-    cfg = TrialConfig(obj=obj, force_unstable=True, record=False)
+    cfg = TrialConfig(obj=obj, force_unstable=True, record=False, timestep_s=0.002)
     messages = []
     for engine in ("compiled", "python"):
         with pytest.raises(DivergenceError) as info:

@@ -80,9 +80,9 @@ def test_nan_timestep_set_at_run_time_is_caught_within_one_step() -> None:
 def test_over_stiff_contact_gains_energy_and_is_caught_at_the_first_bad_step() -> None:
     """Energy gain with no NaN and no MuJoCo warning: the guard stops it at once."""
     obj = get_object("centrifuge-tube").with_stiffness(1e6)
-    cfg = TrialConfig(obj=obj, force_unstable=True, record=False)
+    cfg = TrialConfig(obj=obj, force_unstable=True, record=False, timestep_s=0.002)
     with pytest.raises(StabilityError):  # refused unless forced
-        GraspTrial(TrialConfig(obj=obj, record=False))
+        GraspTrial(TrialConfig(obj=obj, record=False, timestep_s=0.002))
     # Reference: the same trial unguarded; the first step at which a membrane pad holds
     # more kinetic energy than a snap can release (1 m/s on 5 g: 2.5 mJ; a snap ~0.8 mJ).
     ref = GraspTrial(cfg)
@@ -120,12 +120,13 @@ def test_stability_limits_against_fresh_probe_runs(integrator: str) -> None:
 
 
 def test_pre_check_refuses_with_the_largest_safe_timestep() -> None:
-    sc = GraspScene(0.04, timestep_s=0.004)
+    sc = GraspScene(0.04, timestep_s=0.006)
     sc.place(get_object("centrifuge-tube"))
     rep = assess(sc.model)
-    assert rep.ratio > 1.0 and 0.001 < rep.safe_timestep_s < 0.004
-    with pytest.raises(StabilityError, match=r"largest safe timestep is 2\.\d+ ms"):
-        run_trial(TrialConfig(obj=get_object("centrifuge-tube"), timestep_s=0.004))
+    assert rep.ratio > 1.0 and 0.001 < rep.safe_timestep_s < 0.006
+    # The fixture beam's spring, integrated explicitly: sqrt(3 m / k_b) for 40 g on 6106 N/m.
+    with pytest.raises(StabilityError, match=r"largest safe timestep is 4\.4\d ms"):
+        run_trial(TrialConfig(obj=get_object("centrifuge-tube"), timestep_s=0.006))
     assert assess(GraspScene(0.04).model).ratio < 1.0  # the default is well inside
 
 
