@@ -12,10 +12,11 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 
 import mujoco
+import numpy as np
 import pytest
 
 from bistable_gripper.objects import PAPER_OBJECTS, get_object, parametric_object
-from bistable_gripper.trial import TrialConfig, TrialResult, run_trial
+from bistable_gripper.trial import SNAP_BAND, TrialConfig, TrialResult, run_trial, snap_end_time
 
 GAP = {"centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
        "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
@@ -127,3 +128,22 @@ def test_payload_limit_matches_friction_times_grip_force() -> None:
             hi = mid
     limit = 0.5 * (lo + hi)
     assert limit == pytest.approx(predicted, rel=0.20), (limit, predicted)
+
+
+def test_snap_end_is_the_entry_into_the_band_for_good() -> None:
+    """snap_end_time: the first sample after the last one outside the 0.2 mm band."""
+    t = np.arange(0.0, 0.1, 0.001)
+    x = np.where(t < 0.02, 0.0, 6.0e-3)  # arrival at 20 ms ...
+    x = x + np.where((t > 0.05) & (t < 0.06), 0.5e-3, 0.0)  # ... a bounce out of the band
+    x = x + np.where(t >= 0.06, 0.15e-3, 0.0)  # ... then a creep that stays inside it
+    track = np.column_stack([t, x, x])
+    assert snap_end_time(track, 0.01, 0.099) == pytest.approx(0.060)
+    assert snap_end_time(track, None, 0.099) is None
+    assert snap_end_time(track, 0.2, 0.3) is None  # no samples after the trigger
+    quiet = np.column_stack([t, np.full_like(t, 6e-3), np.full_like(t, 6e-3)])
+    assert snap_end_time(quiet, 0.01, 0.099) == pytest.approx(0.010)
+    # Either membrane outside the band keeps the snap going.
+    one = track.copy()
+    one[:, 1] = 6.15e-3
+    assert snap_end_time(one, 0.01, 0.099) == pytest.approx(0.060)
+    assert SNAP_BAND == pytest.approx(0.2e-3)
