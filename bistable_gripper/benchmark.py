@@ -27,6 +27,7 @@ import statistics
 import subprocess
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import mujoco
@@ -38,7 +39,7 @@ from bistable_gripper.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
 from bistable_gripper.plugin import ControlDispatcher
 from bistable_gripper.scene import GraspScene
 from bistable_gripper.stability import StabilityError
-from bistable_gripper.suite import SuiteConfig, run_suite
+from bistable_gripper.suite import SuiteConfig, _run_one, run_suite
 from bistable_gripper.trial import (
     GraspTrial,
     Phase,
@@ -46,6 +47,7 @@ from bistable_gripper.trial import (
     _CompiledLoop,
     clear_caches,
     run_trial,
+    warm_caches,
 )
 
 __all__ = ["run_benchmarks"]
@@ -250,14 +252,22 @@ def suite_timing(quick: bool) -> dict[str, float]:
         t0 = time.perf_counter()
         run_suite(SuiteConfig(workers=os.cpu_count() or 1))
         out["suite_seconds"] = time.perf_counter() - t0
-    sub = SuiteConfig(gaps_m=(0.040,), shapes=("box", "sphere"), materials=("rigid",),
-                      sizes_m=tuple(s * 1e-3 for s in (17, 22, 27, 32, 37, 42)))
-    t1 = time.perf_counter()
-    run_suite(SuiteConfig(**{**sub.__dict__, "workers": 1}))
-    one = time.perf_counter() - t1
-    t2 = time.perf_counter()
-    run_suite(SuiteConfig(**{**sub.__dict__, "workers": 2}))
-    two = time.perf_counter() - t2
+    # The 40 mm gap's rigid third of the standard suite (45 trials, ~5 s on one worker):
+    # long enough that pool start-up is a small part of either run.
+    sub = SuiteConfig(gaps_m=(0.040,), materials=("rigid",))
+    trials = sub.trials()
+
+    warm_caches(trials)  # as run_suite does before forking its workers
+
+    def pooled(workers: int) -> float:
+        # Both runs on a process pool (run_suite runs one worker in-process), one trial per
+        # task as run_suite does, so the ratio compares like with like.
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            list(pool.map(_run_one, trials))
+        return time.perf_counter() - t0
+    one = pooled(1)
+    two = pooled(2)
     out.update(suite_speedup=one / two, subset_one_worker_s=one, subset_two_workers_s=two)
     return out
 
@@ -358,20 +368,21 @@ def suite_outcomes(quick: bool) -> dict[str, Any]:
             "wall_s": t1 - t0, "reference_wall_s": t2 - t1}
 
 
-def hold_scaling(holds: tuple[float, ...] = (0.5, 2.0, 4.0, 8.0)) -> dict[str, Any]:
-    """Wall time of a trial against its simulated hold, least-squares line."""
+def hold_scaling(holds: tuple[float, ...] = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0),
+                 repeats: int = 3) -> dict[str, Any]:
+    """Wall time of a trial against its simulated hold (median of repeats), least squares."""
     walls = []
     for hold in holds:
-        run_trial(_default(hold_time_s=hold))  # warm
-        t0 = time.perf_counter()
-        run_trial(_default(hold_time_s=hold))
-        walls.append(time.perf_counter() - t0)
+        cfg = _default(hold_time_s=hold)
+        run_trial(cfg)  # warm
+        walls.append(_median_time(lambda cfg=cfg: run_trial(cfg), repeats))
     slope, intercept = np.polyfit(holds, walls, 1)
     pred = slope * np.asarray(holds) + intercept
     ss_res = float(np.sum((np.asarray(walls) - pred) ** 2))
     ss_tot = float(np.sum((np.asarray(walls) - np.mean(walls)) ** 2))
     return {"hold_s": list(holds), "wall_s": walls, "slope_s_per_s": float(slope),
-            "intercept_s": float(intercept), "r2": 1.0 - ss_res / ss_tot if ss_tot else 1.0}
+            "intercept_s": float(intercept), "r2": 1.0 - ss_res / ss_tot if ss_tot else 1.0,
+            "residual_max_s": float(np.max(np.abs(np.asarray(walls) - pred)))}
 
 
 def run_benchmarks(quick: bool = False) -> dict[str, Any]:
@@ -384,7 +395,8 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
     out["work_precision"] = work_precision(quick)
     out["suite_outcomes"] = suite_outcomes(quick)
     out["skips"] = skips(repeats=2 if quick else 3)
-    out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0) if quick else (0.5, 2.0, 4.0, 8.0))
+    out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0, 8.0) if quick
+                                       else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0))
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__
     out["bench_wall_s"] = time.perf_counter() - t0

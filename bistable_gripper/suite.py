@@ -18,6 +18,7 @@ import functools
 import io
 import itertools
 import json
+import multiprocessing
 import os
 import platform
 import sys
@@ -34,7 +35,7 @@ from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_fin
 from bistable_gripper.materials import MATERIALS
 from bistable_gripper.objects import SHAPES, parametric_object
 from bistable_gripper.scene import gripper_layout
-from bistable_gripper.trial import TrialConfig, TrialResult, run_trial
+from bistable_gripper.trial import TrialConfig, TrialResult, run_trial, warm_caches
 
 __all__ = [
     "BACKENDS",
@@ -257,8 +258,15 @@ def run_suite(config: SuiteConfig,
             if progress is not None:
                 progress(i + 1, total)
     else:
-        # Chunks keep a worker on one gap (one compiled scene) for a while.
-        chunk = max(1, total // (4 * config.workers))
+        # One trial per task: trials range from 0.02 to 0.15 s, and a consecutive chunk of
+        # sizes is either all inside the window (long) or all outside (short), so chunks
+        # unbalance the workers; a task costs ~1 ms of pickling (measured: 45 trials on 2
+        # workers, 2.0 s in chunks of 5, 1.8 s one by one).
+        chunk = 1
+        if multiprocessing.get_start_method() == "fork" and record_dir is None:
+            # Forked workers inherit the scenes, the IK model and the compiled loop
+            # (measured: 0.5-1 s per worker otherwise, a third of a 45-trial subset).
+            warm_caches(trials)
         with ProcessPoolExecutor(max_workers=config.workers) as pool:
             for i, row in enumerate(pool.map(run_one, trials, chunksize=chunk)):
                 rows.append(row)

@@ -21,6 +21,7 @@ Phases, all decided from physical quantities measured after each physics step:
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import platform
@@ -60,7 +61,7 @@ from bistable_gripper.stability import check_stability
 from bistable_gripper.statemachine import _TIME_EPS_S, BistableStateMachine, GripperState
 
 __all__ = ["OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries", "clear_caches",
-           "run_trial"]
+           "run_trial", "warm_caches"]
 
 OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
 
@@ -316,6 +317,29 @@ class _Workspace:
 
 
 _WORKSPACE = _Workspace()
+
+
+def warm_caches(configs: list[TrialConfig]) -> None:
+    """Builds this process's scenes and IK model for ``configs`` and loads the compiled loop.
+
+    A suite calls it before forking its workers, which then inherit all of it instead of
+    each compiling the same scenes and loading the same machine code.
+    """
+    seen = set()
+    for cfg in configs:
+        key = (cfg.gap_m, cfg.timestep_s, cfg.integrator)
+        if key not in seen:
+            seen.add(key)
+            _WORKSPACE.scene(cfg)
+    _WORKSPACE.arm_ik()
+    if configs:
+        # One short trial runs every code path once (numba loads the cached loop on its
+        # first call). It may end in any outcome, and a refusal or divergence is the
+        # trial's own business, not the warm-up's.
+        try:
+            GraspTrial(dataclasses.replace(configs[0], hold_time_s=0.0, record=False)).run()
+        except (ConfigError, DivergenceError, ModelError):
+            pass
 
 
 def clear_caches() -> None:
