@@ -359,9 +359,12 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
     print(f"bench: plugin_step_ratio {out['plugin_step_ratio']:.2f}, trial_vs_physics_ratio "
           f"{out['trial_vs_physics_ratio']:.2f}, realtime_factor {out['realtime_factor']:.1f}, "
           + (f"suite_seconds {out['suite_seconds']:.1f}, " if "suite_seconds" in out else "")
-          + f"suite_speedup {out['suite_speedup']:.2f}, default hold error "
-          f"{d.get('hold_error_rel')}, hold scaling r2 {out['hold_scaling']['r2']:.4f}",
-          file=sys.stderr)
+          + f"suite_speedup {out['suite_speedup']:.2f}; default ({d['timestep_ms']:g} ms "
+          f"{d['integrator']} {d['circuit_variant']}) worst error hold "
+          f"{100 * d['hold_error_rel']:.2f} %, peak {100 * d['peak_error_rel']:.2f} %, snap "
+          f"{100 * d['snap_error_rel']:.2f} %; suite outcomes as the reference: "
+          f"{out['suite_outcomes']['outcomes_match']}; hold scaling r2 "
+          f"{out['hold_scaling']['r2']:.4f}", file=sys.stderr)
     for row in out["work_precision"]["rows"]:
         errs = ", ".join(f"{k.removesuffix('_error_rel')} {row[k]:.2e}" for k in (
             "hold_error_rel", "peak_error_rel", "snap_error_rel", "height_error_rel")
@@ -378,7 +381,8 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
 
 def _summary(out: dict[str, Any]) -> str:
     skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps", "rows",
-            "objects", "transitions", "work_precision", "hold_scaling"}
+            "objects", "transitions", "work_precision", "hold_scaling", "skips",
+            "suite_outcomes"}
     return "\n".join(f"{k:28s} {v}" for k, v in out.items() if k not in skip)
 
 
