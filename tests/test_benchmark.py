@@ -1,0 +1,38 @@
+"""The benchmark's measurements run and report what they claim (no speed is asserted:
+speed is measured by `bistable-gripper bench`, not by unit tests on a shared machine)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bistable_gripper import benchmark, fastpath
+
+pytestmark = pytest.mark.skipif(not fastpath.available(), reason=fastpath.unavailable_reason())
+
+
+def test_plugin_step_ratio_compares_like_with_like() -> None:
+    out = benchmark.plugin_step_ratio(steps=50, repeats=1)
+    for key in ("plugin_step_ratio", "step_us_with_plugin", "step_us_fixed_forces",
+                "plugin_step_ratio_python_reference", "step_us_python_callback",
+                "step_us_python_loop_fixed_forces"):
+        assert math.isfinite(out[key]) and out[key] > 0.0, key
+    assert out["plugin_step_ratio"] == pytest.approx(
+        out["step_us_with_plugin"] / out["step_us_fixed_forces"], rel=1e-9)
+
+
+def test_trial_vs_physics_uses_the_compiled_engine_and_counts_steps() -> None:
+    out = benchmark.trial_vs_physics(repeats=1)
+    assert out["engine"] == "compiled"
+    assert out["steps"] > 5000
+    assert out["trial_vs_physics_ratio"] == pytest.approx(
+        out["trial_wall_s"] / out["bare_physics_s"], rel=1e-9)
+    assert out["realtime_factor"] == pytest.approx(out["sim_time_s"] / out["trial_wall_s"],
+                                                   rel=1e-9)
+
+
+def test_hold_scaling_fits_a_line_through_the_medians() -> None:
+    out = benchmark.hold_scaling(holds=(0.2, 0.4, 0.8), repeats=1)
+    assert len(out["wall_s"]) == 3 and out["slope_s_per_s"] > 0.0
+    assert -1.0 <= out["r2"] <= 1.0
