@@ -24,6 +24,7 @@ from bistable_gripper.exceptions import (
     InvalidNameError,
     ModelError,
 )
+from bistable_gripper.fastpath import ENGINES
 from bistable_gripper.materials import MATERIALS, Material, get_material
 from bistable_gripper.motion import ArmIK, JointTrajectory
 from bistable_gripper.objects import (
@@ -49,10 +50,13 @@ from bistable_gripper.trial import (
     TrialConfig,
     TrialResult,
     TrialSeries,
+    clear_caches,
     run_trial,
+    warm_caches,
 )
 
 __all__ = [
+    "ENGINES",
     "MATERIALS",
     "OUTCOMES",
     "PAPER_OBJECTS",
@@ -94,6 +98,7 @@ __all__ = [
     "block_stiffness",
     "catalogue",
     "chamber_geometry",
+    "clear_caches",
     "default_fixture_beam",
     "direct_solref",
     "effective_mass",
@@ -109,4 +114,5 @@ __all__ = [
     "run_suite",
     "run_trial",
     "series_stiffness",
+    "warm_caches",
 ]

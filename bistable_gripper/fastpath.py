@@ -35,10 +35,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import DivergenceError, ModelError
 
-__all__ = ["ENGINES", "available", "compiled_integrator", "unavailable_reason"]
+__all__ = ["ENGINES", "DataLayout", "available", "compiled_integrator", "run_loop", "step_bare",
+           "step_plugin_only", "unavailable_reason"]
 
 #: ``engine`` choices of a trial: ``auto`` takes ``compiled`` where it applies (numba
 #: installed, an integrator that calls the callback once per step, no observer).
@@ -47,7 +47,6 @@ ENGINES = ("auto", "compiled", "python")
 try:  # numba is a dependency; the guard keeps the reference usable without it.
     import numba
     from llvmlite import ir as _ir
-    from numba.core import cgutils as _cgutils  # noqa: F401  (imported for numba's extending)
     from numba.extending import intrinsic as _intrinsic
     _IMPORT_ERROR: str | None = None
 except ImportError as exc:  # pragma: no cover - exercised only without numba
@@ -952,11 +951,6 @@ def fill_law(rec: Any, j: int, law: Any) -> None:
     rec["force_scale"][j] = law._force_scale
     rec["wall"][j] = law.wall_compliance
     rec["tail_c"][j] = law._tail_c
-
-
-def atmospheric() -> float:
-    """The gas law's atmospheric pressure [Pa] (params)."""
-    return params.ATMOSPHERIC_PRESSURE
 
 
 def raise_error(code: int, val: np.ndarray, t: float, steps: int, h: float,
