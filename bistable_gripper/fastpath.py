@@ -35,7 +35,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from bistable_gripper.exceptions import DivergenceError, ModelError
+from bistable_gripper.exceptions import ModelError
 
 __all__ = ["ENGINES", "DataLayout", "available", "compiled_integrator", "run_loop", "step_bare",
            "step_plugin_only", "unavailable_reason"]
@@ -530,10 +530,13 @@ def _control(p: Any, s: Any, t: float, qpos: Any, ctrl: Any, biasprm: Any,
     for i in range(3):
         x = xs[i]
         area = p.area[i]
-        fel = p.force_scale[i] * _template_f_df(p, i, x / p.travel[i])[0]
+        # One template evaluation for the force and the stiffness (the reference calls
+        # the law twice; the same expressions give the same bits).
+        tf, tdf = _template_f_df(p, i, x / p.travel[i])
+        fel = p.force_scale[i] * tf
         f = p.sign[i] * (s.pressure[i] * area - fel)
         if p.implicit:
-            stiff = p.force_scale[i] * _template_f_df(p, i, x / p.travel[i])[1] / p.travel[i]
+            stiff = p.force_scale[i] * tdf / p.travel[i]
             k = area * area / _local_compliance(p, s, i, tmp) + stiff
             biasprm[p.act[i], 2] = -p.h * k if k > 0.0 else 0.0
         if not math.isfinite(f):
@@ -951,9 +954,3 @@ def fill_law(rec: Any, j: int, law: Any) -> None:
     rec["force_scale"][j] = law._force_scale
     rec["wall"][j] = law.wall_compliance
     rec["tail_c"][j] = law._tail_c
-
-
-def raise_error(code: int, val: np.ndarray, t: float, steps: int, h: float,
-                names: tuple[str, ...]) -> None:
-    """Raises the DivergenceError the reference raises for this error code."""
-    raise DivergenceError(error_message(code, val, t, steps, h, names))

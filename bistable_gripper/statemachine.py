@@ -288,19 +288,10 @@ class BistableStateMachine:
 
     def reset(self) -> None:
         """Returns to PRIMED and forgets all history (transitions, times, comparators)."""
-        self._press.reset()
-        self._snap.reset()
-        self._settle.reset()
-        self._lift.reset()
-        self._transitions.clear()
-        self._state = GripperState.PRIMED
-        self._last_time_s = -math.inf
-        self._settle_since_s = None
-        self._press_time_s = None
-        self._trigger_time_s = None
-        self._snap_start_time_s = None
-        self._settled_time_s = None
-        self._hold_reached = False
+        self.load_state(GripperState.PRIMED, [], comparators=(False, False, False, False),
+                        last_time_s=-math.inf, settle_since_s=None, press_time_s=None,
+                        trigger_time_s=None, snap_start_time_s=None, settled_time_s=None,
+                        hold_reached=False)
 
     @property
     def thresholds(self) -> StateThresholds:

@@ -894,9 +894,9 @@ class _CompiledLoop:
                     raise DivergenceError(f"the trial did not finish in "
                                           f"{self.P[0]['max_sim_time']} s of simulated time")
                 elif code == fp.EV_ERROR:
-                    fp.raise_error(int(s["err_code"]), s["err_val"], float(d.time),
-                                   int(s["steps"]), float(m.opt.timestep),
-                                   tuple(b.name for b in tr.plugin.bindings))
+                    raise DivergenceError(fp.error_message(
+                        int(s["err_code"]), s["err_val"], float(d.time), int(s["steps"]),
+                        float(m.opt.timestep), tuple(b.name for b in tr.plugin.bindings)))
                 if s["n_transitions"] > len(self.transitions):
                     raise DivergenceError(f"the state machine took more than "
                                           f"{len(self.transitions)} transitions (chatter)")
