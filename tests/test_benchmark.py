@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from bistable_gripper import benchmark, fastpath
@@ -33,6 +34,10 @@ def test_trial_vs_physics_uses_the_compiled_engine_and_counts_steps() -> None:
 
 
 def test_hold_scaling_fits_a_line_through_the_medians() -> None:
+    # Structure only: with holds this short the timing is noise (the slope's sign too).
     out = benchmark.hold_scaling(holds=(0.2, 0.4, 0.8), repeats=1)
-    assert len(out["wall_s"]) == 3 and out["slope_s_per_s"] > 0.0
-    assert -1.0 <= out["r2"] <= 1.0
+    assert out["hold_s"] == [0.2, 0.4, 0.8] and len(out["wall_s"]) == 3
+    slope, intercept = np.polyfit(out["hold_s"], out["wall_s"], 1)
+    assert out["slope_s_per_s"] == pytest.approx(slope, rel=1e-9, abs=1e-12)
+    assert out["intercept_s"] == pytest.approx(intercept, rel=1e-9, abs=1e-12)
+    assert out["r2"] <= 1.0
