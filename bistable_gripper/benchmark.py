@@ -27,6 +27,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -56,6 +57,14 @@ def _default(name: str = "centrifuge-tube", **kw: Any) -> TrialConfig:
     return TrialConfig(obj=get_object(name), gap_m=PAPER_GAPS[name], record=False, **kw)
 
 
+def _save_state(m: mujoco.MjModel, d: mujoco.MjData) -> Callable[[], None]:
+    """Saves the integration state; the returned function restores it."""
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return lambda: mujoco.mj_setState(m, d, state, spec)
+
+
 def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
     """Per-step cost of the plugin from a saved mid-grasp state (median of repeats).
 
@@ -70,9 +79,7 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
         dispatch.add(trial.plugin)
         while trial.phase is not Phase.HOLD:
             trial.step()
-    spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    state = np.empty(mujoco.mj_stateSize(m, spec))
-    mujoco.mj_getState(m, d, state, spec)
+    restore = _save_state(m, d)
     circuit = copy.deepcopy(trial.circuit)
     ctrl = d.ctrl.copy()
     loop = _CompiledLoop(trial, 1e9)  # the compiled plugin's records at this state
@@ -81,7 +88,7 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
     times: dict[str, list[float]] = {k: [] for k in ("fast", "fast_bare", "py", "py_bare")}
 
     def timed(key: str, run: Any) -> None:
-        mujoco.mj_setState(m, d, state, spec)
+        restore()
         d.ctrl[:] = ctrl  # the plugin's forces at the saved state
         t0 = time.perf_counter()
         run()
@@ -170,16 +177,14 @@ def _median_time(run: Any, repeats: int) -> float:
 def _bare_step_s(scene: GraspScene, steps: int = 2000, repeats: int = 5) -> float:
     """Median time of one bare `mj_step` from the scene's current (pre-grasp) state."""
     m, d = scene.model, scene.data
-    spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    state = np.empty(mujoco.mj_stateSize(m, spec))
-    mujoco.mj_getState(m, d, state, spec)
+    restore = _save_state(m, d)
 
     def run() -> None:
-        mujoco.mj_setState(m, d, state, spec)
+        restore()
         for _ in range(steps):
             mujoco.mj_step(m, d)
     t = _median_time(run, repeats) / steps
-    mujoco.mj_setState(m, d, state, spec)
+    restore()
     return t
 
 

@@ -325,12 +325,8 @@ def warm_caches(configs: list[TrialConfig]) -> None:
     A suite calls it before forking its workers, which then inherit all of it instead of
     each compiling the same scenes and loading the same machine code.
     """
-    seen = set()
     for cfg in configs:
-        key = (cfg.gap_m, cfg.timestep_s, cfg.integrator)
-        if key not in seen:
-            seen.add(key)
-            _WORKSPACE.scene(cfg)
+        _WORKSPACE.scene(cfg)  # cached by (gap, timestep, integrator): built once each
     _WORKSPACE.arm_ik()
     if configs:
         # One short trial runs every code path once (numba loads the cached loop on its
@@ -751,9 +747,8 @@ class GraspTrial:
         m = self.machine
         assert self.outcome is not None
         trig = m.trigger_time_s
-        settled = m.settled_time_s
-        snap = (None if trig is None or settled is None or self._snap_end is None
-                else self._snap_end - trig)
+        # _snap_end is set only once the snap has settled.
+        snap = None if trig is None or self._snap_end is None else self._snap_end - trig
         lift = float(d.qpos[self.scene.object_qadr + 2] - self.obj_z0)
         hold_p = float(np.mean(self._hold_p)) if self._hold_p else None
         hold_f = float(np.mean(self._hold_f)) if self._hold_f else None
@@ -859,6 +854,10 @@ class _CompiledLoop:
         self.hold_q = np.zeros(len(sc.arm_act))
         self._load_trajectory(tr.trajectory)
 
+    def _held_trajectory(self) -> JointTrajectory:
+        """What `GraspTrial._stop` leaves: the arm held where the loop stopped it."""
+        return JointTrajectory([float(self.S[0]["stop_time"])], [self.hold_q.copy()])
+
     def _load_trajectory(self, traj: JointTrajectory) -> None:
         self.times = np.array(traj.times, dtype=float)
         self.knots = np.array(traj.knots, dtype=float).reshape(len(traj.times), -1)
@@ -885,8 +884,7 @@ class _CompiledLoop:
                 if code == fp.EV_DONE:
                     break
                 if code == fp.EV_LIFT:
-                    tr.trajectory = JointTrajectory([float(s["stop_time"])],
-                                                    [self.hold_q.copy()])
+                    tr.trajectory = self._held_trajectory()
                     tr._plan_lift(float(s["lift_start"]))
                     self._load_trajectory(tr.trajectory)
                     s["traj_const"] = 0
@@ -934,7 +932,7 @@ class _CompiledLoop:
         tr.fixture_touch = bool(s["fixture_touch"])
         tr.peak_pressure = float(s["peak_pressure"])
         if s["traj_const"] and s["has_stop"]:
-            tr.trajectory = JointTrajectory([float(s["stop_time"])], [self.hold_q.copy()])
+            tr.trajectory = self._held_trajectory()
         n = min(int(s["n_transitions"]), len(self.transitions))
         def opt(flag: str, value: str) -> float | None:
             return float(s[value]) if s[flag] else None
@@ -959,10 +957,9 @@ class _CompiledLoop:
             tr._fast_rows = rows
         settled = tr.machine.settled_time_s
         tr._grip_track = None
-        if settled is not None:
-            track = rows[:, [0, 15, 16]]
-            tr._snap_end = snap_end_time(track[track[:, 0] <= settled],
-                                         tr.machine.trigger_time_s, settled)
+        if settled is not None:  # snap_end_time takes the rows up to the settle itself
+            tr._snap_end = snap_end_time(rows[:, [0, 15, 16]], tr.machine.trigger_time_s,
+                                         settled)
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,
