@@ -101,18 +101,35 @@ WALL_COMPLIANCE_FACTOR = 2.2
 PV_STOP_FACTOR = 1.5
 
 # --- Membrane pad dynamics (MuJoCo) ----------------------------------------------------
-PAD_MASS = 5.0e-3  # [kg] chosen: membrane (~0.6 g) plus the water moving with it.
-# [kg] chosen: the contact membrane (~1 g) plus the water moving with it. Its stroke sweeps
-# 70 % of its 8.4 cm^3 cavity, so most of that water moves with it, and the water of its
-# 2 mm tube moves 156x faster than the membrane (fully coupled it would weigh kilograms;
-# the trapped air decouples it above ~5 Hz). Within that range, 20 g is the smallest value
-# at which the 1 ms default resolves the membrane's bounce on an object's top (work-
-# precision benchmark: with 10 g the biscuit pack's peak pressure is 1.5 % off, with 20 g
-# 0.4 %; with 5 g, 5 %).
-CONTACT_PAD_MASS = 20.0e-3
+# What moves with each membrane coordinate, from the geometry: the membrane's silicone
+# weighted by how far each part moves (kinetic-energy equivalent), the pad on its cap, and
+# the water that must move with the membrane face (the added mass of a disc of the swept
+# area's radius a moving broadside with water on one side, 4/3 rho a^3, the classical
+# potential-flow value). The water in the tubes is not here: it is the tubes' inertance
+# (circuit.tube_inertance), referred to a membrane 2.0 kg (gripping) and 3.8 kg (contact).
+CHAMBER_SILICONE_DENSITY = 1080.0  # [kg/m^3] datasheet: Dragon Skin 30, 1.08 g/cc.
+_GRIP_CAP_R = 0.5 * GRIPPING_r  # [m] cap radius (diameter reading, see GRIPPING_w).
+_GRIP_RIM_R = 0.5 * GRIPPING_R  # [m] outer radius.
+_GRIP_SLANT = GRIPPING_w / math.cos(math.radians(DESIGN_TILT_DEG))  # [m] conical wall.
+# Cap and pad move with x; the cone's displacement falls linearly from cap to rim, so it
+# carries 1/3 of its mass (integral of (s/L)^2 over its length).
+GRIPPING_MEMBRANE_MASS = CHAMBER_SILICONE_DENSITY * WALL_THICKNESS * (
+    math.pi * _GRIP_CAP_R**2
+    + math.pi * (_GRIP_CAP_R + _GRIP_RIM_R) * _GRIP_SLANT / 3.0)  # [kg], 0.87 g
+GRIPPING_PAD_BLOCK_MASS = (CHAMBER_SILICONE_DENSITY * math.pi * _GRIP_CAP_R**2
+                           * GRIPPING_z)  # [kg] the z = 7.5 mm pad on the cap, 1.07 g
+PAD_RADIUS = math.sqrt(GRIPPING_SWEPT_AREA / math.pi)  # [m] the pad's contact disc, 9.44 mm
+PAD_ADDED_WATER = 4.0 / 3.0 * WATER_DENSITY * PAD_RADIUS**3  # [kg], 1.12 g
+PAD_MASS = GRIPPING_MEMBRANE_MASS + GRIPPING_PAD_BLOCK_MASS + PAD_ADDED_WATER  # [kg], 3.1 g
+# Contact chamber: an a x b membrane of wall 2 mm snapping as a plate, weighted by its
+# mean squared displacement over the peak's, 1/5 (a clamped plate's (1 - r^2/R^2)^2 mode),
+# plus the added water on a disc of its swept area.
+CONTACT_MEMBRANE_MASS = (CHAMBER_SILICONE_DENSITY * WALL_THICKNESS * CONTACT_a * CONTACT_b
+                         / 5.0)  # [kg], 0.30 g
+CONTACT_PAD_MASS = (CONTACT_MEMBRANE_MASS + 4.0 / 3.0 * WATER_DENSITY
+                    * math.sqrt(CONTACT_SWEPT_AREA / math.pi)**3)  # [kg], 2.9 g
 PAD_DAMPING = 3.0  # [N s/m] chosen: viscous losses of the snapping membrane, about 0.6 of
 # critical damping against the hydraulic spring A^2 / C_w at Dragon Skin 30.
-PAD_RADIUS = 9.5e-3  # [m] chosen: sqrt(GRIPPING_SWEPT_AREA / pi), the pad's contact disc.
 
 # --- Clamping-fixture beam (paper §III-C; FACTS.md "Beam") ---------------------------------
 # Three-segment orange beam, FDM-printed PLA. Dimensions chosen (the paper gives none):

@@ -47,7 +47,8 @@ def test_volume_conserved(variant: str, air: float, speed: float) -> None:
 def test_tubes_equalise_towards_single_node() -> None:
     a, b = _circuit("tubes"), _circuit("single-node")
     xs = [0.0, 0.003, 0.003]
-    for _ in range(3000):
+    # The tubes' inertance and the stiff chambers ring at ~4 Hz, damped at ~4 /s: 6 s.
+    for _ in range(6000):
         pa = a.advance(xs, 1e-3)
         pb = b.advance(xs, 1e-3)
     np.testing.assert_allclose(pa, pb, rtol=1e-6)
@@ -75,3 +76,55 @@ def test_bad_circuit_config() -> None:
         CircuitConfig(air_fraction=float("nan"))
     with pytest.raises(ConfigError, match="air_fraction"):
         CircuitConfig(air_fraction=1.5)
+
+
+def test_tube_inertance_closed_form() -> None:
+    """rho L / A of the paper's 2 mm tube."""
+    from bistable_gripper.physics.circuit import tube_inertance
+
+    assert tube_inertance(0.08) == pytest.approx(1000.0 * 0.08 / (math.pi * 1e-6), rel=1e-15)
+    circ = _circuit("tubes")
+    assert circ.inertance[1] == pytest.approx(tube_inertance(params.TUBE_LENGTH_GRIPPING))
+    assert LiquidCircuit(circ.laws, [1e-5] * 3, [0.05] * 3, [0.0] * 3,
+                         CircuitConfig(inertance=False)).inertance == [0.0] * 3
+
+
+def test_two_chambers_ring_at_the_series_rlc_frequency() -> None:
+    """Two chambers with fixed membranes slosh liquid through their tubes: a series RLC.
+
+    With the membranes held, each chamber is a linear compliance C_i (wall plus liquid,
+    no air), the two tubes add their inertances and resistances, so the pressure
+    difference rings at omega_d = omega_0 sqrt(1 - zeta^2), omega_0 = 1 / sqrt(L C),
+    1/C = 1/C_1 + 1/C_2, zeta = (R / 2) sqrt(C / L), and decays as exp(-zeta omega_0 t).
+    Implicit Euler at h = 20 us resolves the 0.28 s period to well under 0.1 %.
+    """
+    g = make_law("gripping")
+    lengths = (0.05, 0.15)
+    circ = LiquidCircuit([g, g], [params.GRIPPING_CAVITY_VOLUME] * 2, list(lengths),
+                         [0.0, 0.0], CircuitConfig("tubes", 0.0))
+    xs = [0.0005, 0.0]  # chamber 0's membrane moved 0.5 mm and held: it under-pressures
+    h = 2e-5
+    n = 60000
+    dp = np.empty(n)
+    for k in range(n):
+        p = circ.advance(xs, h)
+        dp[k] = p[0] - p[1]
+    comp = [circ.local_compliance(i) for i in range(2)]
+    c_series = 1.0 / (1.0 / comp[0] + 1.0 / comp[1])
+    big_l = sum(circ.inertance)
+    big_r = sum(circ.resistance)
+    w0 = 1.0 / math.sqrt(big_l * c_series)
+    zeta = 0.5 * big_r * math.sqrt(c_series / big_l)
+    wd = w0 * math.sqrt(1.0 - zeta**2)
+    # Period from the zero crossings (linear interpolation between samples).
+    s = np.sign(dp)
+    idx = np.flatnonzero(s[:-1] != s[1:])
+    tz = (idx + dp[idx] / (dp[idx] - dp[idx + 1])) * h
+    period = 2.0 * float(np.mean(np.diff(tz)))
+    assert len(tz) >= 4
+    assert period == pytest.approx(2.0 * math.pi / wd, rel=1e-3)
+    # Decay of successive same-sign peaks: exp(-zeta omega_0 T).
+    peaks = [float(np.max(np.abs(dp[idx[i]:idx[i + 1]]))) for i in range(len(idx) - 1)]
+    ratio = peaks[2] / peaks[0]
+    assert ratio == pytest.approx(math.exp(-zeta * w0 * period), rel=2e-2)
+    assert circ.max_volume_error_rel <= 1e-12

@@ -126,3 +126,21 @@ def test_machine_kernel_walks_primed_to_hold_and_slips() -> None:
     # Non-finite input: flagged, the state kept.
     K.machine_update(mp, ms, tr, t + 1e-3, math.nan, 1.0, 0.0, 0.0, True, 1)
     assert ms["err_code"] == K.ERR_SCHMITT and ms["state"] == 5
+
+
+def test_purge_stale_cache_removes_only_a_stale_modules_files(tmp_path) -> None:
+    """A module's cached code compiled against other record layouts is dropped."""
+    src = tmp_path / "mod.py"
+    src.write_text("")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    mine = [cache / "mod.f-10.py311.nbi", cache / "mod.f-10.py311.1.nbc"]
+    other = cache / "other.f-3.py311.nbi"
+    for f in (*mine, other):
+        f.write_text("x")
+    layout = K.layout_number(K.HYD_STATE)
+    assert not K.purge_stale_cache(str(src), lambda: layout, layout)
+    assert all(f.exists() for f in mine)
+    assert K.purge_stale_cache(str(src), lambda: layout + 1.0, layout)
+    assert not any(f.exists() for f in mine) and other.exists()
+    assert K.layout_number(K.HYD_STATE) != K.layout_number(K.HYD_PARAMS)

@@ -7,10 +7,13 @@ fills the cavity):
 
     V_rest + V(x) + C_w p  =  M (1 - p / K)  +  V_air0 P_atm / (P_atm + p).
 
-Tubes are Hagen–Poiseuille resistors from each chamber to a T-junction of negligible
-volume; the flows are advanced linearly implicitly (stable for any step), and the
-junction pressure makes them sum to zero, so the total liquid is conserved to
-round-off. ``variant="single-node"`` is the cheap limit where the tubes equalise faster
+Tubes run from each chamber to a T-junction of negligible volume. Each carries a flow
+``Q`` with inertance ``L = rho l / A`` (the water column it accelerates) and
+Hagen–Poiseuille resistance ``R``: ``L dQ/dt = p_junction - p_chamber - R Q``. The flows
+are states advanced by implicit Euler (stable for any step), and the junction pressure
+makes them sum to zero, so the total liquid is conserved to round-off. Referred to a
+membrane of swept area ``A_m`` the tube's water weighs ``L A_m^2`` (2.0 kg for a gripping
+chamber's 80 mm tube): it, not the membrane, sets the snap's time scale. ``variant="single-node"`` is the cheap limit where the tubes equalise faster
 than a step: one pressure for the whole circuit.
 
 The arithmetic is `bistable_gripper.physics.kernels` (the same code the MuJoCo control
@@ -33,7 +36,7 @@ from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import ChamberLaw
 
 __all__ = ["VARIANTS", "CircuitConfig", "LiquidCircuit", "circuit_record", "fill_law",
-           "hagen_poiseuille"]
+           "hagen_poiseuille", "tube_inertance"]
 
 VARIANTS = ("tubes", "single-node")
 
@@ -47,6 +50,20 @@ def hagen_poiseuille(length_m: float, diameter_m: float = params.TUBE_INNER_DIAM
     return 128.0 * viscosity_pa_s * length_m / (math.pi * diameter_m**4)
 
 
+def tube_inertance(length_m: float, diameter_m: float = params.TUBE_INNER_DIAMETER,
+                   density_kg_m3: float = params.WATER_DENSITY) -> float:
+    """Inertance of the liquid column in a tube, rho L / A [kg/m^4] (plug flow).
+
+    Laminar (Poiseuille) flow carries 4/3 of the plug-flow momentum flux; for a flow that
+    starts from rest the plug value is the standard lumped inertance, and the difference
+    lies within the tube-length uncertainty (the paper gives no length).
+    """
+    check_finite("length_m", length_m, nonnegative=True, unit="m")
+    d = check_finite("diameter_m", diameter_m, positive=True, unit="m")
+    rho = check_finite("density_kg_m3", density_kg_m3, positive=True, unit="kg/m^3")
+    return rho * length_m / (math.pi * d**2 / 4.0)
+
+
 @dataclass(frozen=True)
 class CircuitConfig:
     """Hydraulic parameters of the circuit.
@@ -58,6 +75,9 @@ class CircuitConfig:
         bulk_modulus_pa: Liquid bulk modulus [Pa].
         tube_diameter_m: Tube inner diameter [m].
         viscosity_pa_s: Liquid viscosity [Pa s].
+        inertance: Give the tubes their water's inertance (True) or make them pure
+            resistors (False: the resistive circuit before it had inertance, kept for
+            comparisons).
     """
 
     variant: str = "tubes"
@@ -65,6 +85,7 @@ class CircuitConfig:
     bulk_modulus_pa: float = params.WATER_BULK_MODULUS
     tube_diameter_m: float = params.TUBE_INNER_DIAMETER
     viscosity_pa_s: float = params.WATER_VISCOSITY
+    inertance: bool = True
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -141,9 +162,10 @@ def circuit_record(laws: Sequence[ChamberLaw], rest_volumes_m3: Sequence[float],
         rest = check_finite("rest_volume_m3", rest_volumes_m3[j], positive=True)
         p["rest"][j] = rest
         p["air0"][j] = cfg.air_fraction * rest
-        p["resistance"][j] = hagen_poiseuille(
-            check_finite("tube_length_m", tube_lengths_m[j], nonnegative=True),
-            cfg.tube_diameter_m, cfg.viscosity_pa_s)
+        length = check_finite("tube_length_m", tube_lengths_m[j], nonnegative=True)
+        p["resistance"][j] = hagen_poiseuille(length, cfg.tube_diameter_m, cfg.viscosity_pa_s)
+        p["inertance"][j] = (tube_inertance(length, cfg.tube_diameter_m)
+                             if cfg.inertance else 0.0)
         p["x0"][j] = check_finite("initial_x_m", initial_x_m[j])
         p["sign"][j] = 1.0
         fill_law(p, j, laws[j])
@@ -192,6 +214,16 @@ class LiquidCircuit:
     def resistance(self) -> list[float]:
         """Each tube's Hagen–Poiseuille resistance [Pa s/m^3]."""
         return [float(v) for v in self.P[0]["resistance"][: self.n]]
+
+    @property
+    def inertance(self) -> list[float]:
+        """Each tube's inertance rho L / A [kg/m^4] (0 for a pure resistor)."""
+        return [float(v) for v in self.P[0]["inertance"][: self.n]]
+
+    @property
+    def flow(self) -> list[float]:
+        """Each tube's flow from the junction into its chamber [m^3/s]."""
+        return [float(v) for v in self.S[0]["flow"][: self.n]]
 
     @property
     def air0(self) -> list[float]:

@@ -2,7 +2,8 @@
 
 Everything the gripper computes each physics step is here and nowhere else: the chamber
 laws (piecewise cubic Hermite tables), the closed liquid circuit (pressure solved from each
-chamber's volume constraint, Hagen–Poiseuille tubes advanced linearly implicitly), the
+chamber's volume constraint, tube flows with inertance and Hagen–Poiseuille resistance
+as states advanced implicitly), the
 membrane forces with their implicit-stiffness bias, and the bistable state machine with
 its hysteresis comparators. The MuJoCo control callback (`bistable_gripper.sim.callback`),
 the trial script (`bistable_gripper.task.script`) and the Python classes
@@ -55,6 +56,36 @@ except ImportError:  # pragma: no cover - exercised only without numba
     def njit(f: Any) -> Any:
         return f
 
+def purge_stale_cache(module_file: str, compiled_layout: Any, layout: float) -> bool:
+    """Drops a module's numba cache if it was compiled against other record layouts.
+
+    numba keys a cached function by its own source file only, so code that captured a
+    record dtype as a global (a pointer cast to `HYD_STATE`, say) is reloaded stale after
+    the record changed in another file. A module that does so defines a cached
+    ``compiled_layout()`` returning a layout number; if the number loaded from the cache
+    differs from ``layout``, this deletes the module's cache files before any other of its
+    functions loads (they compile lazily, on first call), so they compile afresh.
+
+    Returns:
+        True if stale cache files were removed.
+    """
+    if numba is None or compiled_layout() == layout:
+        return False
+    from pathlib import Path
+
+    src = Path(module_file)
+    for f in (src.parent / "__pycache__").glob(f"{src.stem}.*.nb[ic]"):
+        f.unlink(missing_ok=True)
+    return True
+
+
+def layout_number(*dtypes: np.dtype) -> float:
+    """A number that changes when any of ``dtypes`` changes (for `purge_stale_cache`)."""
+    import zlib
+
+    return float(zlib.crc32(repr([d.descr for d in dtypes]).encode()))
+
+
 #: Chambers a circuit may have [-] (the gripper has three; the syringe bench one).
 MAX_CHAMBERS = 3
 #: Knots a chamber-law table may have [-].
@@ -62,7 +93,7 @@ MAX_KNOTS = 128
 #: First entry of every parameter record: marks a model's numeric as the gripper's.
 MAGIC = 7.3570912341e5
 #: Layout version of the records (bump when a field changes).
-LAYOUT_VERSION = 1.0
+LAYOUT_VERSION = 2.0
 
 # Error codes a kernel leaves in ``err_code`` (the caller raises; see callback.py).
 ERR_FORCE = 1  # a chamber force is not finite: err_val = (chamber, force, x)
@@ -87,6 +118,7 @@ HYD_PARAMS = np.dtype([
     ("inflow", "f8"),  # volume-controlled injection [m^3/s] (the syringe bench)
     ("inflow_chamber", "i8"),
     ("rest", "f8", _C), ("air0", "f8", _C), ("resistance", "f8", _C),  # per chamber
+    ("inertance", "f8", _C),  # each tube's rho L / A [kg/m^4] (0: a resistor only)
     ("x0", "f8", _C),  # membrane positions at filling [m]
     ("sign", "f8", _C), ("offset", "f8", _C),  # x = offset + sign * qpos[qadr]
     ("qadr", "i8", _C), ("act", "i8", _C),  # membrane joint's qpos address, its actuator
@@ -107,6 +139,7 @@ HYD_STATE = np.dtype([
     ("steps", "i8"),  # advances taken
     ("liquid", "f8", _C),  # liquid in each chamber (its volume at zero gauge) [m^3]
     ("pressure", "f8", _C), ("junction", "f8"),  # chamber and T-junction pressure [Pa]
+    ("flow", "f8", _C),  # each tube's flow from the junction into its chamber [m^3/s]
     ("x", "f8", _C),  # membrane coordinates at the last evaluation [m]
     ("forces", "f8", _C),  # membrane forces written to ctrl [N]
     ("initial_total", "f8"), ("injected", "f8"), ("max_volume_error", "f8"),
@@ -301,6 +334,7 @@ def circuit_fill(p: Any, s: Any) -> None:
         s.pressure[i] = p.p0
         s.x[i] = p.x0[i]
         s.forces[i] = 0.0
+        s.flow[i] = 0.0
         tmp[i] = s.liquid[i]
     s.junction = p.p0
     s.initial_total = _fsum(tmp, n)
@@ -386,8 +420,16 @@ def volume_error(p: Any, s: Any) -> float:
 def circuit_advance(p: Any, s: Any, xs: Any, dt: float) -> None:
     """Advances the liquid over ``dt`` [s] to membrane positions ``xs``.
 
-    The tube flows are linearly implicit (stable for any step) and the junction pressure
-    makes them sum to zero, so the total liquid is conserved to round-off.
+    Each tube carries a flow ``Q_i`` from the junction into chamber ``i`` obeying
+    ``L_i dQ_i/dt = p_j - p_i - R_i Q_i`` (inertance ``L = rho l / A``, Hagen–Poiseuille
+    ``R``). The flows are states advanced by implicit Euler with the chamber pressures
+    linearised in their liquid (``p_i(M + dt Q) = p*_i + s_i dt Q``, ``s_i = dp/dM``):
+
+        Q'_i = g_i (p_j - p*_i + L_i Q_i / dt),   g_i = 1 / (L_i / dt + R_i + dt s_i),
+
+    stable for any step, and the junction pressure (no volume) makes them sum to zero, so
+    the total liquid is conserved to round-off. With ``L = 0`` this is the resistive
+    circuit (flows set by the pressures alone).
     """
     n = p.n
     tmp = s.tmp
@@ -399,15 +441,17 @@ def circuit_advance(p: Any, s: Any, xs: Any, dt: float) -> None:
         pstar = tmp[8:8 + n]
         g = tmp[12:12 + n]
         flows = tmp[16:16 + n]
-        for i in range(n):
-            pstar[i] = _solve_chamber(p, s, i, xs[i], s.liquid[i])
         num = 0.0
         den = 0.0
         for i in range(n):
+            pstar[i] = _solve_chamber(p, s, i, xs[i], s.liquid[i])
             d = _dresidual(p, i, pstar[i], s.liquid[i])
             sl = (1.0 - pstar[i] / p.bulk) / d  # dp/dM at fixed x [Pa/m^3]
-            gi = 1.0 / (p.resistance[i] + dt * sl)
+            lq = p.inertance[i] / dt
+            gi = 1.0 / (lq + p.resistance[i] + dt * sl)
             g[i] = gi
+            # The tube's momentum enters as a pressure offset: p*_i - L Q / dt.
+            pstar[i] -= lq * s.flow[i]
             num += gi * pstar[i]
             den += gi
         pj = num / den
@@ -426,6 +470,7 @@ def circuit_advance(p: Any, s: Any, xs: Any, dt: float) -> None:
                 m += 1
         flows[k] = -_fsum(tmp, m)
         for i in range(n):
+            s.flow[i] = flows[i]
             s.liquid[i] += dt * flows[i]
     circuit_evaluate(p, s, xs)
     err = volume_error(p, s)

@@ -195,6 +195,13 @@ if K.numba is not None:
     _as_f64 = native.as_f64_ptr
     _as_i32 = native.as_i32_ptr
     _as_i64 = native.as_i64_ptr
+    _LAYOUT = K.layout_number(K.HYD_PARAMS, K.HYD_STATE)
+
+    @K.njit
+    def _compiled_layout() -> float:
+        return _LAYOUT  # frozen at compile time: the cached code's layouts
+
+    K.purge_stale_cache(__file__, _compiled_layout, _LAYOUT)
 
     @K.njit
     def find_params(m: int, o_nnumeric: int, o_numeric_adr: int, o_numeric_data: int) -> int:

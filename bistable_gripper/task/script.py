@@ -34,6 +34,7 @@ EV_LIFT = 2  # plan the lift (Python), then go on
 EV_FULL = 3  # the row buffer is full: keep the rows, go on
 EV_TIMEOUT = 4  # simulated time past the budget
 EV_ERROR = 5  # divergence: `err_code` and `err_val` say what
+EV_STROKE = 6  # the sensor saw the onset: plan the descent's final stroke (Python), go on
 
 # Error codes (after kernels' ERR_*; messages in trial.py).
 ERR_NOT_FINITE = 4  # err_val = (0 qpos, 1 qvel, 2 act)
@@ -48,6 +49,8 @@ ERR_HYDRAULICS = 13  # the control callback flagged an error (see callback.check
 DESCEND, SETTLE, LIFT, HOLD, DONE = range(5)
 OUT_NONE, OUT_GRASPED, OUT_TOO_SMALL, OUT_TOO_LARGE, OUT_SLIPPED, OUT_NOT_TRIGGERED = range(6)
 _GRIPPING, _SLIPPED = 3, 5
+# Descent protocols (trial.PROTOCOLS, same order).
+PROTO_DEPTH, PROTO_PRESSURE, PROTO_MEMBRANE = range(3)
 
 #: Columns of a row of the time series (float64).
 COLS = ("time", "junction", "p_left", "p_right", "p_contact", "x_left", "x_right",
@@ -78,6 +81,7 @@ TRIAL_PARAMS = np.dtype([
     ("h", "f8"), ("lift_height", "f8"), ("hold_time", "f8"), ("force_limit", "f8"),
     ("settle_timeout", "f8"), ("descent_end", "f8"), ("tracking_lag", "f8"),
     ("trigger_push", "f8"), ("pad_on", "f8"), ("pad_off", "f8"),
+    ("protocol", "i8"), ("onset_pressure", "f8"),  # PROTO_*; the sensor's onset [Pa]
     ("pad_speed_limit", "f8"), ("ke_limit", "f8"), ("penetration_limit", "f8"),
     ("max_sim_time", "f8"),
     # The state machine's thresholds (kernels.MACHINE_PARAMS, same names).
@@ -95,6 +99,8 @@ TRIAL_STATE = np.dtype([
     ("pad_force", "f8", 3), ("push_force", "f8"), ("fixture_touch", "i8"),
     ("peak_pressure", "f8"), ("hold_arm", "i8"), ("hold_q", "f8", MAX_ARM),
     ("nrows", "i8"),
+    ("onset_t", "f8"),  # first time the sensor (junction) read onset_pressure; NaN: not yet
+    ("stroke", "i8"),  # the pressure protocol's final stroke is planned
 ])
 
 _f64 = native.as_f64_ptr
@@ -103,6 +109,15 @@ _i64 = native.as_i64_ptr
 _as_tstate = native.record_ptr(TRIAL_STATE)
 _as_tparams = native.record_ptr(TRIAL_PARAMS)
 _as_hstate = native.record_ptr(K.HYD_STATE)
+_LAYOUT = K.layout_number(K.HYD_STATE, TRIAL_STATE, TRIAL_PARAMS)
+
+
+@K.njit
+def _compiled_layout() -> float:
+    return _LAYOUT  # frozen at compile time: the cached code's layouts
+
+
+K.purge_stale_cache(__file__, _compiled_layout, _LAYOUT)
 
 
 @K.njit
@@ -140,6 +155,8 @@ def trial_reset(P: Any) -> None:
     ts.peak_pressure = hs.junction
     ts.hold_arm = 0
     ts.nrows = 0
+    ts.onset_t = math.nan
+    ts.stroke = 0
 
 
 @K.njit
@@ -307,6 +324,8 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
     pj = hs.junction
     if pj > ts.peak_pressure:
         ts.peak_pressure = pj
+    if ts.onset_t != ts.onset_t and pj >= p.onset_pressure:
+        ts.onset_t = t
     for k in range(2):
         f = ts.pad_force[k]
         if ts.pad_on_flag[k]:
@@ -391,21 +410,35 @@ def after_step(P: Any) -> int:
     event = EV_NONE
     ph = ts.phase
     if ph == DESCEND:
-        if push >= p.trigger_push:
+        # The membrane protocol stops on the contact membrane's position (the simulation's
+        # internals); the others only on what the robot knows: its own program (the depth
+        # planned from the object's height) and the circuit's pressure sensor.
+        sensed = ts.onset_t == ts.onset_t
+        if p.protocol == PROTO_MEMBRANE and push >= p.trigger_push:
             ts.triggered = 1
             _stop(ts, p, t, SETTLE, qpos)
         elif ts.push_force >= p.force_limit:
             _stop(ts, p, t, DONE, qpos)
             ts.outcome = OUT_TOO_LARGE if ts.fixture_touch else OUT_NOT_TRIGGERED
+        elif p.protocol == PROTO_PRESSURE and sensed and not ts.stroke:
+            ts.stroke = 1
+            event = EV_STROKE  # Python plans the stroke from here; descent_end follows it
         elif t >= p.descent_end + p.tracking_lag:
-            _stop(ts, p, t, DONE, qpos)
-            ts.outcome = OUT_NOT_TRIGGERED
+            if p.protocol == PROTO_MEMBRANE or (p.protocol == PROTO_PRESSURE
+                                                and not ts.stroke):
+                _stop(ts, p, t, DONE, qpos)
+                ts.outcome = OUT_NOT_TRIGGERED
+            else:
+                # The program's end: the snap was triggered if the sensor saw it start.
+                ts.triggered = 1 if sensed else 0
+                _stop(ts, p, t, SETTLE, qpos)
     elif ph == SETTLE:
         if state >= _GRIPPING or t - ts.stop_t >= p.settle_timeout:
             if not both:
-                # A pad that cannot reach the object after the snap: nothing to lift.
+                # A pad that cannot reach the object after the snap: nothing to lift; no
+                # pressure ever seen: the snap was never triggered.
                 ts.phase = DONE
-                ts.outcome = OUT_TOO_SMALL
+                ts.outcome = OUT_TOO_SMALL if ts.triggered else OUT_NOT_TRIGGERED
             else:
                 ts.lift_start_t = t
                 ts.phase = LIFT

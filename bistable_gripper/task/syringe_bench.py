@@ -113,6 +113,11 @@ def build_bench(config: BenchConfig) -> _Bench:
     spec.option.timestep = config.timestep_s
     beam_k = default_fixture_beam(config.beam_thickness_m).stiffness_n_per_m
     spec.joint("chamber_base_joint").stiffness[0] = beam_k
+    # Masses and damping from params (the scene file's values are placeholders).
+    spec.body("chamber_base").mass = params.BEAM_BODY_MASS
+    spec.body("membrane_pad").mass = params.PAD_MASS
+    spec.joint("membrane_pad_joint").damping[0] = params.PAD_DAMPING
+    spec.joint("chamber_base_joint").damping[0] = params.BEAM_DAMPING
     block_k: float | None = None
     if config.block is not None:
         mat = get_material(config.block)

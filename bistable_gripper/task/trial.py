@@ -73,7 +73,7 @@ from bistable_gripper.task import script as S
 from bistable_gripper.task.motion import ArmIK, JointTrajectory
 from bistable_gripper.task.objects import GraspObject, get_object
 
-__all__ = ["ENGINES", "OUTCOMES", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries",
+__all__ = ["ENGINES", "OUTCOMES", "PROTOCOLS", "response_time", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries",
            "TrialSnapshot", "TrialState", "clear_caches", "run_trial", "warm_caches"]
 
 OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
@@ -84,8 +84,32 @@ ENGINES = ("auto", "compiled")
 
 # The constants below are the defaults of the `TrialConfig` fields of the same meaning
 # (see its docstring for their sources); a trial can vary each.
-#: Contact push fraction at which the descent stops [-] (TrialConfig.trigger_push).
+#: Descent protocols (TrialConfig.protocol): ``depth`` (the robot's program: descend to a
+#: depth planned from the object's known height), ``pressure`` (descend until the
+#: circuit's pressure sensor reads the onset, then a planned stroke) and ``membrane``
+#: (stop when the contact membrane's position, read from the simulation, passes
+#: `TRIGGER_PUSH`: an oracle no robot has, kept to compare with earlier results).
+PROTOCOLS = ("depth", "pressure", "membrane")
+#: Contact push fraction at which the membrane protocol stops [-] (TrialConfig.trigger_push).
 TRIGGER_PUSH = 0.90
+#: Planned push of the depth protocol [m] (TrialConfig.push_depth_m): the primed contact
+#: pad's face is driven this far below the object's top (chosen: 0.9 of the contact
+#: chamber's 12 mm travel, past its own reverse snap at 0.73 of travel, so it completes
+#: the stroke by itself, and 1.2 mm short of the palm).
+PUSH_DEPTH = 0.90 * params.CONTACT_TRAVEL
+#: Circuit pressure that says the object is pushing the contact chamber [Pa]
+#: (TrialConfig.onset_pressure_pa; chosen: above the primed circuit's and the approach's
+#: few pascals, below the 6-7 kPa snap onset). The pressure protocol's stroke starts here,
+#: and the pressure-signal timings (`TrialResult.pressure_trigger_time_s`) count from it.
+ONSET_PRESSURE = 1500.0
+#: How far the pressure protocol descends after the onset [m] (TrialConfig.push_stroke_m):
+#: 0.78 of the contact chamber's 12 mm travel (chosen so the membrane passes its own
+#: reverse snap at push 0.73 on every paper object).
+PUSH_STROKE = 0.78 * params.CONTACT_TRAVEL
+#: Band around the plateau in which the pressure signal has settled [-] and its floor [Pa]
+#: (`TrialResult.response_time_s`; chosen: 10 % of the plateau, at least 200 Pa, the
+#: paper's sensor's resolution scale on a 1-7 kPa signal).
+RESPONSE_BAND, RESPONSE_FLOOR = 0.10, 200.0
 #: How far the palm may go below the object's top before the descent gives up [m]
 #: (chosen: a soft object's top gives way before it presses the contact chamber home).
 DEPTH_LIMIT = 0.025
@@ -142,6 +166,33 @@ def snap_end_time(track: np.ndarray, trigger_s: float | None, settled_s: float) 
     return float(seg[0, 0] if out.size == 0 else seg[min(out[-1] + 1, len(seg) - 1), 0])
 
 
+def response_time(signal: np.ndarray, onset_s: float | None,
+                  end_s: float | None) -> float | None:
+    """How long the pressure signal takes from its onset to settle on its plateau [s].
+
+    The plateau is the signal's mean over the last 50 ms before ``end_s`` (the lift's
+    start); the signal has settled from the first sample after which it stays within
+    `RESPONSE_BAND` of the plateau (at least `RESPONSE_FLOOR`) up to ``end_s``.
+
+    Args:
+        signal: Rows (time [s], circuit pressure [Pa]), one per step.
+        onset_s: When the signal first read the onset pressure [s] (None: never).
+        end_s: The lift's start [s] (None: no lift, no plateau to settle on).
+    """
+    if onset_s is None or end_s is None:
+        return None
+    t = signal[:, 0]
+    seg = signal[(t >= onset_s) & (t <= end_s)]
+    if len(seg) == 0:
+        return None
+    tail = seg[seg[:, 0] >= end_s - 0.05, 1]
+    plateau = float(np.mean(list(tail))) if len(tail) else float(seg[-1, 1])
+    band = max(RESPONSE_BAND * abs(plateau), RESPONSE_FLOOR)
+    out = np.flatnonzero(np.abs(seg[:, 1] - plateau) > band)
+    settled = seg[0, 0] if out.size == 0 else seg[min(out[-1] + 1, len(seg) - 1), 0]
+    return float(settled - onset_s)
+
+
 class Phase(enum.IntEnum):
     """Phase of a trial's script (the state machine tracks the gripper separately)."""
 
@@ -193,7 +244,17 @@ class TrialConfig:
             result then carries the pre-check's warning.
         engine: ``auto`` or ``compiled``: both run the one compiled implementation
             (kept so existing calls and ``--engine`` stay valid).
-        trigger_push: Contact push fraction at which the descent stops [-]: the contact
+        protocol: How the descent ends (`PROTOCOLS`): ``depth`` (the default: to a depth
+            planned from the object's height, `push_depth_m`), ``pressure`` (on the
+            circuit pressure's onset, then `push_stroke_m`) or ``membrane`` (on the
+            contact membrane's position: the simulation's internals, for comparisons).
+        push_depth_m: Planned push of the contact pad's face below the object's top
+            (depth protocol) [m].
+        onset_pressure_pa: Circuit pressure the sensor reads when the object pushes the
+            contact chamber [Pa]: the pressure protocol's stroke and the pressure-signal
+            timings start there.
+        push_stroke_m: Descent after the onset (pressure protocol) [m].
+        trigger_push: Contact push fraction at which the membrane protocol stops [-]: the contact
             membrane is then past its own reverse snap (the template's valley at 27 % of
             travel from the snapped side is passed at push 0.73), so it completes the
             stroke by itself (chosen).
@@ -238,6 +299,10 @@ class TrialConfig:
     record: bool = True
     force_unstable: bool = False
     engine: str = "auto"
+    protocol: str = "pressure"
+    push_depth_m: float = PUSH_DEPTH
+    onset_pressure_pa: float = ONSET_PRESSURE
+    push_stroke_m: float = PUSH_STROKE
     trigger_push: float = TRIGGER_PUSH
     depth_limit_m: float = DEPTH_LIMIT
     tracking_lag_s: float = TRACKING_LAG
@@ -269,7 +334,11 @@ class TrialConfig:
             raise InvalidNameError("engine", self.engine, ENGINES)
         if not isinstance(self.thresholds, StateThresholds):
             raise ConfigError(f"thresholds={self.thresholds!r} is not a StateThresholds")
+        if self.protocol not in PROTOCOLS:
+            raise InvalidNameError("protocol", self.protocol, PROTOCOLS)
         for name, lo, hi in (("trigger_push", 0.05, 1.0), ("depth_limit_m", 0.0, 0.1),
+                             ("push_depth_m", 0.0, 0.03), ("push_stroke_m", 0.0, 0.03),
+                             ("onset_pressure_pa", 1.0, 1e5),
                              ("tracking_lag_s", 0.0, 5.0), ("pad_contact_on_n", 1e-6, 10.0),
                              ("pad_contact_off_n", 0.0, 10.0),
                              ("kinetic_energy_limit_j", 1e-6, 1e6),
@@ -331,6 +400,11 @@ class TrialResult(NamedTuple):
     stop_time_s: float | None = None  # When the descent stopped [s].
     lift_start_s: float | None = None  # When the lift started [s].
     hold_start_s: float | None = None  # When the hold started [s].
+    # From the circuit pressure signal, as the paper's sensor sees it: when it first read
+    # `TrialConfig.onset_pressure_pa` [s], and how long from then until it settled on its
+    # plateau before the lift (`response_time`) [s]; None if it never did.
+    pressure_trigger_time_s: float | None = None
+    response_time_s: float | None = None
 
     @property
     def grasped(self) -> bool:
@@ -366,6 +440,11 @@ class TrialResult(NamedTuple):
             "integrator": cfg.integrator,
             "circuit_variant": cfg.circuit_variant,
             "engine": self.engine,
+            "protocol": cfg.protocol,
+            "pressure_trigger_time_s": (None if self.pressure_trigger_time_s is None
+                                        else round(self.pressure_trigger_time_s, 6)),
+            "response_time_s": (None if self.response_time_s is None
+                                else round(self.response_time_s, 6)),
             "transitions": [{"time_s": round(t, 6), "state": s} for t, s in self.transitions],
             "warnings": list(self.warnings),
             "mujoco_version": mujoco.__version__,
@@ -696,6 +775,8 @@ class GripperBinding:
         p["force_limit"], p["settle_timeout"] = cfg.force_limit_n, cfg.settle_timeout_s
         p["descent_end"], p["tracking_lag"] = descent_end_s, cfg.tracking_lag_s
         p["trigger_push"] = cfg.trigger_push
+        p["protocol"] = PROTOCOLS.index(cfg.protocol)
+        p["onset_pressure"] = cfg.onset_pressure_pa
         p["pad_on"], p["pad_off"] = cfg.pad_contact_on_n, cfg.pad_contact_off_n
         p["pad_speed_limit"] = cfg.pad_speed_limit_m_s
         p["ke_limit"] = cfg.kinetic_energy_limit_j
@@ -820,7 +901,12 @@ class GraspTrial:
         x, y = OBJECT_XY
         pre = np.array([x, y, self.obj_top + layout.fixture_depth_m + 0.010])
         near = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL + 0.005])
-        deep = np.array([x, y, self.obj_top - cfg.depth_limit_m])
+        if cfg.protocol == "depth":
+            # The program: the primed pad's face (CONTACT_TRAVEL below the palm, where the
+            # TCP is) to push_depth below the object's known top.
+            deep = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL - cfg.push_depth_m])
+        else:
+            deep = np.array([x, y, self.obj_top - cfg.depth_limit_m])
         ik = self.ik
         q_pre = ik.solve(pre, PANDA_HOME).q
         fast = ik.line(pre, near, q_pre, step_m=0.01)
@@ -910,6 +996,12 @@ class GraspTrial:
             self._plan_lift(float(self.record[0]["lift_start_t"]))
             self.record[0]["hold_arm"] = 0
             S.arm_targets(self.params)
+            self._flush_if_full()
+            return False
+        if code == S.EV_STROKE:
+            self._plan_stroke(float(self.scene.data.time))
+            S.arm_targets(self.params)
+            self._flush_if_full()
             return False
         if code == S.EV_FULL:
             # Without a series only what the figures need is kept: the hold's pressure
@@ -923,6 +1015,30 @@ class GraspTrial:
             raise DivergenceError(f"the trial did not finish in "
                                   f"{float(self.params[0]['max_sim_time'])} s of simulated time")
         raise DivergenceError(self.binding.error_message())
+
+    def _flush_if_full(self) -> None:
+        # An event step returns before the script's buffer check: do it here.
+        if int(self.record[0]["nrows"]) >= self._rows.shape[0]:
+            self._event(S.EV_FULL)
+
+    def _plan_stroke(self, t: float) -> None:
+        """The pressure protocol's final stroke, from the descent's target at ``t``.
+
+        It continues from where the program's target is (not the lagging measured pose, so
+        the arm does not pause) straight down `push_stroke_m` at the approach speed.
+        """
+        cfg = self.config
+        q_t = self.trajectory(t)
+        pos, _ = self.ik.tcp_pose(q_t)
+        end = pos - np.array([0.0, 0.0, cfg.push_stroke_m])
+        if cfg.push_stroke_m > 0:
+            way = self.ik.line(pos, end, q_t, step_m=0.005)
+            seg = cfg.push_stroke_m / len(way) / cfg.approach_speed_m_s
+            traj = JointTrajectory.along(t, q_t, way, seg)
+        else:
+            traj = JointTrajectory([t, t + 1e-3], [q_t, q_t])
+        self._load_trajectory(traj)
+        self.params[0]["descent_end"] = traj.end_time_s
 
     def step(self) -> Phase:
         """Advances one physics step (installs the callback for the step)."""
@@ -1044,6 +1160,8 @@ class GraspTrial:
                 pad_force_n=rows[:, 8:11], object_z_m=rows[:, 11],
                 state=rows[:, 12].astype(np.int64), phase=rows[:, 13].astype(np.int64))
         hold_start = _opt(t["hold_start_t"])
+        onset = _opt(t["onset_t"])
+        response = response_time(fig[:, :2], onset, _opt(t["lift_start_t"]))
         return TrialResult(
             cfg, outcome, bool(t["triggered"]), max(lift, 0.0),
             trig if trig is not None else (transitions[0][0] if transitions else None),
@@ -1051,7 +1169,8 @@ class GraspTrial:
             0.0 if hold_start is None else float(d.time) - hold_start,
             float(self.hydraulics[0]["max_volume_error"]),
             float(d.time), wall, self.steps, tuple(self.warnings), transitions, series,
-            self.engine, _opt(t["stop_t"]), _opt(t["lift_start_t"]), hold_start)
+            self.engine, _opt(t["stop_t"]), _opt(t["lift_start_t"]), hold_start, onset,
+            response)
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,
