@@ -87,9 +87,9 @@ from scipy import integrate, interpolate, optimize
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 
 __all__ = [
+    "BONDED_CORRECTION",
     "BOTTOMS",
     "HALF_SPACE_DEPTH_FACTOR",
-    "BONDED_CORRECTION",
     "ROLLER_CORRECTION",
     "layer_thickness_for_width",
     "punch_correction",
@@ -115,8 +115,18 @@ _NU_MIN_LAYER = 0.49
 
 # f(a/h) = P / (2 E* a δ), nu = 0.5, from punch_stiffness_fe (elements=24, width_factor=8).
 # Regenerate with: python scripts/contact_law_check.py --table
-BONDED_CORRECTION: tuple[tuple[float, float], ...] = ()
-ROLLER_CORRECTION: tuple[tuple[float, float], ...] = ()
+BONDED_CORRECTION: tuple[tuple[float, float], ...] = (
+    (0.05, 1.05973), (0.1, 1.12615), (0.15, 1.19983), (0.2, 1.28120), (0.3, 1.46862),
+    (0.4, 1.69149), (0.5, 1.95263), (0.6, 2.25483), (0.75, 2.79118), (0.9, 3.43562),
+    (1.0, 3.93049), (1.25, 5.41905), (1.5, 7.30902), (2.0, 12.51023), (2.5, 19.97190),
+    (3.0, 30.13596),
+)
+ROLLER_CORRECTION: tuple[tuple[float, float], ...] = (
+    (0.05, 1.03850), (0.1, 1.07966), (0.15, 1.12364), (0.2, 1.17044), (0.3, 1.27252),
+    (0.4, 1.38585), (0.5, 1.51031), (0.6, 1.64590), (0.75, 1.87041), (0.9, 2.12088),
+    (1.0, 2.30300), (1.25, 2.82372), (1.5, 3.43718), (2.0, 4.99176), (2.5, 7.07059),
+    (3.0, 9.78210),
+)
 _TABLES = {"bonded": BONDED_CORRECTION, "roller": ROLLER_CORRECTION}
 
 
@@ -277,8 +287,8 @@ def _solve_punch(ratio_h: float, nu: float, bottom: str, width_factor: float,
     nr = rn.size
     n_nodes = nr * zn.size
     n_u = 2 * n_nodes
-    ei, ej = np.meshgrid(np.arange(ner), np.arange(nez), indexing="ij")
-    ei, ej = ei.ravel(), ej.ravel()
+    ei_grid, ej_grid = np.meshgrid(np.arange(ner), np.arange(nez), indexing="ij")
+    ei, ej = ei_grid.ravel(), ej_grid.ravel()
     ne = ei.size
     loc = np.array([(2 * ej + b) * nr + (2 * ei + a_) for b in range(3) for a_ in range(3)]).T
     dofs = np.empty((ne, 18), dtype=np.int64)
@@ -324,8 +334,8 @@ def _solve_punch(ratio_h: float, nu: float, bottom: str, width_factor: float,
     k = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                       shape=(n_tot, n_tot))
     # boundary conditions
-    ir, iz = np.meshgrid(np.arange(nr), np.arange(zn.size), indexing="xy")
-    ir, iz = ir.ravel(), iz.ravel()
+    ir_grid, iz_grid = np.meshgrid(np.arange(nr), np.arange(zn.size), indexing="xy")
+    ir, iz = ir_grid.ravel(), iz_grid.ravel()
     node = iz * nr + ir
     fixed = np.zeros(n_tot, dtype=bool)
     value = np.zeros(n_tot)

@@ -1,0 +1,119 @@
+"""Check the contact laws of bistable_gripper.physics.indentation and print the lead's numbers.
+
+Prints (1) the punch's finite-thickness factor f(a/h) = P / (2 E* a δ): Shull's closed
+form, the module's FE table (what `punch_stiffness` uses), the FE with a bonded bottom at
+three mesh refinements, the FE with a roller (symmetry-plane) bottom; (2) the half-space
+check; (3) the stiffness of the bench block and of a squeezed silicone object for the
+package's silicones; (4) the ring pinch stiffness of a paper cup wall and a biscuit
+wrapper. ``--table`` instead prints the correction tables as the literal stored in
+indentation.py::
+
+    python scripts/contact_law_check.py [--table]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from bistable_gripper.physics import indentation as ind
+
+TABLE_RATIOS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0, 1.25, 1.5, 2.0, 2.5,
+                3.0)
+TABLE_ELEMENTS = 24
+CHECK_RATIOS = (0.1, 0.2, 0.3, 0.475, 0.5, 0.75, 0.95, 1.0, 1.5, 2.0, 3.0)
+REFINE = (8, 16, 32)
+
+SILICONES = (("Dragon Skin 30", 593e3), ("Dragon Skin 20", 338e3), ("Ecoflex 00-30", 69e3),
+             ("Ecoflex 00-10", 55e3), ("Ecoflex Gel 2", 34e3))
+PAD_RADIUS_M = 9.5e-3
+BLOCK_THICKNESS_M = 20e-3
+OBJECT_WIDTH_M = 20e-3
+
+
+def f_fe(ratio: float, bottom: str = "bonded", elements: int = 16) -> float:
+    """FE correction factor at a/h = ratio (a = 1 m, E* = 1 Pa)."""
+    return ind.punch_stiffness_fe(0.75, 1.0, 1.0 / ratio, bottom=bottom, elements=elements) / 2.0
+
+
+def print_table() -> None:
+    for bottom in ind.BOTTOMS:
+        rows = ", ".join(f"({x:g}, {f_fe(x, bottom, TABLE_ELEMENTS):.5f})" for x in TABLE_RATIOS)
+        print(f"{bottom.upper()}_CORRECTION = ({rows})")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--table", action="store_true", help="print the correction tables")
+    args = parser.parse_args()
+    if args.table:
+        print_table()
+        return
+    t0 = time.perf_counter()
+    print("Punch on a layer, nu = 0.5, bonded punch face: f(a/h) = P / (2 E* a delta)")
+    head = (f"{'a/h':>6} {'Shull':>8} {'table':>8} " + " ".join(f"{'FE n=' + str(n):>9}"
+            for n in REFINE) + f" {'refine %':>9} {'Shull/FE-1':>10} {'table/FE-1':>10}"
+            f" {'FE roller':>9} {'roller/bonded':>13}")
+    print(head)
+    for x in CHECK_RATIOS:
+        fs = [f_fe(x, "bonded", n) for n in REFINE]
+        fr = f_fe(x, "roller", REFINE[-1])
+        shull = ind.shull_correction(x)
+        tab = ind.punch_correction(x)
+        print(f"{x:6.3f} {shull:8.4f} {tab:8.4f} " + " ".join(f"{f:9.4f}" for f in fs)
+              + f" {100 * (fs[0] / fs[-1] - 1):9.3f} {shull / fs[-1] - 1:+10.4f}"
+              f" {tab / fs[-1] - 1:+10.4f} {fr:9.4f} {fr / fs[-1]:13.4f}")
+    print("(refine %: FE n=8 vs n=32 elements across the punch radius; table: n=24)")
+    dev = [ind.punch_correction(x, bottom="roller") / f_fe(x, "roller", 32) - 1
+           for x in (0.3, 0.475, 0.95, 1.75)]
+    print("Roller table / FE(n=32) - 1 at a/h = 0.3, 0.475, 0.95, 1.75:",
+          " ".join(f"{d:+.4f}" for d in dev))
+    for wf in (4.0, 8.0, 16.0):
+        fb = ind.punch_stiffness_fe(0.75, 1.0, 2.0, width_factor=wf) / 2.0
+        fr = ind.punch_stiffness_fe(0.75, 1.0, 2.0, width_factor=wf, bottom="roller") / 2.0
+        print(f"width_factor {wf:4.0f}, a/h = 0.5: f bonded {fb:.5f}, roller {fr:.5f}")
+    for n in REFINE:
+        k = ind.punch_stiffness_fe(0.75, 1.0, math.inf, elements=n) / 2.0
+        print(f"half-space (FE layer {ind.HALF_SPACE_DEPTH_FACTOR:g} a deep, bonded), n={n}: "
+              f"FE / (2 E* a) = {k:.5f}")
+    for nu in (0.4999, 0.49, 0.45):
+        es = 1.0 / (1.0 - nu * nu)
+        fs = [ind.punch_stiffness_fe(1.0, 1.0, 1.0 / x, nu) / (2 * es) for x in (0.5, 1.0)]
+        print(f"nu = {nu}: f(0.5) = {fs[0]:.4f}, f(1.0) = {fs[1]:.4f}")
+
+    h_obj = ind.layer_thickness_for_width(OBJECT_WIDTH_M)
+    print(f"\nPad contact disc a = {PAD_RADIUS_M * 1e3:g} mm. Stiffness per pad [N/m] "
+          "(punch_stiffness, FE n=32 in brackets):")
+    print(f"  bench block: h = {BLOCK_THICKNESS_M * 1e3:g} mm bonded to the table "
+          f"(a/h = {PAD_RADIUS_M / BLOCK_THICKNESS_M:.3f})")
+    print(f"  object: {OBJECT_WIDTH_M * 1e3:g} mm wide squeezed across its width -> layer "
+          f"h = {h_obj * 1e3:g} mm on a roller (symmetry-plane) bottom "
+          f"(a/h = {PAD_RADIUS_M / h_obj:.3f})")
+    print(f"{'material':>16} {'E kPa':>7} {'block':>9} {'(FE)':>9} {'object':>9} {'(FE)':>9}"
+          f" {'half-sp.':>9}")
+    for name, e in SILICONES:
+        kb = ind.punch_stiffness(e, PAD_RADIUS_M, BLOCK_THICKNESS_M)
+        kb_fe = ind.punch_stiffness_fe(e, PAD_RADIUS_M, BLOCK_THICKNESS_M, elements=32)
+        ko = ind.punch_stiffness(e, PAD_RADIUS_M, h_obj, bottom="roller")
+        ko_fe = ind.punch_stiffness_fe(e, PAD_RADIUS_M, h_obj, bottom="roller", elements=32)
+        k_inf = ind.punch_stiffness(e, PAD_RADIUS_M, math.inf)
+        print(f"{name:>16} {e / 1e3:7.0f} {kb:9.1f} {kb_fe:9.1f} {ko:9.1f} {ko_fe:9.1f}"
+              f" {k_inf:9.1f}")
+    print("  (the object's two halves in series: half the per-pad value between the pads)")
+
+    print("\nThin ring squeezed across a diameter, per pad [N/m] (closed form / numeric):")
+    rings = (("paper cup wall (E = 0.2 GPa is an ESTIMATE for wet paperboard)",
+              0.2e9, 0.4e-3, 43e-3, 19e-3),
+             ("biscuit wrapper film", 1.5e9, 0.05e-3, 17e-3, 19e-3))
+    for name, e, t, r, length in rings:
+        k = ind.ring_pinch_stiffness(e, t, r, length)
+        kn = ind.ring_pinch_stiffness_numeric(e, t, r, length)
+        print(f"  {name}: E = {e / 1e9:g} GPa, t = {t * 1e3:g} mm, R = {r * 1e3:g} mm, "
+              f"L = {length * 1e3:g} mm: k = {k:.4f} / {kn:.4f} N/m")
+    print(f"  coefficient pi/4 - 2/pi = {ind.ring_pinch_coefficient():.6f}")
+    print(f"\n[{time.perf_counter() - t0:.1f} s]")
+
+
+if __name__ == "__main__":
+    main()
