@@ -78,6 +78,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -260,6 +261,9 @@ def _edges(width: float, depth: float, elements: int) -> tuple[np.ndarray, np.nd
     return r, z
 
 
+# Gauss-Legendre points of the ring quadrature (the integrands are smooth).
+_RING_GAUSS = 24
+
 _GP = np.array([-math.sqrt(0.6), 0.0, math.sqrt(0.6)])
 _GW = np.array([5.0, 8.0, 5.0]) / 9.0
 
@@ -362,8 +366,10 @@ def punch_stiffness_fe(youngs_modulus_pa: float, radius_m: float, thickness_m: f
     """Reference punch stiffness from an axisymmetric mixed u–p finite-element solve.
 
     See the module docstring for the formulation and boundary conditions. ``thickness_m=inf``
-    is modelled by a bonded layer `HALF_SPACE_DEPTH_FACTOR` punch radii deep (its own
-    finite-depth stiffening, ≈ 1.33 a/h by the closed form, is then below 1 %).
+    is modelled by a bonded layer `HALF_SPACE_DEPTH_FACTOR` punch radii deep; its own
+    finite depth leaves it +0.6 % above 2 E* a (measured; 20 a would give ≈ +6 %).
+    Measured refinement: elements=8 is 0.07–0.17 % above elements=32 for a/h <= 1 (the
+    FE converges from above); a call takes ~0.05–0.3 s at 8, ~0.2–1.5 s at 16.
 
     Args:
         youngs_modulus_pa: Young's modulus E [Pa], > 0.
@@ -473,8 +479,8 @@ def ring_pinch_stiffness_numeric(youngs_modulus_pa: float, wall_m: float, radius
     the half load P/2 and an unknown moment M₀ at φ = 0 and no shear at φ = π/2, so
     ``M(φ) = M₀ − (P/2) R sin φ``. M₀ is found numerically (Brent root of ``∂U/∂M₀``, the
     load point's rotation, with ``U = 4 ∫ M² R dφ / (2 E I)`` by quadrature), and
-    ``ΔD = ∂U/∂P`` by quadrature at that M₀ (unit-load moment ``∂M/∂P``, exact since
-    ``∂U/∂M₀ = 0``).
+    ``ΔD = ∂U/∂P`` by (Gauss-Legendre) quadrature at that M₀ (unit-load moment ``∂M/∂P``,
+    exact since ``∂U/∂M₀ = 0``).
 
     Args:
         youngs_modulus_pa: Young's modulus E [Pa], > 0.
@@ -491,19 +497,18 @@ def ring_pinch_stiffness_numeric(youngs_modulus_pa: float, wall_m: float, radius
     ei, r = _ring_inputs(youngs_modulus_pa, wall_m, radius_m, length_m)
     p = 1.0
 
-    def moment(phi: float, m0: float, load: float) -> float:
-        return m0 - 0.5 * load * r * math.sin(phi)
+    def moment(phi: np.ndarray, m0: float, load: float) -> np.ndarray:
+        return m0 - 0.5 * load * r * np.sin(phi)
 
-    def rotation(m0: float) -> float:  # dU/dM0 · E I / (4 R): the load point's rotation
-        val, _ = integrate.quad(lambda f: moment(f, m0, p), 0.0, 0.5 * math.pi,
-                                epsabs=1e-15 * p * r, epsrel=1e-13)
-        return val
+    def quarter(fn: Callable[[np.ndarray], np.ndarray]) -> float:  # ∫_0^{π/2} fn dφ
+        return float(integrate.fixed_quad(fn, 0.0, 0.5 * math.pi, n=_RING_GAUSS)[0])
+
+    def rotation(m0: float) -> float:  # ∂U/∂M₀ · E I / (4 R): the load point's rotation
+        return quarter(lambda f: moment(f, m0, p))
 
     scale = p * r
     m0 = optimize.brentq(rotation, -scale, scale, xtol=1e-15 * scale, rtol=1e-15)
-    # dM/dP at fixed M0 (the M0-derivative term vanishes at the optimum)
-    val, _ = integrate.quad(lambda f: moment(f, m0, p) * moment(f, 0.0, 1.0), 0.0,
-                            0.5 * math.pi, epsabs=0.0, epsrel=1e-13)
-    delta_d = 4.0 * val * r / ei
+    # ∂M/∂P at fixed M₀ (the M₀-derivative term vanishes where ∂U/∂M₀ = 0)
+    delta_d = 4.0 * quarter(lambda f: moment(f, m0, p) * moment(f, 0.0, 1.0)) * r / ei
     return p / (0.5 * delta_d)
 
