@@ -418,7 +418,9 @@ def layer_thickness_for_width(width_m: float) -> float:
     in it (zero shear traction): it is a *roller* (frictionless) support, not a bonded one,
     so use ``punch_stiffness(..., thickness_m=w/2, bottom="roller")``. The object's
     pinch stiffness per pad is that layer's stiffness; the two halves in series give half
-    of it between the pads.
+    of it between the pads. The layer is laterally unbounded here (the FE uses a radius of
+    ``width_factor · max(a, h)``); an object whose own lateral extent is comparable to the
+    pad is softer than this (its sides bulge freely), so the value is an upper estimate.
 
     Args:
         width_m: The object's width across the pads [m], > 0.
