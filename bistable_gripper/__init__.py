@@ -40,7 +40,7 @@ from bistable_gripper.runs.store import ResultStore, config_hash, read_rows
 from bistable_gripper.runs.suite import SuiteConfig, SuiteResult, WindowEdges, run_suite
 from bistable_gripper.runs.sweep import SweepResult, SweepSpec, load_spec, run_sweep
 from bistable_gripper.sim.callback import Chamber, installed
-from bistable_gripper.sim.contact import block_stiffness, direct_solref, effective_mass
+from bistable_gripper.sim.contact import direct_solref, effective_mass
 from bistable_gripper.sim.scene import GraspScene, assemble, gripper_layout
 from bistable_gripper.task.motion import ArmIK, JointTrajectory
 from bistable_gripper.task.object_files import ObjectFileError, ObjectSource, load_object_file
@@ -124,7 +124,6 @@ __all__ = [
     "TrialState",
     "WindowEdges",
     "assemble",
-    "block_stiffness",
     "catalogue",
     "chamber_geometry",
     "chamber_law",

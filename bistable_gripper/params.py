@@ -138,20 +138,20 @@ BEAM_YOUNGS_MODULUS = 2.75e9  # [Pa] datasheet: Bambu Lab PLA Basic, tensile mod
 BEAM_SEGMENT_LENGTHS = (18.0e-3, 12.0e-3, 18.0e-3)  # [m] chosen (see above).
 BEAM_SEGMENT_ANGLES_DEG = (0.0, 60.0, 0.0)  # [deg] chosen (see above).
 BEAM_WIDTH = 8.0e-3  # [m] chosen.
-BEAM_THICKNESS = 4.5e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
+BEAM_THICKNESS = 2.04e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
 # [kg] what moves with the beam tip: the gripping chamber's silicone and base plate
-# (~12 g, chosen) and the 28 g of water in its cavity (GRIPPING_CAVITY_VOLUME). (It was
-# 10 g, the plate alone: the chamber then rang on the beam at 125 Hz, which 1 ms steps
-# under-resolve; the 40 g mode at 62 Hz they resolve.)
+# (~12 g, chosen) and the 28 g of water in its cavity (GRIPPING_CAVITY_VOLUME); on the
+# fitted 567 N/m beam it rings at 19 Hz.
 BEAM_BODY_MASS = 40.0e-3
 BEAM_DAMPING = 1.0  # [N s/m] chosen: structural damping of the printed beam.
 
-# --- Contact with silicone blocks (bench) ---------------------------------------------------
-# Contact stiffness of a block: k_o = E * (A_c / t) * CONTACT_LENGTH_FACTOR, with A_c the
-# pad's contact disc and t the block's thickness (uniaxial compression of the loaded
-# column). The factor lumps the membrane's local indentation, which the reduced pad does
-# not resolve. fitted: scripts/calibrate.py, to FACTS.md's 2–4 kPa for soft blocks.
-CONTACT_LENGTH_FACTOR = 0.07
+# --- Contact of a pad with an object or block (physics/indentation.py) ------------------
+# One law for every pad contact: the object indented by the pad's contact disc (a flat
+# punch on a layer: physics.indentation.punch_stiffness) in series with the pad's own
+# silicone (the same punch law on the z = 7.5 mm Dragon Skin 30 pad bonded to the cap).
+# The contact disc is the pad's face: the paper's cap r = 13 mm read as a diameter.
+PAD_CONTACT_RADIUS = 0.5 * GRIPPING_r  # [m] paper §II-A (r), 6.5 mm
+PAD_SILICONE_MODULUS = 86.0 * 6894.757  # [Pa] datasheet: Dragon Skin 30, 100 % modulus 86 psi
 BENCH_BLOCK_SIZE = (40.0e-3, 40.0e-3, 20.0e-3)  # [m] chosen: "blocks of identical size".
 BENCH_GAP = 2.0e-3  # [m] paper §III-B: chamber–block gap 2 mm.
 BENCH_FLOW = 129.385e-9  # [m^3/s] paper §III-B: 0.2 mm/s piston, 28.7 mm syringe.
@@ -161,7 +161,12 @@ CONTACT_SOLIMP_D = 0.95  # [-] chosen.
 CONTACT_DAMPING_RATIO = 1.0  # [-] chosen: critically damped contact rows.
 
 # --- Simulation ----------------------------------------------------------------------------
-TIMESTEP = 1.0e-3  # [s] chosen; see the work-precision benchmark.
+# [s] chosen; see the work-precision benchmark. With the membranes' masses from their
+# geometry (3 g) on the pads' stiff silicone contacts and the 567 N/m beam, 1 ms does not
+# resolve the pads on the object (they chatter: the black box comes out too_small, snap
+# durations run 30-900 % long); 0.5 ms keeps every figure of the six paper objects within
+# 1 % (pressures) and 2 % (snap) of a 1/16-step reference (the biscuit pack's peak aside).
+TIMESTEP = 0.5e-3
 BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (1e3 rad/s)^2;
 # at 1 ms the soft contact gains energy (limit cycle), at 0.25 ms it settles (measured).
 

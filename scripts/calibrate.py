@@ -1,19 +1,18 @@
-"""Fits the reduced model's free parameters to named FACTS.md figures and prints the fit.
+"""Fits the bench's one free parameter to a named FACTS.md figure and prints the fit.
 
-Fitted here (two parameters, two figures; every other bench figure is a prediction):
-  - params.BEAM_THICKNESS (sets the fixture beam's k_b through the closed form)
-      to "about 14 kPa for stiff blocks at 3500 mm^3" (Dragon Skin 30 block);
-  - params.CONTACT_LENGTH_FACTOR (block contact stiffness per modulus)
-      to "2-4 kPa for soft blocks" (Ecoflex 00-30 block, target 3 kPa).
-Fitted by construction of the chamber template (see params.py):
+Fitted here (one parameter, one figure; every other bench figure is a prediction):
+  - params.BEAM_THICKNESS (sets the fixture beam's k_b through the paper's closed form)
+      to "about 14 kPa for stiff blocks at 3500 mm^3" (the Dragon Skin 30 block).
+Every block's contact comes from the one contact law (physics/indentation.py: the block
+under the pad's face in series with the pad's silicone), with no factor. Fitted by
+construction of the chamber template (see params.py):
   - the snap-through onset of 6 kPa (Dragon Skin 30, 45°): the template's peak 0.06 C10.
 GRIPPING_SWEPT_AREA (280 mm^2) was set by hand so that the end of phase II falls near
 3500 mm^3; it is checked, not refitted, here.
 
-The values in params.py (0.07, 4.5 mm) came from a hand search with this script's
-report; ``--fit`` runs a bounded least-squares fit from them, which is poorly
-conditioned (the two figures pull the beam thickness against its 6 mm bound) and was
-not adopted: with it the Dragon Skin 30 block reads 13.2 kPa against 14.0 by hand.
+Then the predictions: the other blocks' pressures (FACTS.md: 2-4 kPa for the soft ones),
+where the membrane's travel went (the beam's deflection against the block's and the
+pad's indentation) and the ends of the phases.
 
 Usage: python scripts/calibrate.py [--fit]
 """
@@ -21,11 +20,9 @@ Usage: python scripts/calibrate.py [--fit]
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
-import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import brentq
 
 from bistable_gripper import params
 from bistable_gripper.physics.chamber import make_law
@@ -33,49 +30,42 @@ from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
-TARGETS_KPA = {"dragon-skin-30": 14.0, "ecoflex-00-30": 3.0}
+TARGET = ("dragon-skin-30", 14.0)  # [kPa] FACTS.md: about 14 kPa for stiff blocks.
 
 
-def bench_kpa(block: str, factor: float, thickness: float) -> float:
-    cfg = BenchConfig(block=block, contact_length_factor=factor, beam_thickness_m=thickness)
-    return run_bench(cfg).pressure_at_reading_pa / 1e3
+def bench_kpa(block: str, thickness: float) -> float:
+    return run_bench(BenchConfig(block=block, beam_thickness_m=thickness)
+                     ).pressure_at_reading_pa / 1e3
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fit", action="store_true", help="refit instead of reporting params.py")
     args = ap.parse_args()
-    x0 = np.array([math.log(params.CONTACT_LENGTH_FACTOR), math.log(params.BEAM_THICKNESS)])
-
-    def residuals(z: np.ndarray) -> np.ndarray:
-        f, t = math.exp(z[0]), math.exp(z[1])
-        return np.array([(bench_kpa(b, f, t) - v) / v for b, v in TARGETS_KPA.items()])
-
-    if not args.fit:
-        z = x0
-    else:
-        # Bounds keep the beam in a printable range (3-6 mm) and the explicit beam spring
-        # stable at the bench timestep.
-        lo = [math.log(0.02), math.log(3.0e-3)]
-        hi = [math.log(0.3), math.log(6.0e-3)]
-        sol = least_squares(residuals, x0, bounds=(lo, hi), diff_step=0.02, xtol=1e-3,
-                            max_nfev=20)
-        z = sol.x
-    factor, thickness = math.exp(z[0]), math.exp(z[1])
-    print(f"CONTACT_LENGTH_FACTOR = {factor:.4f}   (params: {params.CONTACT_LENGTH_FACTOR})")
-    print(f"BEAM_THICKNESS        = {thickness * 1e3:.3f} mm (params: "
-          f"{params.BEAM_THICKNESS * 1e3} mm)")
-    print("\nbench at 3500 mm^3 injected, with the fitted values:")
-    print(f"{'block':16s} {'p [kPa]':>8s} {'target':>10s} {'phase II end [mm^3]':>20s}")
-    for block in BLOCK_NAMES:
-        r = run_bench(BenchConfig(block=block, contact_length_factor=factor,
-                                  beam_thickness_m=thickness))
+    block, target = TARGET
+    thickness = params.BEAM_THICKNESS
+    if args.fit:
+        # The stiff block's pressure rises monotonically with the beam's stiffness (t^3).
+        thickness = brentq(lambda t: bench_kpa(block, t) - target, 1.0e-3, 4.5e-3,
+                           xtol=1e-6)
+    print(f"BEAM_THICKNESS = {thickness * 1e3:.3f} mm (params: "
+          f"{params.BEAM_THICKNESS * 1e3:g} mm)")
+    print("\nbench at 3500 mm^3 injected:")
+    print(f"{'block':16s} {'p [kPa]':>8s} {'FACTS':>10s} {'k_contact':>10s} {'beam [mm]':>10s} "
+          f"{'block [mm]':>10s} {'pad [mm]':>9s} {'II end [mm^3]':>14s}")
+    for name in reversed(BLOCK_NAMES):
+        r = run_bench(BenchConfig(block=name, beam_thickness_m=thickness))
         p = r.pressure_at_reading_pa / 1e3
-        target = {"dragon-skin-30": "14 (fit)", "ecoflex-00-30": "3 (fit)",
-                  "dragon-skin-20": ">= 8"}.get(block, "1.5-4.5")
+        facts = {"dragon-skin-30": "14 (fit)", "dragon-skin-20": "~14"}.get(name, "2-4")
         end2 = r.phase_end_volume_m3[1]
-        print(f"{block:16s} {p:8.2f} {target:>10s} "
-              f"{(end2 * 1e9 if end2 else float('nan')):20.0f}")
+        print(f"{name:16s} {p:8.2f} {facts:>10s} {r.block_stiffness_n_per_m:10.0f} "
+              f"{r.beam_deflection_at_reading_m * 1e3:10.2f} "
+              f"{(r.block_indentation_at_reading_m or 0) * 1e3:10.2f} "
+              f"{(r.pad_indentation_at_reading_m or 0) * 1e3:9.2f} "
+              f"{(end2 * 1e9 if end2 else float('nan')):14.0f}")
+        if name == "dragon-skin-30":
+            print(f"{'':16s} residual {p - target:+.3f} kPa; beam k_b = "
+                  f"{r.beam_stiffness_n_per_m:.0f} N/m")
     law = make_law("gripping", "dragon-skin-30", 45.0)
     pv = pv_curve(law)
     peak = (pv.peak_pressure_pa or float("nan")) / 1e3

@@ -35,20 +35,19 @@ from bistable_gripper.env.hydraulics import PAD_CONTACT_ON
 from bistable_gripper.env.ik import tcp_yaw
 from bistable_gripper.exceptions import ConfigError, check_finite
 from bistable_gripper.physics.statemachine import GripperState
-from bistable_gripper.task.trial import DEPTH_LIMIT, TRIGGER_PUSH
+from bistable_gripper.task.trial import DEPTH_LIMIT, ONSET_PRESSURE, PUSH_STROKE, TRIGGER_PUSH
 
 #: Descent stops: ``pressure`` (what the paper's sensor gives: the circuit pressure's
 #: onset, then a planned stroke) or ``stroke`` (the contact membrane's push read from
 #: ``membrane_x``, the trial's own criterion).
 STOPS = ("pressure", "stroke")
-#: Circuit pressure that says the contact chamber is being pushed [Pa] (chosen: above
-#: the primed circuit's and the approach's few pascals, below the 6-7 kPa snap onset).
-CONTACT_PRESSURE_PA = 1500.0
-#: How far the TCP descends after that onset [m]: 0.78 of the contact chamber's 12 mm
-#: travel (chosen so the membrane passes its own reverse snap at push 0.73 on every paper
-#: object; measured: 0.75 leaves the biscuit pack unlatched, 0.85 pushes the stiff
-#: objects 10 % past the trial's hold pressure, 0.78-0.80 keeps all six within 3 %).
-STROKE_M = 0.78 * params.CONTACT_TRAVEL
+#: Circuit pressure that says the contact chamber is being pushed [Pa]: the trial's
+#: pressure protocol's onset (`bistable_gripper.task.trial.ONSET_PRESSURE`).
+CONTACT_PRESSURE_PA = ONSET_PRESSURE
+#: How far the TCP descends after that onset [m]: the trial's pressure-protocol stroke
+#: (`bistable_gripper.task.trial.PUSH_STROKE`, 0.78 of the contact chamber's travel; with
+#: the template law 0.75 leaves the biscuit pack unlatched).
+STROKE_M = PUSH_STROKE
 
 __all__ = ["EpisodeSummary", "PolicyPhase", "ScriptedGraspPolicy", "run_scripted"]
 

@@ -243,7 +243,14 @@ def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
         "phase_end_volume_mm3": [_r(e1 and e1 * 1e9, 3), _r(e2 and e2 * 1e9, 3)],
         "pressure_at_3500_mm3_kpa": res.pressure_at_reading_pa / 1e3,
         "block_stiffness_n_per_m": res.block_stiffness_n_per_m,
+        "block_alone_stiffness_n_per_m": res.block_alone_stiffness_n_per_m,
         "beam_stiffness_n_per_m": res.beam_stiffness_n_per_m,
+        # At 3500 mm^3 injected: where the membrane's travel went [mm].
+        "beam_deflection_mm": res.beam_deflection_at_reading_m * 1e3,
+        "block_indentation_mm": (None if res.block_indentation_at_reading_m is None
+                                 else res.block_indentation_at_reading_m * 1e3),
+        "pad_indentation_mm": (None if res.pad_indentation_at_reading_m is None
+                               else res.pad_indentation_at_reading_m * 1e3),
         "volume_error_rel": res.volume_error_rel,
         "timestep_ms": cfg.timestep_s * 1e3,
         "wall_time_s": wall,
@@ -318,6 +325,8 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
         kw["circuit_variant"] = args.circuit
     if args.engine is not None:
         kw["engine"] = args.engine
+    if args.protocol is not None:
+        kw["protocol"] = args.protocol
     return kw
 
 
@@ -670,9 +679,14 @@ def build_parser() -> argparse.ArgumentParser:
     def trial_settings(p: argparse.ArgumentParser) -> None:
         from bistable_gripper.physics.circuit import VARIANTS
         from bistable_gripper.sim.scene import INTEGRATORS
-        from bistable_gripper.task.trial import ENGINES
+        from bistable_gripper.task.trial import ENGINES, PROTOCOLS
 
-        p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 1)")
+        p.add_argument("--protocol", choices=list(PROTOCOLS),
+                       help="how the descent ends: pressure (the default: on the circuit "
+                            "pressure's onset, then a planned stroke), depth (to a depth "
+                            "planned from the object's height) or membrane (on the contact "
+                            "membrane's simulated position, for comparisons)")
+        p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 0.5)")
         p.add_argument("--integrator", choices=list(INTEGRATORS),
                        help="MuJoCo integrator (default implicitfast)")
         p.add_argument("--circuit", choices=list(VARIANTS),

@@ -13,8 +13,9 @@ Hagen–Poiseuille resistance ``R``: ``L dQ/dt = p_junction - p_chamber - R Q``.
 are states advanced by implicit Euler (stable for any step), and the junction pressure
 makes them sum to zero, so the total liquid is conserved to round-off. Referred to a
 membrane of swept area ``A_m`` the tube's water weighs ``L A_m^2`` (2.0 kg for a gripping
-chamber's 80 mm tube): it, not the membrane, sets the snap's time scale. ``variant="single-node"`` is the cheap limit where the tubes equalise faster
-than a step: one pressure for the whole circuit.
+chamber's 80 mm tube): it, not the membrane, sets the snap's time scale.
+``variant="single-node"`` is the cheap limit where the tubes equalise faster than a
+step: one pressure for the whole circuit.
 
 The arithmetic is `bistable_gripper.physics.kernels` (the same code the MuJoCo control
 callback runs); `LiquidCircuit` is its Python face, holding one parameter and one state

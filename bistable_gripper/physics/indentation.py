@@ -89,6 +89,10 @@ from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_fin
 
 __all__ = [
     "BONDED_CORRECTION",
+    "pad_contact_stiffness",
+    "pinched_cylinder_stiffness",
+    "pad_silicone_stiffness",
+    "solid_stiffness",
     "BOTTOMS",
     "HALF_SPACE_DEPTH_FACTOR",
     "ROLLER_CORRECTION",
@@ -514,3 +518,88 @@ def ring_pinch_stiffness_numeric(youngs_modulus_pa: float, wall_m: float, radius
     delta_d = 4.0 * quarter(lambda f: moment(f, m0, p) * moment(f, 0.0, 1.0)) * r / ei
     return p / (0.5 * delta_d)
 
+
+
+# --------------------------------------------------------------------------- the pad contact
+
+
+def pad_silicone_stiffness() -> float:
+    """Stiffness of a gripping pad's own silicone under a rigid flat face [N/m].
+
+    The pad is the paper's z = 7.5 mm Dragon Skin 30 block on the chamber's cap (bonded
+    to it; the cap is the membrane coordinate), pressed over its face of radius
+    `params.PAD_CONTACT_RADIUS`: `punch_stiffness` with a bonded bottom. This is what a
+    rigid object meets.
+    """
+    from bistable_gripper import params
+
+    return punch_stiffness(params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS,
+                           params.GRIPPING_z, bottom="bonded")
+
+
+def solid_stiffness(youngs_modulus_pa: float, thickness_m: float, *,
+                    bottom: str = "bonded") -> float:
+    """A solid object's (or block's) indentation stiffness under a pad's face [N/m].
+
+    `punch_stiffness` with the pad's contact disc (`params.PAD_CONTACT_RADIUS`).
+
+    Args:
+        youngs_modulus_pa: The object's modulus [Pa].
+        thickness_m: The layer the pad compresses [m]: a block's thickness on the bench
+            table (``bottom="bonded"``), or half an object's width when two pads squeeze
+            it (``bottom="roller"``: its plane of symmetry, `layer_thickness_for_width`).
+        bottom: ``bonded`` or ``roller``.
+    """
+    from bistable_gripper import params
+
+    return punch_stiffness(youngs_modulus_pa, params.PAD_CONTACT_RADIUS, thickness_m,
+                           bottom=bottom)
+
+
+def pad_contact_stiffness(object_stiffness_n_per_m: float) -> float:
+    """The contact stiffness of a pad on an object [N/m]: the object's own stiffness
+    under the pad (`solid_stiffness`, `ring_pinch_stiffness`, ... or ``math.inf`` for a
+    rigid one) in series with the pad's silicone (`pad_silicone_stiffness`).
+
+    The one law every pad contact uses, bench blocks and grasped objects alike.
+    """
+    k = float(object_stiffness_n_per_m)
+    pad = pad_silicone_stiffness()
+    if k == math.inf:
+        return pad
+    k = check_finite("object_stiffness_n_per_m", k, positive=True, unit="N/m")
+    return k * pad / (k + pad)
+
+
+#: Flügge's series solution of the pinched-cylinder benchmark (a cylinder between rigid end
+#: diaphragms, R/t = 100, L/R = 2, nu = 0.3, pinched at mid-length by two opposite point
+#: loads): radial displacement under a load w = 1.8248e-5 for P = 1, E = 3e6, t = 3
+#: (Belytschko et al. 1985, Comput. Methods Appl. Mech. Eng. 51, 221-258), i.e.
+#: w E t / P = 164.23.
+PINCHED_CYLINDER_COEFFICIENT = 1.8248e-5 * 3.0e6 * 3.0
+_PINCHED_R_T, _PINCHED_L_R = 100.0, 2.0
+
+
+def pinched_cylinder_stiffness(youngs_modulus_pa: float, wall_m: float, radius_m: float,
+                               length_m: float) -> float:
+    """Stiffness per pad of a thin cylindrical shell closed at both ends, pinched [N/m].
+
+    ``k = E t / 164.23`` from the pinched-cylinder benchmark (see
+    `PINCHED_CYLINDER_COEFFICIENT`): a shell whose ends stay round (a cup's bottom and its
+    rolled rim) carries a pinch by stretching as well as bending, far stiffer than a ring
+    (`ring_pinch_stiffness` of the whole length is a lower bound). The coefficient is the
+    benchmark's geometry's, so the shell must be close to it: R/t within 100 ± 30 % and
+    L/R within 2 ± 30 %.
+
+    Raises:
+        ConfigError: On a bad input or a shell too far from the benchmark's proportions.
+    """
+    e = check_finite("youngs_modulus_pa", youngs_modulus_pa, positive=True, unit="Pa")
+    t = check_finite("wall_m", wall_m, positive=True, unit="m")
+    r = check_finite("radius_m", radius_m, positive=True, unit="m")
+    length = check_finite("length_m", length_m, positive=True, unit="m")
+    for name, v, ref in (("R/t", r / t, _PINCHED_R_T), ("L/R", length / r, _PINCHED_L_R)):
+        if not 0.7 * ref <= v <= 1.3 * ref:
+            raise ConfigError(f"{name}={v:.4g} is too far from the pinched-cylinder "
+                              f"benchmark's {ref:g} (within 30 %) for its coefficient")
+    return e * t / PINCHED_CYLINDER_COEFFICIENT

@@ -1,5 +1,8 @@
 """Material stiffness to MuJoCo contact parameters.
 
+The stiffness itself comes from one law, `bistable_gripper.physics.indentation`
+(`pad_contact_stiffness`); this module turns it into MuJoCo's solref and solimp.
+
 Direct ``solref="-K -B"`` is mass-normalised: with a constant impedance ``d``
 (``solimp="d d ..."``) a contact row of effective mass ``m_eff`` behaves as a spring of
 ``k = K m_eff / (1 - d)`` [N/m] (measured in tests/test_contact.py against the static
@@ -18,23 +21,7 @@ import mujoco
 from bistable_gripper import params
 from bistable_gripper.exceptions import ModelError, check_finite
 
-__all__ = ["block_stiffness", "direct_solref", "effective_mass", "solimp"]
-
-
-def block_stiffness(youngs_modulus_pa: float, contact_area_m2: float, thickness_m: float,
-                    factor: float = params.CONTACT_LENGTH_FACTOR) -> float:
-    """Contact stiffness of a block pressed by a pad: E A_c / t times a fitted factor [N/m].
-
-    Args:
-        youngs_modulus_pa: Block modulus [Pa].
-        contact_area_m2: Pad contact area [m^2].
-        thickness_m: Block thickness along the load [m].
-        factor: Contact length factor (params.CONTACT_LENGTH_FACTOR, fitted).
-    """
-    e = check_finite("youngs_modulus_pa", youngs_modulus_pa, positive=True, unit="Pa")
-    a = check_finite("contact_area_m2", contact_area_m2, positive=True, unit="m^2")
-    t = check_finite("thickness_m", thickness_m, positive=True, unit="m")
-    return e * a / t * factor
+__all__ = ["direct_solref", "effective_mass", "resolvable_stiffness", "solimp"]
 
 
 def solimp(d: float = params.CONTACT_SOLIMP_D) -> tuple[float, float, float, float, float]:
@@ -42,12 +29,35 @@ def solimp(d: float = params.CONTACT_SOLIMP_D) -> tuple[float, float, float, flo
     return (d, d, 0.001, 0.5, 2.0)
 
 
+def resolvable_stiffness(effective_mass_kg: float, timestep_s: float,
+                         d: float = params.CONTACT_SOLIMP_D) -> float:
+    """The stiffest contact a row of mass m_eff resolves at a timestep [N/m].
+
+    MuJoCo's own rule (``refsafe``, applied to its positive solref): a constraint row's
+    time constant must be at least two timesteps. The row rings at ``sqrt(d K)``, so the
+    rule is ``d K <= 1 / (2 h)^2``; with ``K = k (1 - d) / m_eff`` that is
+    ``k <= m_eff / (4 d (1 - d) h^2)`` (16 kN/m for a 3 g pad at 1 ms).
+    """
+    m = check_finite("effective_mass_kg", effective_mass_kg, positive=True, unit="kg")
+    h = check_finite("timestep_s", timestep_s, positive=True, unit="s")
+    return m / (4.0 * d * (1.0 - d) * h * h)
+
+
 def direct_solref(stiffness_n_per_m: float, effective_mass_kg: float,
                   damping_ratio: float = params.CONTACT_DAMPING_RATIO,
-                  d: float = params.CONTACT_SOLIMP_D) -> tuple[float, float]:
-    """Direct (negative) solref for a physical stiffness [N/m] on a row of mass m_eff [kg]."""
+                  d: float = params.CONTACT_SOLIMP_D,
+                  timestep_s: float | None = None) -> tuple[float, float]:
+    """Direct (negative) solref for a physical stiffness [N/m] on a row of mass m_eff [kg].
+
+    With ``timestep_s`` a stiffness beyond what the step resolves is limited to
+    `resolvable_stiffness` (MuJoCo's refsafe rule, which its direct solref skips): a
+    stiffer row gains energy each step. The physical value stays the object's; a finer
+    step resolves more of it (the work-precision benchmark measures the difference).
+    """
     k = check_finite("stiffness_n_per_m", stiffness_n_per_m, positive=True, unit="N/m")
     m = check_finite("effective_mass_kg", effective_mass_kg, positive=True, unit="kg")
+    if timestep_s is not None:
+        k = min(k, resolvable_stiffness(m, timestep_s, d))
     big_k = k * (1.0 - d) / m
     big_b = 2.0 * damping_ratio * math.sqrt(big_k / d)
     return (-big_k, -big_b)

@@ -32,6 +32,7 @@ from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.sim import callback
+from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 from bistable_gripper.task.objects import SHAPES, GraspObject
 
@@ -197,6 +198,7 @@ def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None) -> m
         spec.geom(f"{side}_pad_upper").pos = [x, 0.0, -layout.pad_half_length_m]
         spec.geom(f"{side}_pad_lower").pos = [x, 0.0, layout.pad_half_length_m]
         spec.joint(f"{side}_chamber_joint").stiffness[0] = k_b
+        spec.joint(f"{side}_chamber_joint").damping[0] = params.BEAM_DAMPING
         spec.joint(f"{side}_pad_joint").damping[0] = params.PAD_DAMPING
         spec.body(f"{side}_pad").mass = params.PAD_MASS
         spec.body(f"{side}_chamber").mass = params.BEAM_BODY_MASS
@@ -552,7 +554,7 @@ class GraspScene:
                           (self.core_geoms[obj.shape], core_k,
                            1 if obj.axial_stiffness_n_per_m is not None else rows)):
             if k is not None and m.geom_contype[gid]:
-                m.geom_solref[gid] = direct_solref(k / n, m_eff)
+                m.geom_solref[gid] = direct_solref(k / n, m_eff, timestep_s=m.opt.timestep)
         self.object = obj
         self._reset_home()
 
@@ -602,11 +604,13 @@ class GraspScene:
         m_eff = effective_mass(m, GRIPPER_PREFIX + "left_pad", "object")
         rows = 1 if src.pads == "strip" else 2
         for gid in self.file_geoms:
-            m.geom_solref[gid] = direct_solref(obj.stiffness_n_per_m / rows, m_eff)
+            m.geom_solref[gid] = direct_solref(obj.stiffness_n_per_m / rows, m_eff,
+                                               timestep_s=m.opt.timestep)
         if split:
             assert obj.axial_stiffness_n_per_m is not None
             for gid in self.file_twins:
-                m.geom_solref[gid] = direct_solref(obj.axial_stiffness_n_per_m, m_eff)
+                m.geom_solref[gid] = direct_solref(obj.axial_stiffness_n_per_m, m_eff,
+                                                   timestep_s=m.opt.timestep)
         self.object = obj
         self._reset_home()
 
@@ -673,7 +677,24 @@ class GraspScene:
             raise ModelError("place an object first")
         self._reset_home()
 
+    def _pad_limits(self) -> None:
+        """Each membrane's end stops are the pad's silicone against the chamber's back.
+
+        MuJoCo's default limit (a 20 ms time constant) is mass-normalised: on a 3 g pad it
+        is a ~7 N/m spring, so a membrane pushed home or snapping home would sail through
+        its stop. The stops get the pad contact's stiffness (`pad_silicone_stiffness`),
+        limited to what the timestep resolves on the pad's mass.
+        """
+        m = self.model
+        k = pad_silicone_stiffness()
+        for j in self.pad_joints:
+            jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, j)
+            m_eff = 1.0 / float(m.dof_invweight0[m.jnt_dofadr[jid]])
+            m.jnt_solref[jid] = direct_solref(k, m_eff, timestep_s=m.opt.timestep)
+            m.jnt_solimp[jid] = solimp()
+
     def _reset_home(self) -> None:
+        self._pad_limits()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self._home_qpos
         self.data.ctrl[self.arm_act] = PANDA_HOME

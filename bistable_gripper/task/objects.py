@@ -6,11 +6,13 @@ softness is the *contact stiffness* of its surface against a gripping pad [N/m],
 the scene turns into a MuJoCo direct solref (contact.py); nothing downstream looks at an
 object's name, so the stiffness adaptation comes out of the mechanics only.
 
-Contact stiffness of a silicone object: the column a pad compresses, ``k = E A_pad / t``
-with ``t`` half the object's width (each pad compresses its half), in series with the pad
-membrane. (The bench's fitted contact-length factor is not applied: it lumps how a flat
-chamber indents a thin block at its centre, not an object squeezed across its width.)
-A "rigid" object (printed plastic, glass, hard cardboard edges) is the membrane alone,
+Every contact stiffness comes from one law (`bistable_gripper.physics.indentation`, the
+same as the bench blocks'): the object under the pad's face in series with the pad's own
+silicone (`pad_contact_stiffness`). A silicone object squeezed across its width is a
+layer of half its width on its plane of symmetry (`solid_stiffness`, roller bottom); its
+top under the contact chamber is a layer of its height on the table; packaging walls
+are shells (`pinched_cylinder_stiffness`) or rings (`ring_pinch_stiffness`). A "rigid"
+object (printed plastic, glass, hard cardboard edges) meets the pad's silicone alone,
 `RIGID_STIFFNESS`.
 """
 
@@ -24,7 +26,13 @@ from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.beam import series_stiffness
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
-from bistable_gripper.sim.contact import block_stiffness
+from bistable_gripper.physics.indentation import (
+    pad_contact_stiffness,
+    pad_silicone_stiffness,
+    pinched_cylinder_stiffness,
+    ring_pinch_stiffness,
+    solid_stiffness,
+)
 
 if TYPE_CHECKING:
     from bistable_gripper.task.object_files import ObjectSource
@@ -56,11 +64,9 @@ FLEX_DOFS = ("trilinear", "quadratic")
 #: The shape of an object read from a file (its geometry is `GraspObject.source`).
 FILE_SHAPE = "file"
 
-_PAD_AREA = math.pi * params.PAD_RADIUS**2  # [m^2] contact disc of a pad.
-#: Contact stiffness of a rigid object against a pad [N/m]. chosen: the water-backed 2 mm
-#: Dragon Skin 30 membrane dents ~0.6 mm under a 3 N grip; 5000 N/m keeps the 5 g pad's
-#: contact frequency (~1000 rad/s) inside what a 1 ms step resolves.
-RIGID_STIFFNESS = 5000.0
+#: Contact stiffness of a rigid object against a pad [N/m]: the pad's own silicone
+#: (indentation.pad_silicone_stiffness: the 7.5 mm Dragon Skin 30 pad under its 6.5 mm face).
+RIGID_STIFFNESS = pad_silicone_stiffness()
 #: Friction of silicone pads on a parametric object unless given (chosen: silicone on
 #: plastic, dry, 0.8; the pad's own friction 1.0 mixes by max in MuJoCo, so the object's
 #: value is used when it is higher only).
@@ -68,11 +74,24 @@ DEFAULT_FRICTION = 0.8
 #: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
 #: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
 DEFAULT_MASS = 0.030
-#: Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (estimated).
-BISCUIT_WRAPPER_STIFFNESS = 300.0
-#: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (estimated:
-#: a soaked 0.4 mm paperboard wall dents about 4 mm under 0.5 N).
-PAPER_CUP_WALL_STIFFNESS = 120.0
+# The biscuit pack's wrapper: a film around the stack, bent like a ring of the pack's
+# half-width under a pad's face (its slack, 4.5 mm a side, carries no tension). chosen:
+# BOPP film 30 um (typical biscuit flow-wrap 20-40 um), E = 2.0 GPa (BOPP, 1.7-2.5 GPa).
+BISCUIT_FILM_MODULUS = 2.0e9  # [Pa]
+BISCUIT_FILM_THICKNESS = 30e-6  # [m]
+#: Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (derived).
+BISCUIT_WRAPPER_STIFFNESS = pad_contact_stiffness(ring_pinch_stiffness(
+    BISCUIT_FILM_MODULUS, BISCUIT_FILM_THICKNESS, 0.017, 2.0 * params.PAD_CONTACT_RADIUS))
+# The paper cup's wall: a shell closed by its bottom and its rolled rim, pinched by the
+# pads (the pinched-cylinder benchmark's coefficient; the cup's R/t = 108, L/R = 2.2).
+# estimated: cup stock 0.4 mm; dry paperboard ~4 GPa, and soaked paper keeps about 5 % of
+# its dry modulus (its hydrogen bonds give way: Zauscher et al., TAPPI J. 80, 1997), so
+# 0.2 GPa, uncertain by a factor of 2.
+PAPER_CUP_WALL = 0.4e-3  # [m]
+PAPER_CUP_WET_MODULUS = 0.2e9  # [Pa]
+#: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (derived).
+PAPER_CUP_WALL_STIFFNESS = pad_contact_stiffness(pinched_cylinder_stiffness(
+    PAPER_CUP_WET_MODULUS, PAPER_CUP_WALL, 0.043, 0.095))
 #: Height of parametric cylinders and boxes: twice their width, within these bounds [m]
 #: (chosen: like the paper's tubes and bottles, and a soft column short enough that its
 #: top can press the contact chamber home).
@@ -83,24 +102,36 @@ MAX_MASS = 2.0
 
 
 def material_stiffness(material: str, size_m: float) -> float:
-    """Contact stiffness of an object of ``material`` and width ``size_m`` on a pad [N/m]."""
+    """Contact stiffness of an object of ``material`` and width ``size_m`` on a pad [N/m].
+
+    Each pad compresses half the object, down to its plane of symmetry (a roller base).
+    """
     mat = get_material(material)
     size = check_finite("size", size_m, positive=True, unit="m")
-    k_body = block_stiffness(mat.youngs_modulus_pa, _PAD_AREA, 0.5 * size, factor=1.0)
-    return series_stiffness(k_body, RIGID_STIFFNESS)
+    return pad_contact_stiffness(solid_stiffness(mat.youngs_modulus_pa, 0.5 * size,
+                                                 bottom="roller"))
 
 
 def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
                     depth_m: float | None = None) -> float:
-    """Stiffness of an object's column along its height, E A / h, with the membrane [N/m]."""
+    """Stiffness of an object's top under the contact chamber, on the table [N/m].
+
+    The same law as across the width: a layer of the object's height bonded to the table
+    under the pad's face, or, for an object narrower than the face, its whole column
+    (E A / h), in series with the pad's silicone.
+    """
     mat = get_material(material)
-    if shape == "sphere":
-        area = math.pi * size_m**2 / 4.0
-    elif shape == "cylinder":
+    if shape in ("sphere", "cylinder"):
         area = math.pi * size_m**2 / 4.0
     else:
         area = size_m * (size_m if depth_m is None else depth_m)
-    return series_stiffness(mat.youngs_modulus_pa * area / height_m, RIGID_STIFFNESS)
+    half = 0.5 * min(size_m, size_m if depth_m is None else depth_m)
+    a = params.PAD_CONTACT_RADIUS
+    if half >= a and a / height_m <= 3.0:
+        k = solid_stiffness(mat.youngs_modulus_pa, height_m, bottom="bonded")
+    else:
+        k = mat.youngs_modulus_pa * area / height_m
+    return pad_contact_stiffness(k)
 
 
 @dataclass(frozen=True)
@@ -359,10 +390,10 @@ def _paper_objects() -> dict[str, GraspObject]:
             stiffness_n_per_m=BISCUIT_WRAPPER_STIFFNESS, core_size_m=0.025,
             core_stiffness_n_per_m=RIGID_STIFFNESS,
             description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
-                        "around a firm stack of biscuits (25 mm): the wrapper's 4.5 mm of slack "
-                        "per side gives like a 300 N/m spring (about 1.3 N over 4.5 mm, "
-                        "estimated), then the pad meets the rigid stack; 40 g; film on "
-                        "silicone ~0.9."),
+                        "around a firm stack of biscuits (25 mm): the 30 um BOPP wrapper's "
+                        "4.5 mm of slack per side bends like a film ring (next to no "
+                        "stiffness, BISCUIT_WRAPPER_STIFFNESS), then the pad meets the "
+                        "stack (rigid against silicone); 40 g; film on silicone ~0.9."),
         GraspObject(
             "black-box", "box", 0.088, 0.090, 0.060, 0.040, friction=0.6,
             description="empty black cardboard box, 88 x 60 x 90 mm, ~40 g; its folded "
@@ -372,12 +403,12 @@ def _paper_objects() -> dict[str, GraspObject]:
             stiffness_n_per_m=PAPER_CUP_WALL_STIFFNESS, core_size_m=0.070,
             core_stiffness_n_per_m=RIGID_STIFFNESS, core_height_m=0.095,
             description="water-soaked paper cup, 86 mm diameter, 95 mm tall, ~20 g wet. Its "
-                        "soaked thin wall dents under a pad like a 120 N/m spring (about "
-                        "4 mm under 0.5 N, estimated), softer than any silicone block; once "
-                        "dented 8 mm per side (core 70 mm) the opposite wall carries the "
-                        "load. Its rim is stiff along the cup's axis (the core's full "
-                        "height), which is what presses the contact chamber; wet paper on "
-                        "silicone ~1.0."),
+                        "soaked 0.4 mm wall (0.2 GPa wet, estimated) is a shell held round "
+                        "by its bottom and rim, pinched by the pads "
+                        "(PAPER_CUP_WALL_STIFFNESS, the pinched-cylinder formula); a pad "
+                        "dents it at most 3 mm, far from its 70 mm core, which stands for "
+                        "the rim's stiffness along the cup's axis (what presses the contact "
+                        "chamber); wet paper on silicone ~1.0."),
         GraspObject(
             "fish-oil-bottle", "cylinder", 0.086, 0.120, 0.086, 0.060, friction=0.6,
             description="fish-oil capsule bottle (HDPE), 86 mm diameter, 120 mm tall, "

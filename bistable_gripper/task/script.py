@@ -418,8 +418,14 @@ def after_step(P: Any) -> int:
             ts.triggered = 1
             _stop(ts, p, t, SETTLE, qpos)
         elif ts.push_force >= p.force_limit:
-            _stop(ts, p, t, DONE, qpos)
-            ts.outcome = OUT_TOO_LARGE if ts.fixture_touch else OUT_NOT_TRIGGERED
+            if ts.fixture_touch or p.protocol == PROTO_MEMBRANE or not sensed:
+                _stop(ts, p, t, DONE, qpos)
+                ts.outcome = OUT_TOO_LARGE if ts.fixture_touch else OUT_NOT_TRIGGERED
+            else:
+                # The arm's force limit ends the program's push early (the contact chamber
+                # is home): the snap was triggered if the sensor saw it start.
+                ts.triggered = 1
+                _stop(ts, p, t, SETTLE, qpos)
         elif p.protocol == PROTO_PRESSURE and sensed and not ts.stroke:
             ts.stroke = 1
             event = EV_STROKE  # Python plans the stroke from here; descent_end follows it

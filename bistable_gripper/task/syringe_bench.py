@@ -25,7 +25,12 @@ from bistable_gripper.physics.circuit import CircuitConfig
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
 from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
 from bistable_gripper.sim import callback
-from bistable_gripper.sim.contact import block_stiffness, direct_solref, effective_mass, solimp
+from bistable_gripper.physics.indentation import (
+    pad_contact_stiffness,
+    pad_silicone_stiffness,
+    solid_stiffness,
+)
+from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 
 __all__ = ["BenchConfig", "BenchResult", "build_bench", "run_bench"]
 
@@ -56,7 +61,6 @@ class BenchConfig:
     tilt_deg: float = params.DESIGN_TILT_DEG
     timestep_s: float = params.BENCH_TIMESTEP
     air_fraction: float = 0.0
-    contact_length_factor: float = params.CONTACT_LENGTH_FACTOR
     beam_thickness_m: float = params.BEAM_THICKNESS
     law: str = "template"
 
@@ -77,7 +81,6 @@ class BenchConfig:
                               "20000 mm^3 (the chamber's range)")
         check_finite("timestep", self.timestep_s, positive=True, unit="s")
         check_finite("air_fraction", self.air_fraction, nonnegative=True)
-        check_finite("contact_length_factor", self.contact_length_factor, positive=True)
         check_finite("beam_thickness", self.beam_thickness_m, positive=True, unit="m")
 
 
@@ -93,9 +96,15 @@ class BenchResult(NamedTuple):
     phase_end_volume_m3: tuple[float | None, float | None]  # Ends of phases I and II [m^3].
     pressure_at_reading_pa: float  # Pressure at 3500 mm^3 injected [Pa].
     volume_error_rel: float  # Max |liquid - (initial + injected)| / initial [-].
-    block_stiffness_n_per_m: float | None
+    block_stiffness_n_per_m: float | None  # The pad's contact on the block (block + pad).
     beam_stiffness_n_per_m: float
     law: TemplateChamberLaw | TabulatedChamberLaw
+    # At 3500 mm^3 injected: the fixture beam's deflection, the block's own indentation
+    # (force / block stiffness) and the pad silicone's [m] (None without a block).
+    beam_deflection_at_reading_m: float = 0.0
+    block_indentation_at_reading_m: float | None = None
+    pad_indentation_at_reading_m: float | None = None
+    block_alone_stiffness_n_per_m: float | None = None  # The block under the pad's face.
 
 
 class _Bench(NamedTuple):
@@ -104,6 +113,7 @@ class _Bench(NamedTuple):
     law: TemplateChamberLaw | TabulatedChamberLaw
     block_k: float | None
     beam_k: float
+    block_alone: float | None
 
 
 def build_bench(config: BenchConfig) -> _Bench:
@@ -119,11 +129,13 @@ def build_bench(config: BenchConfig) -> _Bench:
     spec.joint("membrane_pad_joint").damping[0] = params.PAD_DAMPING
     spec.joint("chamber_base_joint").damping[0] = params.BEAM_DAMPING
     block_k: float | None = None
+    block_alone: float | None = None
     if config.block is not None:
         mat = get_material(config.block)
         sx, sy, sz = params.BENCH_BLOCK_SIZE
-        area = math.pi * params.PAD_RADIUS**2
-        block_k = block_stiffness(mat.youngs_modulus_pa, area, sz, config.contact_length_factor)
+        # The block on the bench table under the pad's face (one law: indentation.py).
+        block_alone = solid_stiffness(mat.youngs_modulus_pa, sz, bottom="bonded")
+        block_k = pad_contact_stiffness(block_alone)
         pad = spec.geom("membrane_pad")
         pad_face = pad.pos[0] + pad.size[0]
         body = spec.worldbody.add_body(name="block", pos=[pad_face + config.gap_m + sz / 2, 0, 0])
@@ -137,9 +149,9 @@ def build_bench(config: BenchConfig) -> _Bench:
         assert block_k is not None
         m_eff = effective_mass(model, "membrane_pad")
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "block")
-        model.geom_solref[gid] = direct_solref(block_k, m_eff)
+        model.geom_solref[gid] = direct_solref(block_k, m_eff, timestep_s=config.timestep_s)
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-    return _Bench(model, data, law, block_k, beam_k)
+    return _Bench(model, data, law, block_k, beam_k, block_alone)
 
 
 def run_bench(config: BenchConfig) -> BenchResult:
@@ -194,8 +206,15 @@ def run_bench(config: BenchConfig) -> BenchResult:
     force, deflection = force[:n], deflection[:n]
     phases = _phases(injected, pressure, x, force, law, config.block is not None)
     p_read = float(np.interp(READING_VOLUME, injected, pressure))
+    f_read = float(np.interp(READING_VOLUME, injected, force))
+    beam_read = float(np.interp(READING_VOLUME, injected, deflection))
+    block_read = pad_read = None
+    if bench.block_alone is not None:
+        block_read = f_read / bench.block_alone
+        pad_read = f_read / pad_silicone_stiffness()
     return BenchResult(config, injected, pressure, x, deflection, force, phases, p_read,
-                       float(hyd["max_volume_error"]), bench.block_k, bench.beam_k, law)
+                       float(hyd["max_volume_error"]), bench.block_k, bench.beam_k, law,
+                       beam_read, block_read, pad_read, bench.block_alone)
 
 
 def _phases(injected: np.ndarray, pressure: np.ndarray, x: np.ndarray, force: np.ndarray,

@@ -73,8 +73,21 @@ from bistable_gripper.task import script as S
 from bistable_gripper.task.motion import ArmIK, JointTrajectory
 from bistable_gripper.task.objects import GraspObject, get_object
 
-__all__ = ["ENGINES", "OUTCOMES", "PROTOCOLS", "response_time", "GraspTrial", "TrialConfig", "TrialResult", "TrialSeries",
-           "TrialSnapshot", "TrialState", "clear_caches", "run_trial", "warm_caches"]
+__all__ = [
+    "ENGINES",
+    "OUTCOMES",
+    "PROTOCOLS",
+    "GraspTrial",
+    "TrialConfig",
+    "TrialResult",
+    "TrialSeries",
+    "TrialSnapshot",
+    "TrialState",
+    "clear_caches",
+    "response_time",
+    "run_trial",
+    "warm_caches",
+]
 
 OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
 #: ``TrialConfig.engine`` choices. One implementation runs every trial now (the compiled
@@ -119,11 +132,13 @@ TRACKING_LAG = 0.3
 #: Kinetic energy of the whole scene above which a trial has diverged [J] (chosen: the
 #: arm moving at its trial speeds carries ~0.02 J; 1 J is a 100 g object at 4.5 m/s).
 KINETIC_ENERGY_LIMIT = 1.0
-#: Fastest a membrane pad may move [m/s]. A snap releases at most ~1 mJ per chamber (the
-#: 45° P-V loop's enclosed area is 0.81 mJ) and trials measure at most 0.38 m/s; 1 m/s
-#: on the 5 g pad is 2.5 mJ, energy no snap can supply: a contact or the hydraulics made
-#: it up (an over-stiff contact rings the pads with no NaN and no MuJoCo warning).
-PAD_SPEED_LIMIT = 1.0
+#: Fastest a membrane pad may move [m/s]. A chamber's snap releases at most the energy
+#: between its law's peak and valley: 0.8 mJ for a gripping chamber, ~2.5 mJ for the
+#: larger contact chamber snapping home on its own (1.5 x the pressure over 1.75 x the
+#: area, 1.2 x the travel); twice that, 5 mJ, on the lightest pad (2.9 g) is 1.9 m/s,
+#: energy no snap can supply: a contact or the hydraulics made it up (an over-stiff
+#: contact rings the pads with no NaN and no MuJoCo warning). Trials measure <= 1.5 m/s.
+PAD_SPEED_LIMIT = math.sqrt(2.0 * 5.0e-3 / min(params.PAD_MASS, params.CONTACT_PAD_MASS))
 #: Deepest contact penetration a trial accepts [m] (chosen: a soft object's legitimate
 #: dent under the contact pad stays below 15 mm in the suite).
 PENETRATION_LIMIT = 0.030
