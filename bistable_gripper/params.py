@@ -173,5 +173,8 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # --- Grasp trials (arm-mounted module) ------------------------------------------------------
 # Trapped air per chamber cavity in the arm-mounted module [-]. The paper (§III-D) reports
 # lower pressures than on the bench because air could not be fully purged. fitted:
-# scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects.
-TRIAL_AIR_FRACTION = 0.088
+# scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects; the fit
+# sits on its bound: with the bench-fitted beam and every contact derived, even a purged
+# circuit holds the stiff objects at 4.3 kPa on average (the pushed-home contact chamber's
+# volume sets it), so the figure is missed and no air is left to fit.
+TRIAL_AIR_FRACTION = 0.0

@@ -9,6 +9,9 @@ Fitted (one parameter, one figure):
 Predicted (not fitted, printed for the README): each stiff object's hold pressure, the
 biscuit pack's (~4 kPa) and the paper cup's (very low), and the snap durations.
 
+If no air fraction in [0, 0.4] reaches the target, the fit sits on its bound (0) and the
+script says so: the shortfall is then the model's prediction, not a fit.
+
 Usage: python scripts/calibrate_grasp.py [--target-kpa 6.0] [--tol-kpa 0.02]
 """
 
@@ -55,10 +58,16 @@ def main() -> int:
         f_hi = mean_stiff(run_all(pool, hi, STIFF)) - args.target_kpa
         print(f"air 0.000: mean stiff hold {f_lo + args.target_kpa:.3f} kPa")
         print(f"air {hi:.3f}: mean stiff hold {f_hi + args.target_kpa:.3f} kPa")
-        if f_lo * f_hi > 0:
-            raise SystemExit("the target is not bracketed by air fractions 0 and 0.4")
         mid = lo
-        for _ in range(30):
+        if f_lo < 0 and f_hi < 0:
+            # Even a fully purged circuit holds less than the target: the fit sits on its
+            # bound (no air), and the shortfall is the model's answer to the figure.
+            print(f"\nthe target {args.target_kpa} kPa lies above every air fraction's hold "
+                  f"(at most {f_lo + args.target_kpa:.3f} kPa, with no air): the fit is at "
+                  "its bound, air 0")
+        elif f_lo * f_hi > 0:
+            raise SystemExit("the target is not bracketed by air fractions 0 and 0.4")
+        for _ in range(30 if f_lo * f_hi < 0 else 0):
             mid = 0.5 * (lo + hi)
             f = mean_stiff(run_all(pool, mid, STIFF)) - args.target_kpa
             print(f"air {mid:.4f}: mean stiff hold {f + args.target_kpa:.3f} kPa")
