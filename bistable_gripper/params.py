@@ -153,3 +153,135 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # lower pressures than on the bench because air could not be fully purged. fitted:
 # scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects.
 TRIAL_AIR_FRACTION = 0.088
+
+# --- Overrides (sensitivity studies) ------------------------------------------------------
+# Not a constant: a hook. If the environment variable below is set when this module is
+# imported, it holds ``NAME=VALUE[,NAME=VALUE...]`` (a float constant set to VALUE) or
+# ``NAME*=FACTOR`` (a float constant, or every element of a tuple of floats, times FACTOR),
+# so a fresh process sees the perturbed model everywhere (`scripts/sensitivity.py`).
+# Module-level ``from bistable_gripper.params import X`` elsewhere still sees the overridden
+# value, because the overrides are applied before any other module reads this one.
+import difflib  # noqa: E402 (this block is appended to keep merges of the file simple)
+import os  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+
+PARAMS_ENV = "BISTABLE_GRIPPER_PARAMS"
+
+# The constants above that are computed from others, with their formulas repeated here in
+# dependency order, so that an override of an input carries through to them
+# (`_recompute_derived`). Keep these in step with the assignments above; a test checks that,
+# without overrides, each formula gives the value the module defines. (PAD_RADIUS is a
+# literal, not computed from GRIPPING_SWEPT_AREA, so it is an independent constant.)
+_DERIVED: tuple[tuple[str, Callable[[], float]], ...] = (
+    ("CONTACT_TRAVEL", lambda: CONTACT_c),
+    ("CONTACT_SWEPT_AREA", lambda: (2.0 * GRIPPING_SWEPT_AREA * GRIPPING_TRAVEL
+                                    * (1.0 + CONTACT_VOLUME_MARGIN) / CONTACT_TRAVEL)),
+    ("GRIPPING_CAVITY_VOLUME", lambda: math.pi * GRIPPING_R**2 * 10.0e-3),
+    ("CONTACT_CAVITY_VOLUME", lambda: CONTACT_a * CONTACT_b * CONTACT_c),
+)
+#: Names of the derived constants (`_DERIVED`), in evaluation order.
+DERIVED_CONSTANTS: tuple[str, ...] = tuple(name for name, _ in _DERIVED)
+
+
+def derived_values() -> dict[str, float]:
+    """Each derived constant as its formula gives it from the current inputs (no side effect).
+
+    Evaluated in order on a scratch copy, so a derived input of a later formula (e.g.
+    CONTACT_TRAVEL in CONTACT_SWEPT_AREA) is the freshly derived value.
+    """
+    g = globals()
+    saved = {name: g[name] for name in DERIVED_CONSTANTS}
+    try:
+        out: dict[str, float] = {}
+        for name, formula in _DERIVED:
+            g[name] = out[name] = float(formula())
+        return out
+    finally:
+        g.update(saved)
+
+
+def _recompute_derived(keep: frozenset[str] = frozenset()) -> None:
+    """Re-evaluates the derived constants from their (possibly overridden) inputs.
+
+    Args:
+        keep: Derived constants that were themselves overridden: they keep that value
+            (and later formulas use it).
+    """
+    g = globals()
+    for name, formula in _DERIVED:
+        if name not in keep:
+            g[name] = float(formula())
+
+
+def overridable_names() -> tuple[str, ...]:
+    """The constants an override may name: module floats and flat tuples of floats."""
+    def ok(v: object) -> bool:
+        return (isinstance(v, float) or (isinstance(v, tuple) and bool(v)
+                                         and all(isinstance(e, float) for e in v)))
+    return tuple(n for n, v in globals().items() if n[:1].isupper() and ok(v))
+
+
+def parse_overrides(text: str) -> list[tuple[str, str, float]]:
+    """Parses an override string into (name, op, number), op ``=`` or ``*=``.
+
+    Raises:
+        ConfigError: If an item is malformed, names no overridable constant, or its number
+            is not finite (or ``=`` is given for a tuple). The message names `PARAMS_ENV`.
+    """
+    from bistable_gripper.exceptions import ConfigError  # lazily: no package import at the top
+
+    valid = overridable_names()
+    out: list[tuple[str, str, float]] = []
+    for item in (s.strip() for s in text.split(",")):
+        if not item:
+            continue
+        op = "*=" if "*=" in item else "="
+        name, sep, value = (s.strip() for s in item.partition(op))
+        if not sep or not name:
+            raise ConfigError(f"{PARAMS_ENV}: {item!r} is not NAME=VALUE or NAME*=FACTOR")
+        if name not in valid:
+            close = difflib.get_close_matches(name, valid, n=5, cutoff=0.5)
+            names = close + sorted(n for n in valid if n not in close)
+            raise ConfigError(f"{PARAMS_ENV}: unknown constant {name!r} in {item!r}; valid "
+                              f"names (closest first): {', '.join(names)}")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not math.isfinite(number):
+            raise ConfigError(f"{PARAMS_ENV}: {item!r}: {value!r} is not a finite number")
+        if op == "=" and isinstance(globals()[name], tuple):
+            raise ConfigError(f"{PARAMS_ENV}: {item!r}: {name} is a tuple; scale it with "
+                              f"{name}*=FACTOR")
+        out.append((name, op, number))
+    return out
+
+
+def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
+    """Applies an override string to this module, then re-derives the derived constants.
+
+    Returns:
+        The overridden constants' new values by name.
+
+    Raises:
+        ConfigError: See `parse_overrides`.
+    """
+    g = globals()
+    items = parse_overrides(text)  # all checked before any is applied
+    for name, op, number in items:
+        old = g[name]
+        if op == "=":
+            g[name] = number
+        elif isinstance(old, tuple):
+            g[name] = tuple(e * number for e in old)
+        else:
+            g[name] = old * number
+    done = {name for name, _, _ in items}
+    _recompute_derived(keep=frozenset(done))
+    return {name: g[name] for name in sorted(done)}
+
+
+#: The overrides applied at import (empty without `PARAMS_ENV`).
+OVERRIDES: dict[str, float | tuple[float, ...]] = {}
+if _env_overrides := os.environ.get(PARAMS_ENV, "").strip():
+    OVERRIDES = apply_overrides(_env_overrides)
