@@ -190,10 +190,14 @@ def find_edge(grasped: Callable[[float], tuple[bool, str]], inside_m: float,
     step = BRACKET_M if outside_m > inside_m else -BRACKET_M
     trials = 0
 
+    seen: set[str] = set()
+
     def run(size: float) -> tuple[bool, str]:
         nonlocal trials
         trials += 1
-        return grasped(size)
+        ok, outcome = grasped(size)
+        seen.add(outcome)
+        return ok, outcome
 
     ok_in, _ = run(inside_m)
     for _ in range(MAX_WIDEN):
@@ -210,7 +214,8 @@ def find_edge(grasped: Callable[[float], tuple[bool, str]], inside_m: float,
     if not ok_in or ok_out:
         return {"edge_mm": None, "trials": trials,
                 "note": "no grasped/not-grasped bracket within "
-                        f"{MAX_WIDEN * BRACKET_M * 1e3:g} mm of the nominal edge"}
+                        f"{MAX_WIDEN * BRACKET_M * 1e3:g} mm of the nominal edge (outcomes: "
+                        f"{', '.join(sorted(seen))})"}
     while abs(outside_m - inside_m) > tol_m * (1 + 1e-9):
         mid = 0.5 * (inside_m + outside_m)
         ok, outcome = run(mid)
@@ -301,6 +306,19 @@ def run_worker(name: str, factor: float, *, objects: Sequence[str],
            "--objects", ",".join(objects) or "-", "--bench-blocks", ",".join(bench_blocks) or "-",
            "--edge-gaps-mm", ",".join(f"{g * 1e3:g}" for g in edge_gaps_m) or "-",
            "--edge-tol-mm", repr(edge_tol_mm)]
+    res = _run_worker_once(cmd, name, factor, timeout_s)
+    if "ModelError" in json.dumps(res):
+        # Not a physics outcome: the process could not run the model at all (seen once in
+        # 50 processes: a bad struct-offset discovery, `bistable_gripper.sim.native`, that
+        # fails every trial of that process). One fresh process more, and it is recorded.
+        first = json.dumps(res)[:300]
+        res = _run_worker_once(cmd, name, factor, timeout_s)
+        res["retried_after"] = first
+    return res
+
+
+def _run_worker_once(cmd: list[str], name: str, factor: float,
+                     timeout_s: float) -> dict[str, Any]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
     env.pop(ENV, None)
@@ -499,11 +517,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         from bistable_gripper.task.objects import PAPER_OBJECTS
 
         names, default, notes = candidates(params)
-        chosen = pick_params(args.params, names,
-                             list(QUICK_PARAMS) if args.quick and args.params is None
-                             else default)
+        quick = [n for n in QUICK_PARAMS if n in names] or default[:2]
+        chosen = pick_params(args.params, names, quick if args.quick else default)
         objects = (csv(args.objects) if args.objects is not None
-                   else list(QUICK_OBJECTS) if args.quick else list(PAPER_OBJECTS))
+                   else [o for o in QUICK_OBJECTS if o in PAPER_OBJECTS] or list(PAPER_OBJECTS)[:2]
+                   if args.quick else list(PAPER_OBJECTS))
         for o in objects:
             if o not in PAPER_OBJECTS:
                 raise UsageError(f"unknown paper object {o!r}; valid: {', '.join(PAPER_OBJECTS)}")
@@ -541,9 +559,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                 for n, f in jobs}
         for done, fut in enumerate(as_completed(futs), 1):
             n, f = futs[fut]
-            res = fut.result()
+            try:
+                res = fut.result()
+            except Exception as e:  # a failure to run it at all: a row, not a crash
+                res = {"name": n, "factor": f, "error": f"{type(e).__name__}: {e}"}
             results[(n, f)] = res
             status = f"error: {res['error']}" if "error" in res else "ok"
+            if "retried_after" in res:
+                status += " (retried once after a ModelError)"
             print(f"[{done:3d}/{len(jobs)}] {n} x{f:g}: {status} "
                   f"({res.get('wall_s', 0):.1f} s; {time.perf_counter() - t0:.0f} s elapsed)",
                   file=sys.stderr, flush=True)
