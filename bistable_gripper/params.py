@@ -152,6 +152,19 @@ BEAM_DAMPING = 1.0  # [N s/m] chosen: structural damping of the printed beam.
 # The contact disc is the pad's face: the paper's cap r = 13 mm read as a diameter.
 PAD_CONTACT_RADIUS = 0.5 * GRIPPING_r  # [m] paper §II-A (r), 6.5 mm
 PAD_SILICONE_MODULUS = 86.0 * 6894.757  # [Pa] datasheet: Dragon Skin 30, 100 % modulus 86 psi
+# Packaging walls (task/objects.py derives their stiffness from these).
+# The biscuit pack's wrapper: a film around the stack, bent like a ring of the pack's
+# half-width under a pad's face (its slack, 4.5 mm a side, carries no tension). chosen:
+# BOPP film 30 um (typical biscuit flow-wrap 20-40 um), E = 2.0 GPa (BOPP, 1.7-2.5 GPa).
+BISCUIT_FILM_MODULUS = 2.0e9  # [Pa] chosen (see above).
+BISCUIT_FILM_THICKNESS = 30e-6  # [m] chosen (see above).
+# The paper cup's wall: a shell closed by its bottom and its rolled rim, pinched by the
+# pads (the pinched-cylinder benchmark's coefficient; the cup's R/t = 108, L/R = 2.2).
+# Cup stock 0.4 mm; dry paperboard ~4 GPa, and soaked paper keeps about 5 % of its dry
+# modulus (its hydrogen bonds give way: Zauscher et al., TAPPI J. 80, 1997), so 0.2 GPa,
+# uncertain by a factor of 2.
+PAPER_CUP_WALL = 0.4e-3  # [m] chosen: paper cup stock (see above).
+PAPER_CUP_WET_MODULUS = 0.2e9  # [Pa] chosen: estimated (see above).
 BENCH_BLOCK_SIZE = (40.0e-3, 40.0e-3, 20.0e-3)  # [m] chosen: "blocks of identical size".
 BENCH_GAP = 2.0e-3  # [m] paper §III-B: chamber–block gap 2 mm.
 BENCH_FLOW = 129.385e-9  # [m^3/s] paper §III-B: 0.2 mm/s piston, 28.7 mm syringe.
@@ -178,3 +191,110 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # circuit holds the stiff objects at 4.3 kPa on average (the pushed-home contact chamber's
 # volume sets it), so the figure is missed and no air is left to fit.
 TRIAL_AIR_FRACTION = 0.0
+
+# --- Overrides (sensitivity studies) ------------------------------------------------------
+# Not a constant: a hook. If the environment variable below is set when this module is
+# imported, it holds ``NAME=VALUE[,NAME=VALUE...]`` (a float constant set to VALUE) or
+# ``NAME*=FACTOR`` (a float constant, or every element of a tuple of floats, times FACTOR),
+# so a fresh process sees the perturbed model everywhere (`scripts/sensitivity.py`).
+# Module-level ``from bistable_gripper.params import X`` elsewhere still sees the overridden
+# value, because the overrides are applied before any other module reads this one.
+import difflib  # noqa: E402 (this block is appended to keep merges of the file simple)
+import os  # noqa: E402
+
+PARAMS_ENV = "BISTABLE_GRIPPER_PARAMS"
+
+def overridable_names() -> tuple[str, ...]:
+    """The constants an override may name: module floats and flat tuples of floats."""
+    def ok(v: object) -> bool:
+        return (isinstance(v, float) or (isinstance(v, tuple) and bool(v)
+                                         and all(isinstance(e, float) for e in v)))
+    return tuple(n for n, v in globals().items() if n[:1].isupper() and ok(v))
+
+
+def parse_overrides(text: str) -> list[tuple[str, str, float]]:
+    """Parses an override string into (name, op, number), op ``=`` or ``*=``.
+
+    Raises:
+        ConfigError: If an item is malformed, names no overridable constant, or its number
+            is not finite (or ``=`` is given for a tuple). The message names `PARAMS_ENV`.
+    """
+    from bistable_gripper.exceptions import ConfigError  # lazily: no package import at the top
+
+    valid = overridable_names()
+    out: list[tuple[str, str, float]] = []
+    for item in (s.strip() for s in text.split(",")):
+        if not item:
+            continue
+        op = "*=" if "*=" in item else "="
+        name, sep, value = (s.strip() for s in item.partition(op))
+        if not sep or not name:
+            raise ConfigError(f"{PARAMS_ENV}: {item!r} is not NAME=VALUE or NAME*=FACTOR")
+        if name not in valid:
+            close = difflib.get_close_matches(name, valid, n=5, cutoff=0.5)
+            names = close + sorted(n for n in valid if n not in close)
+            raise ConfigError(f"{PARAMS_ENV}: unknown constant {name!r} in {item!r}; valid "
+                              f"names (closest first): {', '.join(names)}")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not math.isfinite(number):
+            raise ConfigError(f"{PARAMS_ENV}: {item!r}: {value!r} is not a finite number")
+        if op == "=" and isinstance(globals()[name], tuple):
+            raise ConfigError(f"{PARAMS_ENV}: {item!r}: {name} is a tuple; scale it with "
+                              f"{name}*=FACTOR")
+        out.append((name, op, number))
+    return out
+
+
+def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
+    """Applies an override string to this module; every constant computed from an
+    overridden one follows.
+
+    The module's own source (up to this hook) runs again with each overridden assignment
+    followed by its override, so the derived constants are recomputed by the very lines
+    that define them (no second copy of any formula).
+
+    Returns:
+        The overridden constants' new values by name.
+
+    Raises:
+        ConfigError: See `parse_overrides`.
+    """
+    import ast
+    from pathlib import Path
+
+    g = globals()
+    items = {name: (op, number) for name, op, number in parse_overrides(text)}
+
+    def override(name: str, old: float | tuple[float, ...]) -> float | tuple[float, ...]:
+        op, number = items[name]
+        if op == "=":
+            return number
+        if isinstance(old, tuple):
+            return tuple(e * number for e in old)
+        return old * number
+
+    tree = ast.parse(Path(__file__).read_text(encoding="utf-8"))
+    body: list[ast.stmt] = []
+    for node in tree.body:
+        targets = (node.targets if isinstance(node, ast.Assign) else
+                   [node.target] if isinstance(node, ast.AnnAssign) else [])
+        names = [t.id for t in targets if isinstance(t, ast.Name)]
+        if "PARAMS_ENV" in names:
+            break  # the hook itself starts here
+        body.append(node)
+        body += [ast.parse(f"{n} = _override({n!r}, {n})").body[0] for n in names if n in items]
+    g["_override"] = override
+    try:
+        exec(compile(ast.Module(body=body, type_ignores=[]), __file__, "exec"), g)
+    finally:
+        del g["_override"]
+    return {name: g[name] for name in sorted(items)}
+
+
+#: The overrides applied at import (empty without `PARAMS_ENV`).
+OVERRIDES: dict[str, float | tuple[float, ...]] = {}
+if _env_overrides := os.environ.get(PARAMS_ENV, "").strip():
+    OVERRIDES = apply_overrides(_env_overrides)

@@ -89,14 +89,13 @@ from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_fin
 
 __all__ = [
     "BONDED_CORRECTION",
-    "pad_contact_stiffness",
-    "pinched_cylinder_stiffness",
-    "pad_silicone_stiffness",
-    "solid_stiffness",
     "BOTTOMS",
     "HALF_SPACE_DEPTH_FACTOR",
     "ROLLER_CORRECTION",
     "layer_thickness_for_width",
+    "pad_contact_stiffness",
+    "pad_silicone_stiffness",
+    "pinched_cylinder_stiffness",
     "punch_correction",
     "punch_stiffness",
     "punch_stiffness_fe",
@@ -104,6 +103,7 @@ __all__ = [
     "ring_pinch_stiffness",
     "ring_pinch_stiffness_numeric",
     "shull_correction",
+    "solid_stiffness",
 ]
 
 BOTTOMS = ("bonded", "roller")

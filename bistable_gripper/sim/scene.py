@@ -31,8 +31,8 @@ import numpy as np
 from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
 from bistable_gripper.physics.beam import default_fixture_beam
-from bistable_gripper.sim import callback
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
+from bistable_gripper.sim import callback
 from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 from bistable_gripper.task.objects import SHAPES, GraspObject
 

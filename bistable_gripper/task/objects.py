@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING
 from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.beam import series_stiffness
-from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
 from bistable_gripper.physics.indentation import (
     pad_contact_stiffness,
     pad_silicone_stiffness,
@@ -33,6 +32,7 @@ from bistable_gripper.physics.indentation import (
     ring_pinch_stiffness,
     solid_stiffness,
 )
+from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
 
 if TYPE_CHECKING:
     from bistable_gripper.task.object_files import ObjectSource
@@ -74,24 +74,13 @@ DEFAULT_FRICTION = 0.8
 #: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
 #: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
 DEFAULT_MASS = 0.030
-# The biscuit pack's wrapper: a film around the stack, bent like a ring of the pack's
-# half-width under a pad's face (its slack, 4.5 mm a side, carries no tension). chosen:
-# BOPP film 30 um (typical biscuit flow-wrap 20-40 um), E = 2.0 GPa (BOPP, 1.7-2.5 GPa).
-BISCUIT_FILM_MODULUS = 2.0e9  # [Pa]
-BISCUIT_FILM_THICKNESS = 30e-6  # [m]
 #: Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (derived).
 BISCUIT_WRAPPER_STIFFNESS = pad_contact_stiffness(ring_pinch_stiffness(
-    BISCUIT_FILM_MODULUS, BISCUIT_FILM_THICKNESS, 0.017, 2.0 * params.PAD_CONTACT_RADIUS))
-# The paper cup's wall: a shell closed by its bottom and its rolled rim, pinched by the
-# pads (the pinched-cylinder benchmark's coefficient; the cup's R/t = 108, L/R = 2.2).
-# estimated: cup stock 0.4 mm; dry paperboard ~4 GPa, and soaked paper keeps about 5 % of
-# its dry modulus (its hydrogen bonds give way: Zauscher et al., TAPPI J. 80, 1997), so
-# 0.2 GPa, uncertain by a factor of 2.
-PAPER_CUP_WALL = 0.4e-3  # [m]
-PAPER_CUP_WET_MODULUS = 0.2e9  # [Pa]
+    params.BISCUIT_FILM_MODULUS, params.BISCUIT_FILM_THICKNESS, 0.017,
+    2.0 * params.PAD_CONTACT_RADIUS))
 #: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (derived).
 PAPER_CUP_WALL_STIFFNESS = pad_contact_stiffness(pinched_cylinder_stiffness(
-    PAPER_CUP_WET_MODULUS, PAPER_CUP_WALL, 0.043, 0.095))
+    params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL, 0.043, 0.095))
 #: Height of parametric cylinders and boxes: twice their width, within these bounds [m]
 #: (chosen: like the paper's tubes and bottles, and a soft column short enough that its
 #: top can press the contact chamber home).

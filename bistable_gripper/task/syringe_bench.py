@@ -22,14 +22,14 @@ from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNam
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.chamber import TabulatedChamberLaw, TemplateChamberLaw
 from bistable_gripper.physics.circuit import CircuitConfig
-from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
-from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
-from bistable_gripper.sim import callback
 from bistable_gripper.physics.indentation import (
     pad_contact_stiffness,
     pad_silicone_stiffness,
     solid_stiffness,
 )
+from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
+from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
+from bistable_gripper.sim import callback
 from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 
 __all__ = ["BenchConfig", "BenchResult", "build_bench", "run_bench"]
