@@ -1,6 +1,6 @@
 """Measures the stable limit of a soft contact against timestep x stiffness x integrator.
 
-The model is the trials' limiting case: a gripping pad (5 g, params.PAD_MASS) on its
+The model is the trials' limiting case: a gripping pad (params.PAD_MASS, 3.1 g) on its
 slide with its damping, pressed by 0.5 N into a wall whose contact is the direct solref
 of a stiffness k (contact.direct_solref, constant impedance d = 0.95, critically damped).
 A run is *stable* when it stays finite and settles: the pad's speed over the last 20 %

@@ -228,10 +228,14 @@ def test_a_paused_trial_restored_continues_bitwise() -> None:
     saved = np.empty(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, saved, spec)
     rows_saved = int(trial.record[0]["nrows"])
+    # The series lives outside mjData (the row buffer and its full chunks): kept aside too.
+    buffer, chunks = trial._rows.copy(), list(trial._chunks)
     traj = trial.trajectory
     first = trial.run()
     mujoco.mj_setState(m, d, saved, spec)
     assert int(trial.record[0]["nrows"]) == rows_saved
+    trial._rows[:] = buffer
+    trial._chunks = chunks
     trial._load_trajectory(traj)
     trial._done = False
     assert trial.phase is not Phase.DONE

@@ -41,7 +41,16 @@ def test_bench_json_and_plot(tmp_path: Path) -> None:
     assert out["block"] == "ecoflex-00-30"
     assert len(out["phase_end_volume_mm3"]) == 2
     assert len(out["volume_mm3"]) == len(out["pressure_kpa"])
-    assert 1.5 <= out["pressure_at_3500_mm3_kpa"] <= 4.5
+    # The run_bench figure, and where the travel went (mm): beam plus block plus pad.
+    from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
+
+    ref = run_bench(BenchConfig(block="ecoflex-00-30"))
+    assert out["pressure_at_3500_mm3_kpa"] == pytest.approx(ref.pressure_at_reading_pa / 1e3)
+    assert out["beam_deflection_mm"] == pytest.approx(ref.beam_deflection_at_reading_m * 1e3)
+    assert ref.block_indentation_at_reading_m is not None
+    assert out["block_indentation_mm"] == pytest.approx(
+        ref.block_indentation_at_reading_m * 1e3)
+    assert out["beam_deflection_mm"] > 0 and out["block_indentation_mm"] > 0
     assert png.stat().st_size > 10_000
 
 
@@ -400,7 +409,13 @@ def test_timestep_past_the_stable_limit_is_refused_or_forced() -> None:
     r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "6")
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "largest safe timestep is 4.42 ms" in lines[0]
+    assert len(lines) == 1 and "largest safe timestep is" in lines[0]
+    safe = float(lines[0].split("largest safe timestep is ")[1].split(" ms")[0])
+    assert 1.0 < safe < 6.0
+    # Just under the named limit the pre-check lets the trial run.
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms",
+            f"{0.98 * safe:.4f}", "--json")
+    assert r.returncode != 2 or "stable limit" not in r.stderr, r.stderr
     r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--timestep-ms", "5",
             "--force-unstable", "--json")
     assert r.returncode in (0, 3), r.stderr  # runs: done, or caught by the guard

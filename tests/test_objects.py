@@ -7,7 +7,9 @@ import math
 
 import pytest
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.physics.indentation import punch_stiffness
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.task.objects import (
     PAPER_OBJECTS,
@@ -46,8 +48,10 @@ def test_paper_objects_fit_their_groups_window() -> None:
 
 def test_soft_paper_objects_are_softer_than_rigid_ones() -> None:
     cup, biscuit = get_object("paper-cup"), get_object("biscuit-pack")
-    assert cup.stiffness_n_per_m < biscuit.stiffness_n_per_m < RIGID_STIFFNESS
+    # The wrapper's film bends for next to nothing; the soaked cup's wall is a shell.
+    assert biscuit.stiffness_n_per_m < 1.0 < cup.stiffness_n_per_m < RIGID_STIFFNESS
     assert biscuit.core_size_m is not None and biscuit.core_size_m < biscuit.size_m
+    assert biscuit.core_stiffness_n_per_m == RIGID_STIFFNESS
 
 
 def test_material_stiffness_rises_with_modulus_and_stays_below_rigid() -> None:
@@ -55,11 +59,14 @@ def test_material_stiffness_rises_with_modulus_and_stays_below_rigid() -> None:
     k = [material_stiffness(n, 0.03) for n in names]
     assert all(a < b for a, b in itertools.pairwise(k))
     assert k[-1] < RIGID_STIFFNESS
-    # In series with the membrane: 1/k = 1/(E A / t) + 1/k_rigid, closed form.
+    # The one contact law: half the width under the pad's face (a roller plane of
+    # symmetry) in series with the pad's silicone, which is what a rigid object meets.
     e = MATERIALS["ecoflex-00-30"].youngs_modulus_pa
-    k_body = e * math.pi * 0.0095**2 / 0.015
+    k_body = punch_stiffness(e, params.PAD_CONTACT_RADIUS, 0.015, bottom="roller")
     assert material_stiffness("ecoflex-00-30", 0.03) == pytest.approx(
         1 / (1 / k_body + 1 / RIGID_STIFFNESS), rel=1e-12)
+    assert RIGID_STIFFNESS == pytest.approx(punch_stiffness(
+        params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS, params.GRIPPING_z), rel=1e-12)
 
 
 def test_parametric_object_defaults() -> None:

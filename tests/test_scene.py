@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError
 from bistable_gripper.sim.scene import (
     GRIPPER_XML,
@@ -95,15 +96,15 @@ def test_runtime_placement_equals_a_fresh_compile() -> None:
 
 
 def test_a_reused_scene_with_another_timestep_and_integrator_equals_a_fresh_compile() -> None:
-    """A trial on a scene compiled at 1 ms implicitfast, switched to 1.5 ms RK4, equals the
-    same trial on a scene compiled at 1.5 ms RK4."""
-    cfg = TrialConfig(obj=get_object("black-box"), gap_m=0.040, timestep_s=0.0015,
+    """A trial on a scene compiled at the default (0.5 ms implicitfast), switched to 1.2 ms
+    RK4, equals the same trial on a scene compiled at 1.2 ms RK4."""
+    cfg = TrialConfig(obj=get_object("black-box"), gap_m=0.040, timestep_s=0.0012,
                       integrator="rk4", hold_time_s=0.2)
     reused = GraspScene(0.040)
-    assert reused.model.opt.timestep == 0.001
+    assert reused.model.opt.timestep == params.TIMESTEP != 0.0012
     a = run_trial(cfg, scene=reused)
-    b = run_trial(cfg, scene=GraspScene(0.040, timestep_s=0.0015, integrator="rk4"))
-    assert reused.model.opt.timestep == 0.0015
+    b = run_trial(cfg, scene=GraspScene(0.040, timestep_s=0.0012, integrator="rk4"))
+    assert reused.model.opt.timestep == 0.0012
     # And back: the same scene, used by an implicitfast trial in between, runs RK4 as fresh
     # (the implicit bias the callback wrote into the model must not survive).
     run_trial(TrialConfig(obj=get_object("black-box"), gap_m=0.040, hold_time_s=0.2),

@@ -25,8 +25,8 @@ In random mode a list is sampled uniformly and a range uniformly in [start, stop
 (log-uniformly with ``log = true``; ``num`` is not needed). Axes not given take the
 trial defaults (gap 40 mm, a 30 mm rigid cylinder, 30 g, friction 0.8, Dragon Skin 30,
 the fitted air fraction, the default timestep, seed 0). Identical points run once. The
-swept axes are the ones with more than one value, in the file's order; `plot_sweep` maps the outcome over
-the first two.
+swept axes are the ones with more than one value, in the file's order; `plot_sweep`
+maps the outcome over the first two.
 """
 
 from __future__ import annotations

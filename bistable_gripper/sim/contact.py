@@ -50,9 +50,9 @@ def direct_solref(stiffness_n_per_m: float, effective_mass_kg: float,
     """Direct (negative) solref for a physical stiffness [N/m] on a row of mass m_eff [kg].
 
     With ``timestep_s`` a stiffness beyond what the step resolves is limited to
-    `resolvable_stiffness` (MuJoCo's refsafe rule, which its direct solref skips): a
-    stiffer row gains energy each step. The physical value stays the object's; a finer
-    step resolves more of it (the work-precision benchmark measures the difference).
+    `resolvable_stiffness` (MuJoCo's refsafe rule, which its direct solref skips): used
+    for the membranes' end stops only, an internal part. An object's contact is never
+    limited silently: past the stable limit a trial is refused (`sim.stability`).
     """
     k = check_finite("stiffness_n_per_m", stiffness_n_per_m, positive=True, unit="N/m")
     m = check_finite("effective_mass_kg", effective_mass_kg, positive=True, unit="kg")

@@ -554,7 +554,7 @@ class GraspScene:
                           (self.core_geoms[obj.shape], core_k,
                            1 if obj.axial_stiffness_n_per_m is not None else rows)):
             if k is not None and m.geom_contype[gid]:
-                m.geom_solref[gid] = direct_solref(k / n, m_eff, timestep_s=m.opt.timestep)
+                m.geom_solref[gid] = direct_solref(k / n, m_eff)
         self.object = obj
         self._reset_home()
 
@@ -604,13 +604,11 @@ class GraspScene:
         m_eff = effective_mass(m, GRIPPER_PREFIX + "left_pad", "object")
         rows = 1 if src.pads == "strip" else 2
         for gid in self.file_geoms:
-            m.geom_solref[gid] = direct_solref(obj.stiffness_n_per_m / rows, m_eff,
-                                               timestep_s=m.opt.timestep)
+            m.geom_solref[gid] = direct_solref(obj.stiffness_n_per_m / rows, m_eff)
         if split:
             assert obj.axial_stiffness_n_per_m is not None
             for gid in self.file_twins:
-                m.geom_solref[gid] = direct_solref(obj.axial_stiffness_n_per_m, m_eff,
-                                                   timestep_s=m.opt.timestep)
+                m.geom_solref[gid] = direct_solref(obj.axial_stiffness_n_per_m, m_eff)
         self.object = obj
         self._reset_home()
 

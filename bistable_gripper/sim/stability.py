@@ -4,8 +4,8 @@ MuJoCo's soft contacts and the hydraulic callback's membrane forces are stable o
 stiffness that depends on the timestep and the integrator; past it a contact rings or
 gains energy, often with no NaN and no warning (DESIGN.md pitfalls). The limits here are
 measured (`scripts/stability_grid.py`, re-checked by tests/test_stability.py) on the
-trials' limiting case, a 5 g pad on a soft contact, as the dimensionless S = K h^2 with
-K the contact's mass-normalised solref stiffness [1/s^2].
+trials' limiting case, a gripping pad (params.PAD_MASS) on a soft contact, as the
+dimensionless S = K h^2 with K the contact's mass-normalised solref stiffness [1/s^2].
 
 `check_stability` applies them to a compiled scene before a run: every colliding geom's
 solref (direct ones as K, time-constant ones as K = 1 / (d^2 tau^2 zeta^2)) and, for RK4
@@ -38,12 +38,13 @@ __all__ = [
     "probe",
 ]
 
-#: Largest S = K h^2 accepted per integrator. Measured (scripts/stability_grid.py): the
-#: implicit family is stable up to S = 1.92 and unstable from 2.5 at every timestep;
-#: RK4 stable up to 1.2-3 and unstable from 1.6-1.9 depending on the timestep (its
-#: damping is explicit too); ``discrete`` stable at every grid point (up to S = 640).
-#: Taken below the boundary for margin.
-STABILITY_LIMITS = {"implicitfast": 1.5, "implicit": 1.5, "euler": 1.5, "rk4": 1.2,
+#: Largest S = K h^2 accepted per integrator. Measured (scripts/stability_grid.py, on the
+#: 3.1 g pad of params.PAD_MASS): the implicit family is stable up to S = 0.78 and
+#: unstable from 1.0 (the pad's damping is explicit in the contact's reference
+#: acceleration, so a lighter pad lowers the limit: it was 1.9 on a 5 g pad); RK4 stable
+#: up to 0.31 and unstable from 0.31-1.6 depending on the timestep; ``discrete`` stable at
+#: every grid point (up to S = 1000). Taken below the boundary for margin.
+STABILITY_LIMITS = {"implicitfast": 0.7, "implicit": 0.7, "euler": 0.7, "rk4": 0.25,
                     "discrete": math.inf}
 #: Explicit limits of the membrane's hydraulic oscillator (omega h)^2 where the callback's
 #: force is explicit (Euler, RK4; implicit and implicitfast take it implicitly through the

@@ -440,9 +440,13 @@ def after_step(P: Any) -> int:
                 _stop(ts, p, t, SETTLE, qpos)
     elif ph == SETTLE:
         if state >= _GRIPPING or t - ts.stop_t >= p.settle_timeout:
+            if p.protocol != PROTO_MEMBRANE:
+                # Whether the snap was triggered is the gripper's state (the outcome's
+                # label), not what the program stopped on.
+                ts.triggered = 1 if ts.snap_start_t == ts.snap_start_t else 0
             if not both:
                 # A pad that cannot reach the object after the snap: nothing to lift; no
-                # pressure ever seen: the snap was never triggered.
+                # snap at all: it was never triggered.
                 ts.phase = DONE
                 ts.outcome = OUT_TOO_SMALL if ts.triggered else OUT_NOT_TRIGGERED
             else:

@@ -149,7 +149,7 @@ def build_bench(config: BenchConfig) -> _Bench:
         assert block_k is not None
         m_eff = effective_mass(model, "membrane_pad")
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "block")
-        model.geom_solref[gid] = direct_solref(block_k, m_eff, timestep_s=config.timestep_s)
+        model.geom_solref[gid] = direct_solref(block_k, m_eff)
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     return _Bench(model, data, law, block_k, beam_k, block_alone)
 

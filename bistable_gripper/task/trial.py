@@ -1037,13 +1037,14 @@ class GraspTrial:
             self._event(S.EV_FULL)
 
     def _plan_stroke(self, t: float) -> None:
-        """The pressure protocol's final stroke, from the descent's target at ``t``.
+        """The pressure protocol's final stroke: `push_stroke_m` below where the arm is.
 
-        It continues from where the program's target is (not the lagging measured pose, so
-        the arm does not pause) straight down `push_stroke_m` at the approach speed.
+        From the arm's measured pose when the sensor read the onset (what the robot knows;
+        the environment's scripted policy stops the same way), straight down at the
+        approach speed.
         """
         cfg = self.config
-        q_t = self.trajectory(t)
+        q_t = self.scene.data.qpos[self.scene.arm_qadr].copy()
         pos, _ = self.ik.tcp_pose(q_t)
         end = pos - np.array([0.0, 0.0, cfg.push_stroke_m])
         if cfg.push_stroke_m > 0:
