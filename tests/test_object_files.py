@@ -109,9 +109,11 @@ def test_mesh_cylinder_within_tessellation_error(tmp_path: Path) -> None:
     for f in ("peak_pressure_pa", "hold_pressure_pa"):
         lo, hi = sorted((getattr(inner, f), getattr(outer, f)))
         band = hi - lo
-        assert band > 0
+        assert band >= 0
         # Inside the band the tessellation spans, with one band of slack for the contact
-        # points a polygon gives that a circle does not.
+        # points a polygon gives that a circle does not, and at least 0.1 % of the figure:
+        # the snap's peak is the chamber law's and hardly depends on the size at all.
+        band = max(band, 1e-3 * hi)
         assert lo - band <= getattr(mesh, f) <= hi + band, (f, lo, hi, getattr(mesh, f))
 
 

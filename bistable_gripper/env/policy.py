@@ -45,8 +45,7 @@ STOPS = ("pressure", "stroke")
 #: pressure protocol's onset (`bistable_gripper.task.trial.ONSET_PRESSURE`).
 CONTACT_PRESSURE_PA = ONSET_PRESSURE
 #: How far the TCP descends after that onset [m]: the trial's pressure-protocol stroke
-#: (`bistable_gripper.task.trial.PUSH_STROKE`, 0.78 of the contact chamber's travel; with
-#: the template law 0.75 leaves the biscuit pack unlatched).
+#: (`bistable_gripper.task.trial.PUSH_STROKE`, the contact chamber's travel).
 STROKE_M = PUSH_STROKE
 
 __all__ = ["EpisodeSummary", "PolicyPhase", "ScriptedGraspPolicy", "run_scripted"]

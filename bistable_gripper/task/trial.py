@@ -106,19 +106,20 @@ PROTOCOLS = ("depth", "pressure", "membrane")
 #: Contact push fraction at which the membrane protocol stops [-] (TrialConfig.trigger_push).
 TRIGGER_PUSH = 0.90
 #: Planned push of the depth protocol [m] (TrialConfig.push_depth_m): the primed contact
-#: pad's face is driven this far below the object's top (chosen: 0.9 of the contact
-#: chamber's 12 mm travel, past its own reverse snap at 0.73 of travel, so it completes
-#: the stroke by itself, and 1.2 mm short of the palm).
-PUSH_DEPTH = 0.90 * params.CONTACT_TRAVEL
+#: pad's face is driven this far below the object's top. chosen: the contact chamber's
+#: travel (press it home) plus 5 mm for a top that gives (the biscuit pack's wrapper has
+#: 4.5 mm of slack); on a firm top the arm's force limit ends the push once it is home.
+PUSH_DEPTH = params.CONTACT_TRAVEL + 0.005
 #: Circuit pressure that says the object is pushing the contact chamber [Pa]
 #: (TrialConfig.onset_pressure_pa; chosen: above the primed circuit's and the approach's
 #: few pascals, below the 6-7 kPa snap onset). The pressure protocol's stroke starts here,
 #: and the pressure-signal timings (`TrialResult.pressure_trigger_time_s`) count from it.
 ONSET_PRESSURE = 1500.0
 #: How far the pressure protocol descends after the onset [m] (TrialConfig.push_stroke_m):
-#: 0.78 of the contact chamber's 12 mm travel (chosen so the membrane passes its own
-#: reverse snap at push 0.73 on every paper object).
-PUSH_STROKE = 0.78 * params.CONTACT_TRAVEL
+#: the contact chamber's travel (by construction: the program presses it home; the arm's
+#: force limit ends the push once it is, and a shorter stroke leaves it short of its
+#: latch, so near the gap it snaps back out at the lift and the object slips).
+PUSH_STROKE = params.CONTACT_TRAVEL
 #: Band around the plateau in which the pressure signal has settled [-] and its floor [Pa]
 #: (`TrialResult.response_time_s`; chosen: 10 % of the plateau, at least 200 Pa, the
 #: paper's sensor's resolution scale on a 1-7 kPa signal).
@@ -352,7 +353,7 @@ class TrialConfig:
         if self.protocol not in PROTOCOLS:
             raise InvalidNameError("protocol", self.protocol, PROTOCOLS)
         for name, lo, hi in (("trigger_push", 0.05, 1.0), ("depth_limit_m", 0.0, 0.1),
-                             ("push_depth_m", 0.0, 0.03), ("push_stroke_m", 0.0, 0.03),
+                             ("push_depth_m", 0.0, 0.04), ("push_stroke_m", 0.0, 0.04),
                              ("onset_pressure_pa", 1.0, 1e5),
                              ("tracking_lag_s", 0.0, 5.0), ("pad_contact_on_n", 1e-6, 10.0),
                              ("pad_contact_off_n", 0.0, 10.0),
