@@ -214,3 +214,36 @@ def test_bad_bottom_raises() -> None:
     for fn in (punch_stiffness, punch_stiffness_fe):
         with pytest.raises(InvalidNameError, match="bonded, roller"):
             fn(E, A, 20e-3, bottom="glued")
+
+
+def test_pinched_cylinder_reproduces_the_benchmark_and_exceeds_the_ring() -> None:
+    """The benchmark's own numbers give back its displacement (Flügge, 1.8248e-5), and a
+    shell closed at both ends is stiffer than a ring of its whole length (bending only)."""
+    from bistable_gripper.physics.indentation import pinched_cylinder_stiffness
+
+    e, t, r, length = 3.0e6, 3.0, 300.0, 600.0  # the benchmark, P = 1
+    assert 1.0 / pinched_cylinder_stiffness(e, t, r, length) == pytest.approx(1.8248e-5,
+                                                                               rel=1e-12)
+    cup = pinched_cylinder_stiffness(0.2e9, 0.4e-3, 0.043, 0.095)
+    assert cup > 10 * ring_pinch_stiffness(0.2e9, 0.4e-3, 0.043, 0.095)
+    with pytest.raises(ConfigError, match="R/t"):
+        pinched_cylinder_stiffness(0.2e9, 0.1e-3, 0.043, 0.095)  # R/t = 430
+
+
+def test_pad_contact_is_the_object_in_series_with_the_pad() -> None:
+    """One law: rigid meets the pad's silicone; a solid adds its own compliance."""
+    from bistable_gripper import params
+    from bistable_gripper.physics.indentation import (
+        pad_contact_stiffness,
+        pad_silicone_stiffness,
+        solid_stiffness,
+    )
+
+    pad = pad_silicone_stiffness()
+    assert pad == punch_stiffness(params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS,
+                                  params.GRIPPING_z)
+    assert pad_contact_stiffness(math.inf) == pad
+    k = solid_stiffness(69e3, 0.02)
+    assert 1.0 / pad_contact_stiffness(k) == pytest.approx(1.0 / k + 1.0 / pad, rel=1e-14)
+    with pytest.raises(ConfigError):
+        pad_contact_stiffness(-1.0)

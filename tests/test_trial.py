@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from bistable_gripper.exceptions import InvalidNameError
 from bistable_gripper.task.objects import (
     PAPER_OBJECTS,
     RIGID_STIFFNESS,
@@ -23,6 +24,7 @@ from bistable_gripper.task.objects import (
     parametric_object,
 )
 from bistable_gripper.task.trial import (
+    PROTOCOLS,
     SNAP_BAND,
     GraspTrial,
     TrialConfig,
@@ -218,3 +220,51 @@ def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
     assert b.series is None
     assert lean.rows().shape[1] == 7 and with_series.rows().shape[1] == 17
     assert lean.rows().nbytes < 0.45 * with_series.rows().nbytes
+
+
+def test_response_time_from_a_synthetic_signal() -> None:
+    """Onset at 1 s, a first-order rise (tau 0.1 s) to 5 kPa, lift at 3 s: the signal
+    enters the 10 % band at 1 + tau ln 10 s."""
+    from bistable_gripper.task.trial import response_time
+
+    t = np.arange(0.0, 3.0, 1e-4)
+    p = np.where(t < 1.0, 0.0, 5000.0 * (1.0 - np.exp(-(t - 1.0) / 0.1)))
+    sig = np.column_stack([t, p])
+    assert response_time(sig, 1.0, 3.0) == pytest.approx(0.1 * math.log(10.0), abs=2e-4)
+    assert response_time(sig, None, 3.0) is None and response_time(sig, 1.0, None) is None
+
+
+def _protocol(protocol: str, **kw: object) -> TrialResult:
+    return run_trial(TrialConfig(obj=get_object("centrifuge-tube"), gap_m=0.040,
+                                 protocol=protocol, hold_time_s=0.5, record=False, **kw))
+
+
+def test_every_protocol_grasps_and_the_pressure_one_stops_on_the_sensor() -> None:
+    with ProcessPoolExecutor(2) as pool:
+        res = dict(zip(PROTOCOLS, pool.map(_protocol, PROTOCOLS), strict=True))
+    for name, r in res.items():
+        assert r.outcome == "grasped", (name, r.outcome)
+        assert r.config.protocol == name and r.to_json()["protocol"] == name
+        assert r.pressure_trigger_time_s is not None and r.response_time_s is not None
+        assert 0.0 < r.response_time_s < 1.5
+    p = res["pressure"]
+    # The stroke starts at the sensor's onset and lasts the contact travel at the
+    # approach speed, unless the arm's force limit ends it once the chamber is home.
+    assert p.pressure_trigger_time_s is not None and p.stop_time_s is not None
+    cfg = p.config
+    # (planned from the step after the onset's)
+    budget = cfg.push_stroke_m / cfg.approach_speed_m_s + cfg.tracking_lag_s + cfg.timestep_s
+    assert p.pressure_trigger_time_s < p.stop_time_s <= p.pressure_trigger_time_s + budget + 1e-9
+
+
+def test_a_top_that_never_pressurises_is_not_triggered() -> None:
+    """A 50 N/m top (rigid sides): the stroke goes into the top, the circuit never reaches
+    the snap, and the outcome says so (not too_small)."""
+    obj = dataclasses.replace(get_object("centrifuge-tube"), axial_stiffness_n_per_m=50.0)
+    r = run_trial(TrialConfig(obj=obj, gap_m=0.040, record=False, hold_time_s=0.2))
+    assert r.outcome == "not_triggered" and not r.triggered
+
+
+def test_unknown_protocol_lists_the_valid_ones() -> None:
+    with pytest.raises(InvalidNameError, match=r"depth.*pressure.*membrane"):
+        TrialConfig(protocol="oracle")
