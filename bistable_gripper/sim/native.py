@@ -71,13 +71,23 @@ def _words(addr: int, nbytes: int) -> np.ndarray:
     return np.frombuffer(ctypes.string_at(addr, nbytes), dtype=np.uint64)
 
 
-def _find_pointer(struct: int, target: int, nbytes: int, what: str) -> int:
-    # Zero-size arrays point where the next array starts, so a non-empty array shares its
-    # address with the empty ones declared just before it: it is the last of them.
-    hits = np.flatnonzero(_words(struct, nbytes) == np.uint64(target))
-    if len(hits) == 0:
+def _find_pointer(pairs: list[tuple[int, int]], nbytes: int, what: str) -> int:
+    """The offset of a pointer field: where every probe struct holds its own array's address.
+
+    ``pairs`` holds (struct address, that struct's array address) for two or more
+    independently allocated probes. The scan reads past the struct's end (its size is not
+    exported), where a stray copy of an address can sit by chance; requiring the same
+    offset in every probe rules that out (a process once picked such a copy and refused
+    every trial). Zero-size arrays point where the next array starts, so a non-empty array
+    shares its address with the empty ones declared just before it: it is the last of them.
+    """
+    common: set[int] | None = None
+    for struct, target in pairs:
+        hits = set(np.flatnonzero(_words(struct, nbytes) == np.uint64(target)).tolist())
+        common = hits if common is None else common & hits
+    if not common:
         raise ModelError(f"cannot locate {what} in mujoco {mujoco.__version__}'s structs")
-    return int(hits[-1]) * 8
+    return max(common) * 8
 
 
 _PROBE_BALL = _PROBE.replace('name="j" type="slide"/>', 'name="b" type="ball"/>'
@@ -111,29 +121,35 @@ def _discover() -> StructOffsets:
     seven = one + "".join(f'<numeric name="n{i}" size="1"/>' for i in range(6))
     (m_nnumeric,) = _count_offsets(base, _ints(_PROBE.format(seven)), 1, 7, "nnumeric")
     m1 = mujoco.MjModel.from_xml_string(_PROBE.format(one))
+    m2 = mujoco.MjModel.from_xml_string(_PROBE.format(one))  # a second, separate allocation
     mbytes = 12288
     d = mujoco.MjData(m1)
+    d2 = mujoco.MjData(m2)
     dbytes = (d.energy.ctypes.data - d._address) + 64
     energy = d.energy.ctypes.data - d._address
     timers = d.timer.duration
     if timers.strides[0] != 16 or d.warning.number.strides[0] != 8 or energy % 8:
         raise ModelError("unexpected mjData layout (timer or warning stride, alignment)")
+
+    def in_model(field: str) -> int:
+        return _find_pointer([(m._address, getattr(m, field).ctypes.data) for m in (m1, m2)],
+                             mbytes, field)
+
+    def in_data(field: str) -> int:
+        return _find_pointer([(x._address, getattr(x, field).ctypes.data) for x in (d, d2)],
+                             dbytes + 4096, field)
+
     return StructOffsets(
         m_nq=m_nq, m_nu=m_nu, m_nactuator=m_nactuator, m_nnumeric=m_nnumeric,
-        m_numeric_adr=_find_pointer(m1._address, m1.numeric_adr.ctypes.data, mbytes,
-                                    "numeric_adr"),
-        m_numeric_data=_find_pointer(m1._address, m1.numeric_data.ctypes.data, mbytes,
-                                     "numeric_data"),
-        m_actuator_biasprm=_find_pointer(m1._address, m1.actuator_biasprm.ctypes.data,
-                                         mbytes, "actuator_biasprm"),
+        m_numeric_adr=in_model("numeric_adr"),
+        m_numeric_data=in_model("numeric_data"),
+        m_actuator_biasprm=in_model("actuator_biasprm"),
         d_time=energy - 8,
-        d_qpos=_find_pointer(d._address, d.qpos.ctypes.data, dbytes + 4096, "qpos"),
-        d_qvel=_find_pointer(d._address, d.qvel.ctypes.data, dbytes + 4096, "qvel"),
-        d_act=_find_pointer(d._address, d.act.ctypes.data, dbytes + 4096, "act")
-        if d.act.size else -1,
-        d_ctrl=_find_pointer(d._address, d.ctrl.ctypes.data, dbytes + 4096, "ctrl"),
-        d_userdata=_find_pointer(d._address, d.userdata.ctypes.data, dbytes + 4096,
-                                 "userdata"),
+        d_qpos=in_data("qpos"),
+        d_qvel=in_data("qvel"),
+        d_act=in_data("act") if d.act.size else -1,
+        d_ctrl=in_data("ctrl"),
+        d_userdata=in_data("userdata"),
         d_ncon=timers.ctypes.data - d._address + 16 * timers.shape[0],
         d_energy=energy,
         d_warning=d.warning.number.ctypes.data - d._address - 4,
