@@ -26,6 +26,7 @@ from bistable_gripper.task.objects import (
 from bistable_gripper.task.trial import (
     PROTOCOLS,
     SNAP_BAND,
+    SNAP_RISE,
     GraspTrial,
     TrialConfig,
     TrialResult,
@@ -92,8 +93,6 @@ def test_snap_durations(paper: dict[str, TrialResult]) -> None:
 
 
 
-@pytest.mark.xfail(strict=True, reason="a known miss: the soaked cup's derived wall (480 N/m) "
-                   "snaps no slower than the stiff objects (README)")
 def test_the_paper_cup_responds_more_slowly(paper: dict[str, TrialResult]) -> None:
     stiff = [paper[n].snap_duration_s for n in STIFF]
     cup = paper["paper-cup"].snap_duration_s
@@ -168,23 +167,23 @@ def test_payload_limit_matches_friction_times_grip_force() -> None:
     assert limit == pytest.approx(predicted, rel=0.20), (limit, predicted)
 
 
-def test_snap_end_is_the_entry_into_the_band_for_good() -> None:
-    """snap_end_time: the first sample after the last one outside the 0.2 mm band."""
+def test_snap_end_is_the_later_membranes_90_percent_rise() -> None:
+    """snap_end_time: each membrane's first sample past 90 % of its stroke, the later one;
+    a bounce after the arrival does not move it (a band kept for good did)."""
     t = np.arange(0.0, 0.1, 0.001)
-    x = np.where(t < 0.02, 0.0, 6.0e-3)  # arrival at 20 ms ...
-    x = x + np.where((t > 0.05) & (t < 0.06), 0.5e-3, 0.0)  # ... a bounce out of the band
-    x = x + np.where(t >= 0.06, 0.15e-3, 0.0)  # ... then a creep that stays inside it
-    track = np.column_stack([t, x, x])
-    assert snap_end_time(track, 0.01, 0.099) == pytest.approx(0.060)
+    ramp = np.clip((t - 0.01) / 0.025, 0.0, 1.0) * 6.0e-3  # 0 to 6 mm from 10 to 35 ms
+    bounce = ramp + np.where((t > 0.05) & (t < 0.06), 0.5e-3, 0.0)
+    track = np.column_stack([t, bounce, bounce])
+    assert snap_end_time(track, 0.01, 0.099) == pytest.approx(0.033)  # 90 % at 32.5 ms
     assert snap_end_time(track, None, 0.099) is None
     assert snap_end_time(track, 0.2, 0.3) is None  # no samples after the trigger
     quiet = np.column_stack([t, np.full_like(t, 6e-3), np.full_like(t, 6e-3)])
-    assert snap_end_time(quiet, 0.01, 0.099) == pytest.approx(0.010)
-    # Either membrane outside the band keeps the snap going.
-    one = track.copy()
-    one[:, 1] = 6.15e-3
-    assert snap_end_time(one, 0.01, 0.099) == pytest.approx(0.060)
-    assert SNAP_BAND == pytest.approx(0.2e-3)
+    assert snap_end_time(quiet, 0.01, 0.099) == pytest.approx(0.010)  # no stroke
+    # The slower membrane sets it.
+    slow = track.copy()
+    slow[:, 2] = np.clip((t - 0.01) / 0.045, 0.0, 1.0) * 6.0e-3  # 90 % at 50.5 ms
+    assert snap_end_time(slow, 0.01, 0.099) == pytest.approx(0.051)
+    assert SNAP_RISE == pytest.approx(0.9) and SNAP_BAND == pytest.approx(0.2e-3)
 
 
 def test_refined_timestep_and_other_integrators_agree_with_the_default() -> None:
@@ -232,6 +231,11 @@ def test_response_time_from_a_synthetic_signal() -> None:
     sig = np.column_stack([t, p])
     assert response_time(sig, 1.0, 3.0) == pytest.approx(0.1 * math.log(10.0), abs=2e-4)
     assert response_time(sig, None, 3.0) is None and response_time(sig, 1.0, None) is None
+    # An overshoot to 8 kPa decaying onto 5 kPa (tau 0.05 s): counted from the peak, the
+    # excess 3 kPa falls to the 0.5 kPa band at 1 + 0.05 ln 6 s.
+    over = np.where(t < 1.0, 0.0, 5000.0 + 3000.0 * np.exp(-(t - 1.0) / 0.05))
+    sig = np.column_stack([t, over])
+    assert response_time(sig, 1.0, 3.0) == pytest.approx(0.05 * math.log(6.0), abs=2e-4)
 
 
 def _protocol(protocol: str, **kw: object) -> TrialResult:

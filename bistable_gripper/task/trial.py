@@ -120,7 +120,7 @@ ONSET_PRESSURE = 1500.0
 #: force limit ends the push once it is, and a shorter stroke leaves it short of its
 #: latch, so near the gap it snaps back out at the lift and the object slips).
 PUSH_STROKE = params.CONTACT_TRAVEL
-#: Band around the plateau in which the pressure signal has settled [-] and its floor [Pa]
+#: Band around the plateau in which the pressure signal has reached it [-] and its floor [Pa]
 #: (`TrialResult.response_time_s`; chosen: 10 % of the plateau, at least 200 Pa, the
 #: paper's sensor's resolution scale on a 1-7 kPa signal).
 RESPONSE_BAND, RESPONSE_FLOOR = 0.10, 200.0
@@ -149,21 +149,24 @@ PAD_CONTACT_ON = 0.05
 PAD_CONTACT_OFF = 0.01
 
 
-#: How close to where they settled the gripping membranes must stay for the snap to
-#: count as complete [m] (chosen: 2 % of their 10 mm travel, above the creep that follows
-#: an arrival on a rigid object, below any snap's stroke).
+#: The snap is complete when both gripping membranes have made this fraction of their
+#: stroke from the trigger to where they settled [-] (chosen: a 90 % rise time; a band
+#: the membranes must stay in for good depended on the beam's 19 Hz ringing after the
+#: arrival: 14 % apart between two timesteps on the fish-oil bottle).
+SNAP_RISE = 0.90
+#: Smallest stroke that counts as a snap's [m] (2 % of the 10 mm travel; a membrane that
+#: moved less than this ends its snap at the trigger).
 SNAP_BAND = 0.2e-3
 
 
 def snap_end_time(track: np.ndarray, trigger_s: float | None, settled_s: float) -> float | None:
-    """When the snap completed: from then on both gripping membranes stay in the band.
+    """When the snap completed: both gripping membranes past `SNAP_RISE` of their stroke.
 
     ``snap_duration_s`` is the trigger to this time. The state machine's GRIPPING (speed
     below 5 mm/s for 50 ms) says *that* the membranes settled; *when* they did is taken
-    from their positions, because the speed crosses its threshold on the slowly decaying
-    tail of their creep, where a slightly different decay rate moves the crossing by tens
-    of milliseconds (measured: 4 % between two reference timesteps), while the positions
-    enter a 0.2 mm band during the fast arrival.
+    from their positions: the first time each has made 90 % of its stroke from the
+    trigger to where it settled (a rise time, crossed once during the fast arrival),
+    the later of the two.
 
     Args:
         track: Rows (time [s], left x [m], right x [m]), one per step, up to ``settled_s``.
@@ -177,18 +180,25 @@ def snap_end_time(track: np.ndarray, trigger_s: float | None, settled_s: float) 
     if not rows.any():
         return None
     seg = track[rows]
-    final = seg[-1, 1:]
-    out = np.flatnonzero((np.abs(seg[:, 1:] - final) > SNAP_BAND).any(axis=1))
-    return float(seg[0, 0] if out.size == 0 else seg[min(out[-1] + 1, len(seg) - 1), 0])
+    start, final = seg[0, 1:], seg[-1, 1:]
+    end = float(seg[0, 0])
+    for k in range(2):
+        stroke = final[k] - start[k]
+        if abs(stroke) < SNAP_BAND:
+            continue
+        made = (seg[:, 1 + k] - start[k]) / stroke
+        end = max(end, float(seg[int(np.argmax(made >= SNAP_RISE)), 0]))
+    return end
 
 
 def response_time(signal: np.ndarray, onset_s: float | None,
                   end_s: float | None) -> float | None:
-    """How long the pressure signal takes from its onset to settle on its plateau [s].
+    """How long the pressure signal takes from its onset to reach its plateau [s].
 
     The plateau is the signal's mean over the last 50 ms before ``end_s`` (the lift's
-    start); the signal has settled from the first sample after which it stays within
-    `RESPONSE_BAND` of the plateau (at least `RESPONSE_FLOOR`) up to ``end_s``.
+    start); the signal has reached it at the first sample after its peak within
+    `RESPONSE_BAND` of the plateau (at least `RESPONSE_FLOOR`): the snap's pressure
+    response, then its fall (the transient drop) onto the holding level.
 
     Args:
         signal: Rows (time [s], circuit pressure [Pa]), one per step.
@@ -204,9 +214,13 @@ def response_time(signal: np.ndarray, onset_s: float | None,
     tail = seg[seg[:, 0] >= end_s - 0.05, 1]
     plateau = float(np.mean(list(tail))) if len(tail) else float(seg[-1, 1])
     band = max(RESPONSE_BAND * abs(plateau), RESPONSE_FLOOR)
-    out = np.flatnonzero(np.abs(seg[:, 1] - plateau) > band)
-    settled = seg[0, 0] if out.size == 0 else seg[min(out[-1] + 1, len(seg) - 1), 0]
-    return float(settled - onset_s)
+    top = int(np.argmax(seg[:, 1]))
+    # After an overshoot, from the peak (the snap's response, then the fall onto the
+    # hold); a signal that rises onto its plateau without one, from the onset.
+    after = seg[top:] if seg[top, 1] > plateau + band else seg
+    inside = np.flatnonzero(np.abs(after[:, 1] - plateau) <= band)
+    reached = after[inside[0], 0] if inside.size else after[-1, 0]
+    return float(reached - onset_s)
 
 
 class Phase(enum.IntEnum):
