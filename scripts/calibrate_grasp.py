@@ -27,20 +27,23 @@ from bistable_gripper.task.trial import TrialConfig, run_trial
 STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 
 
-def _trial(args: tuple[str, float]) -> tuple[str, str, float | None, float | None]:
+Row = tuple[str, float | None, float | None, float, float | None, float | None]
+
+
+def _trial(args: tuple[str, float]) -> tuple[str, Row]:
     name, air = args
     r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name], air_fraction=air,
                               record=False))
     hold = None if r.hold_pressure_pa is None else r.hold_pressure_pa / 1e3
-    return name, r.outcome, hold, r.snap_duration_s
+    return name, (r.outcome, hold, r.snap_duration_s, r.peak_pressure_pa / 1e3,
+                  r.pressure_trigger_time_s, r.response_time_s)
 
 
-def run_all(pool: ProcessPoolExecutor, air: float,
-            names: tuple[str, ...]) -> dict[str, tuple[str, float | None, float | None]]:
-    return {n: (o, h, s) for n, o, h, s in pool.map(_trial, [(n, air) for n in names])}
+def run_all(pool: ProcessPoolExecutor, air: float, names: tuple[str, ...]) -> dict[str, Row]:
+    return dict(pool.map(_trial, [(n, air) for n in names]))
 
 
-def mean_stiff(res: dict[str, tuple[str, float | None, float | None]]) -> float:
+def mean_stiff(res: dict[str, Row]) -> float:
     holds = [res[n][1] for n in STIFF]
     if any(h is None for h in holds):
         raise SystemExit(f"a stiff object was not held: {res}")
@@ -80,11 +83,14 @@ def main() -> int:
         air = round(mid, 3)
         print(f"\nfitted TRIAL_AIR_FRACTION = {air} (target mean {args.target_kpa} kPa)\n")
         res = run_all(pool, air, tuple(PAPER_OBJECTS))
-    print(f"{'object':18s} {'outcome':10s} {'hold kPa':>9s} {'snap s':>7s}  role")
-    for name, (outcome, hold, snap) in res.items():
+    nan = float("nan")
+    print(f"{'object':18s} {'outcome':10s} {'hold kPa':>9s} {'peak kPa':>9s} {'snap s':>7s} "
+          f"{'response s':>10s}  role")
+    for name, (outcome, hold, snap, peak, _, resp) in res.items():
         role = "fitted (mean)" if name in STIFF else "predicted"
-        print(f"{name:18s} {outcome:10s} {hold if hold is not None else float('nan'):9.2f} "
-              f"{snap if snap is not None else float('nan'):7.3f}  {role}")
+        print(f"{name:18s} {outcome:10s} {hold if hold is not None else nan:9.2f} "
+              f"{peak:9.2f} {snap if snap is not None else nan:7.3f} "
+              f"{resp if resp is not None else nan:10.3f}  {role}")
     print(f"mean of the stiff objects: {mean_stiff(res):.3f} kPa")
     return 0
 
