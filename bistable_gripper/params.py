@@ -175,11 +175,13 @@ CONTACT_DAMPING_RATIO = 1.0  # [-] chosen: critically damped contact rows.
 
 # --- Simulation ----------------------------------------------------------------------------
 # [s] chosen; see the work-precision benchmark. With the membranes' masses from their
-# geometry (3 g) on the pads' stiff silicone contacts and the 567 N/m beam, 1 ms does not
+# geometry (3 g) on the pads' stiff silicone contacts and the 569 N/m beam, 1 ms does not
 # resolve the pads on the object (they chatter: the black box comes out too_small, snap
-# durations run 30-900 % long); 0.5 ms keeps every figure of the six paper objects within
-# 1 % (pressures) and 2 % (snap) of a 1/16-step reference (the biscuit pack's peak aside).
-TIMESTEP = 0.5e-3
+# durations run 6-500 % long); 0.5 ms keeps hold pressures within 0.2 % of a 1/16-step
+# reference but misses the biscuit pack's peak (8 %, its contact membrane slamming home)
+# and the snap (2.03 %); 0.25 ms keeps every figure of the six paper objects within 1 %
+# (pressures) and 2 % (snap), the issue's accuracy target, at twice the cost.
+TIMESTEP = 0.25e-3
 BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (1e3 rad/s)^2;
 # at 1 ms the soft contact gains energy (limit cycle), at 0.25 ms it settles (measured).
 

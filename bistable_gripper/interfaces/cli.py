@@ -686,7 +686,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "pressure's onset, then a planned stroke), depth (to a depth "
                             "planned from the object's height) or membrane (on the contact "
                             "membrane's simulated position, for comparisons)")
-        p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 0.5)")
+        p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 0.25)")
         p.add_argument("--integrator", choices=list(INTEGRATORS),
                        help="MuJoCo integrator (default implicitfast)")
         p.add_argument("--circuit", choices=list(VARIANTS),

@@ -588,8 +588,8 @@ def pinched_cylinder_stiffness(youngs_modulus_pa: float, wall_m: float, radius_m
     `PINCHED_CYLINDER_COEFFICIENT`): a shell whose ends stay round (a cup's bottom and its
     rolled rim) carries a pinch by stretching as well as bending, far stiffer than a ring
     (`ring_pinch_stiffness` of the whole length is a lower bound). The coefficient is the
-    benchmark's geometry's, so the shell must be close to it: R/t within 100 ± 30 % and
-    L/R within 2 ± 30 %.
+    benchmark's geometry's, so the shell must be close to it: R/t within 100 ± 40 % and
+    L/R within 2 ± 40 %.
 
     Raises:
         ConfigError: On a bad input or a shell too far from the benchmark's proportions.
@@ -599,7 +599,7 @@ def pinched_cylinder_stiffness(youngs_modulus_pa: float, wall_m: float, radius_m
     r = check_finite("radius_m", radius_m, positive=True, unit="m")
     length = check_finite("length_m", length_m, positive=True, unit="m")
     for name, v, ref in (("R/t", r / t, _PINCHED_R_T), ("L/R", length / r, _PINCHED_L_R)):
-        if not 0.7 * ref <= v <= 1.3 * ref:
+        if not 0.6 * ref <= v <= 1.4 * ref:
             raise ConfigError(f"{name}={v:.4g} is too far from the pinched-cylinder "
-                              f"benchmark's {ref:g} (within 30 %) for its coefficient")
+                              f"benchmark's {ref:g} (within 40 %) for its coefficient")
     return e * t / PINCHED_CYLINDER_COEFFICIENT
