@@ -122,7 +122,10 @@ def source_tags(path: Path) -> dict[str, str]:
             above.insert(0, lines[i - 1])
             i -= 1
         m = TAG_RE.search(own) or TAG_RE.search(" ".join(above))
-        tags[target.id] = "?" if m is None else m.group().replace(" §", "")
+        computed = any(isinstance(n, ast.Name) and n.id[:1].isupper()
+                       for n in ast.walk(node.value) if node.value is not None)
+        tags[target.id] = (m.group().replace(" §", "") if m is not None
+                           else "derived" if computed else "?")
     return tags
 
 
@@ -139,13 +142,9 @@ def candidates(params: Any) -> tuple[dict[str, str], list[str], list[str]]:
     """(tag by overridable name, default parameter list, notes)."""
     tags = source_tags(Path(params.__file__))
     valid = set(params.overridable_names())
-    derived = set(getattr(params, "DERIVED_CONSTANTS", ()))
-    names = {n: "derived" if n in derived else tags.get(n, "?")
-             for n in params.overridable_names()}
+    names = {n: tags.get(n, "?") for n in params.overridable_names()}
     notes = [f"skipped {n}: declared, but params.py no longer defines it as a float or "
              "tuple of floats" for n in DECLARED if n not in valid]
-    if derived:
-        notes.append(f"not varied: {', '.join(sorted(derived))} (derived: follow their inputs)")
     chosen = [n for n in names if names[n] in ("chosen", "fitted")]
     default = [n for n in DECLARED if n in valid]
     for n in chosen:

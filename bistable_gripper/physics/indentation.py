@@ -85,12 +85,14 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy import integrate, interpolate, optimize
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 
 __all__ = [
     "BONDED_CORRECTION",
     "BOTTOMS",
     "HALF_SPACE_DEPTH_FACTOR",
+    "MAX_RATIO",
     "ROLLER_CORRECTION",
     "layer_thickness_for_width",
     "pad_contact_stiffness",
@@ -133,6 +135,8 @@ ROLLER_CORRECTION: tuple[tuple[float, float], ...] = (
     (3.0, 9.78210),
 )
 _TABLES = {"bonded": BONDED_CORRECTION, "roller": ROLLER_CORRECTION}
+#: Largest a/h the correction tables cover [-] (`punch_correction` refuses beyond).
+MAX_RATIO = min(rows[-1][0] for rows in _TABLES.values())
 
 
 def _check_poisson(poisson_ratio: float) -> float:
@@ -531,8 +535,6 @@ def pad_silicone_stiffness() -> float:
     `params.PAD_CONTACT_RADIUS`: `punch_stiffness` with a bonded bottom. This is what a
     rigid object meets.
     """
-    from bistable_gripper import params
-
     return punch_stiffness(params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS,
                            params.GRIPPING_z, bottom="bonded")
 
@@ -550,8 +552,6 @@ def solid_stiffness(youngs_modulus_pa: float, thickness_m: float, *,
             it (``bottom="roller"``: its plane of symmetry, `layer_thickness_for_width`).
         bottom: ``bonded`` or ``roller``.
     """
-    from bistable_gripper import params
-
     return punch_stiffness(youngs_modulus_pa, params.PAD_CONTACT_RADIUS, thickness_m,
                            bottom=bottom)
 

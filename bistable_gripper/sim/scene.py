@@ -402,6 +402,7 @@ class GraspScene:
         self.model.opt.timestep = h
         self.model.opt.integrator = INTEGRATORS[integrator]
         self.integrator = integrator
+        self._pad_limits()  # their stiffness is limited by what the step resolves
 
     def _resolve(self) -> None:
         """Resolves every name the trial uses to an id, once per compiled model."""
@@ -466,6 +467,7 @@ class GraspScene:
                 *self.file_twins]
         self._geom_defaults = {f: getattr(m, f)[gids].copy() for f in _OBJECT_GEOM_FIELDS}
         self._gids = gids
+        self._pad_limits()
 
     def _id(self, kind: mujoco.mjtObj, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -692,7 +694,6 @@ class GraspScene:
             m.jnt_solimp[jid] = solimp()
 
     def _reset_home(self) -> None:
-        self._pad_limits()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self._home_qpos
         self.data.ctrl[self.arm_act] = PANDA_HOME

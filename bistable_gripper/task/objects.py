@@ -26,6 +26,8 @@ from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.beam import series_stiffness
 from bistable_gripper.physics.indentation import (
+    MAX_RATIO,
+    layer_thickness_for_width,
     pad_contact_stiffness,
     pad_silicone_stiffness,
     pinched_cylinder_stiffness,
@@ -97,8 +99,8 @@ def material_stiffness(material: str, size_m: float) -> float:
     """
     mat = get_material(material)
     size = check_finite("size", size_m, positive=True, unit="m")
-    return pad_contact_stiffness(solid_stiffness(mat.youngs_modulus_pa, 0.5 * size,
-                                                 bottom="roller"))
+    return pad_contact_stiffness(solid_stiffness(
+        mat.youngs_modulus_pa, layer_thickness_for_width(size), bottom="roller"))
 
 
 def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
@@ -116,7 +118,7 @@ def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
         area = size_m * (size_m if depth_m is None else depth_m)
     half = 0.5 * min(size_m, size_m if depth_m is None else depth_m)
     a = params.PAD_CONTACT_RADIUS
-    if half >= a and a / height_m <= 3.0:
+    if half >= a and a / height_m <= MAX_RATIO:
         k = solid_stiffness(mat.youngs_modulus_pa, height_m, bottom="bonded")
     else:
         k = mat.youngs_modulus_pa * area / height_m

@@ -423,8 +423,7 @@ def after_step(P: Any) -> int:
                 ts.outcome = OUT_TOO_LARGE if ts.fixture_touch else OUT_NOT_TRIGGERED
             else:
                 # The arm's force limit ends the program's push early (the contact chamber
-                # is home): the snap was triggered if the sensor saw it start.
-                ts.triggered = 1
+                # is home); whether the snap was triggered is decided at the settle's end.
                 _stop(ts, p, t, SETTLE, qpos)
         elif p.protocol == PROTO_PRESSURE and sensed and not ts.stroke:
             ts.stroke = 1
@@ -435,8 +434,7 @@ def after_step(P: Any) -> int:
                 _stop(ts, p, t, DONE, qpos)
                 ts.outcome = OUT_NOT_TRIGGERED
             else:
-                # The program's end: the snap was triggered if the sensor saw it start.
-                ts.triggered = 1 if sensed else 0
+                # The program's end (triggered or not: decided at the settle's end).
                 _stop(ts, p, t, SETTLE, qpos)
     elif ph == SETTLE:
         if state >= _GRIPPING or t - ts.stop_t >= p.settle_timeout:

@@ -1059,17 +1059,20 @@ class GraspTrial:
         approach speed.
         """
         cfg = self.config
-        q_t = self.scene.data.qpos[self.scene.arm_qadr].copy()
-        pos, _ = self.ik.tcp_pose(q_t)
-        end = pos - np.array([0.0, 0.0, cfg.push_stroke_m])
-        if cfg.push_stroke_m > 0:
-            way = self.ik.line(pos, end, q_t, step_m=0.005)
-            seg = cfg.push_stroke_m / len(way) / cfg.approach_speed_m_s
-            traj = JointTrajectory.along(t, q_t, way, seg)
-        else:
-            traj = JointTrajectory([t, t + 1e-3], [q_t, q_t])
+        q_now = self.scene.data.qpos[self.scene.arm_qadr].copy()
+        traj = self._vertical_move(t, q_now, -cfg.push_stroke_m, cfg.approach_speed_m_s, 0.005)
         self._load_trajectory(traj)
         self.params[0]["descent_end"] = traj.end_time_s
+
+    def _vertical_move(self, t: float, q0: np.ndarray, dz_m: float, speed_m_s: float,
+                       step_m: float) -> JointTrajectory:
+        """A straight vertical TCP move of ``dz_m`` from joint pose ``q0`` at ``t`` (IK per
+        waypoint, ``step_m`` apart), at ``speed_m_s``; a hold at ``q0`` if ``dz_m`` is 0."""
+        if dz_m == 0:
+            return JointTrajectory([t, t + 1e-3], [q0, q0])
+        pos, _ = self.ik.tcp_pose(q0)
+        way = self.ik.line(pos, pos + np.array([0.0, 0.0, dz_m]), q0, step_m=step_m)
+        return JointTrajectory.along(t, q0, way, abs(dz_m) / len(way) / speed_m_s)
 
     def step(self) -> Phase:
         """Advances one physics step (installs the callback for the step)."""
@@ -1130,17 +1133,9 @@ class GraspTrial:
     def _plan_lift(self, t: float) -> None:
         """The lift's joint trajectory from where the arm is held at ``t``."""
         cfg = self.config
-        ik = self.ik
         q_now = self.record[0]["hold_q"][: len(self.scene.arm_act)].copy()
-        pos, _ = ik.tcp_pose(q_now)
-        top = pos + np.array([0.0, 0.0, cfg.lift_height_m])
-        if cfg.lift_height_m > 0:
-            way = ik.line(pos, top, q_now, step_m=0.01)
-            seg = cfg.lift_height_m / len(way) / cfg.fast_speed_m_s
-            traj = JointTrajectory.along(t, q_now, way, seg)
-        else:
-            traj = JointTrajectory([t, t + 1e-3], [q_now, q_now])
-        self._load_trajectory(traj)
+        self._load_trajectory(self._vertical_move(t, q_now, cfg.lift_height_m,
+                                                  cfg.fast_speed_m_s, 0.01))
 
     def rows(self) -> np.ndarray:
         """Every row of the time series so far, the initial state first (see script.COLS).
