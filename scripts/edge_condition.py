@@ -1,0 +1,70 @@
+"""Does holding the membrane's edge make the derived chamber bistable? (a test of a guess)
+
+    python scripts/edge_condition.py [--n-thick 6] [--tilts-deg 20 30 40 45]
+
+The derived law (paper geometry read as in the README) is not bistable: the valley after
+the onset stays positive. The README's guess was that the 2 mm cylindrical wall the
+membrane hangs from rotates outward instead of holding the membrane's edge. This script
+traces each chamber twice with the solver the tables use, Dragon Skin 30:
+
+* ``wall``: the profile as built (`axisym.gripping_profile`, `axisym.contact_profile`),
+  clamped at the wall's foot;
+* ``rim``: the same membrane and cap, clamped at the wall's top (the wall removed: a
+  rigid rim, the stiffest edge a fixture can give).
+
+and prints onset, valley, whether the pressure turns negative, the number of pressure
+extrema and isochoric jumps. It changes nothing the package uses; it is a sensitivity
+of the model to its edge condition, not a fit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from bistable_gripper.physics import axisym
+from bistable_gripper.physics.materials import get_material
+from bistable_gripper.physics.tables import DEFAULT_N_THICK
+
+
+def _rim(prof: axisym.Profile) -> axisym.Profile:
+    """The profile without its wall: the membrane clamped where it meets the wall's top."""
+    return axisym.Profile(f"{prof.name}-rim", prof.points[1:], prof.thickness, "clamped",
+                          prof.meta)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n-thick", type=int, default=DEFAULT_N_THICK)
+    ap.add_argument("--tilts-deg", type=float, nargs="+", default=[20.0, 30.0, 40.0, 45.0])
+    args = ap.parse_args()
+    c10 = get_material("dragon-skin-30").c10_pa
+    print(f"Dragon Skin 30 (C10 = {c10 / 1e3:.0f} kPa), n = {args.n_thick} through the wall")
+    print("| chamber | edge | tilt [deg] | onset [kPa] | valley [kPa] | negative | "
+          "extrema | isochoric jumps | apex at end [mm] | time [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    cases = [("gripping", t) for t in args.tilts_deg] + [("contact", 45.0)]
+    for chamber, tilt in cases:
+        prof = (axisym.gripping_profile(tilt) if chamber == "gripping"
+                else axisym.contact_profile(tilt))
+        for edge, pr in (("wall", prof), ("rim", _rim(prof))):
+            t0 = time.perf_counter()
+            path = axisym.trace_path(pr, c10, n_thick=args.n_thick)
+            sec = time.perf_counter() - t0
+            p = path.pressure_pa
+            i = path.onset_index
+            onset = path.onset_pressure_pa
+            valley = float(p[i:].min()) if i is not None else None
+            dp = np.sign(np.diff(p))
+            extrema = int(np.sum(dp[1:] != dp[:-1]))
+            jumps = axisym.snap_jumps(path)
+            fmt = (lambda x: "–" if x is None else f"{x / 1e3:.2f}")  # noqa: E731
+            print(f"| {chamber} | {edge} | {tilt:g} | {fmt(onset)} | {fmt(valley)} | "
+                  f"{'yes' if p.min() < 0.0 else 'no'} | {extrema} | {len(jumps)} | "
+                  f"{path.apex_m[-1] * 1e3:.1f} | {sec:.1f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
