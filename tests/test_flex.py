@@ -3,8 +3,8 @@
 References: a flex block squeezed between frictionless plates strains as a bar in
 uniaxial stress, eps = F / (E A), and widens by the Poisson ratio (linear elasticity,
 exact for the trilinear flex's homogeneous strain); the stability limits of
-scripts/flex_stability.py. (Hertz indentation of a refined flex sphere is measured in
-README "Soft objects as MuJoCo flex" and misses 10 %: see there.)
+scripts/flex_stability.py; Hertz's indentation of a sphere on a rigid flat for a graded
+tetrahedral flex ball (sim/flex_check.py), within 10 %.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import bistable_gripper as bg
-from bistable_gripper.sim import flex
+from bistable_gripper.sim import flex, flex_check
 from bistable_gripper.sim.stability import StabilityError, assess
 from bistable_gripper.task.objects import flex_object
 
@@ -58,6 +58,33 @@ def test_flex_block_uniaxial_stress_matches_e_and_poisson() -> None:
     axial, lateral = _squeezed_block(force)
     assert axial == pytest.approx(force / (e * area), rel=0.03)  # 1.7 % strain
     assert lateral / axial == pytest.approx(flex.POISSON, rel=0.1)
+
+
+def test_flex_sphere_indents_as_hertz() -> None:
+    """Each contact of a graded tet ball between plates indents as Hertz (10 %), at two
+    forces (so also as F^(2/3)); the contacts' own penetration stays below 3 % of it."""
+    radius = 0.015
+    pts, tets = flex_check.graded_sphere(radius, 0.0015, 0.004)
+    young = bg.get_material("ecoflex-00-30").youngs_modulus_pa
+    for force in (0.45, 1.0):
+        r = flex_check.press_sphere(pts, tets, force, seconds=0.3)
+        hertz = flex_check.hertz_indentation(force, radius, young, flex.POISSON)
+        assert abs(r.flattening_m / hertz - 1.0) < 0.10, (force, r.flattening_m / hertz)
+        assert r.penetration_m < 0.03 * hertz
+
+
+def test_graded_sphere_is_a_ball_finest_at_its_poles() -> None:
+    pts, tets = flex_check.graded_sphere(0.015, 0.0015, 0.004)
+    assert np.max(np.linalg.norm(pts, axis=1)) == pytest.approx(0.015, rel=1e-9)
+    a, b, c, d = (pts[tets[:, i]] for i in range(4))
+    vol = np.abs(np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)) / 6.0
+    assert vol.sum() == pytest.approx(4.0 / 3.0 * np.pi * 0.015 ** 3, rel=0.03)  # facets
+    edges = np.linalg.norm(a - b, axis=1)
+    mid = 0.5 * (a + b)
+    near = np.abs(np.abs(mid[:, 2]) - 0.015) < 0.002
+    assert np.median(edges[near]) < 0.75 * np.median(edges[~near])  # 0.62 measured
+    with pytest.raises(bg.ConfigError, match="h_pole_m"):
+        flex_check.graded_sphere(0.015, 0.005, 0.004)
 
 
 def test_flex_sphere_grasp_counts_the_flex_contacts() -> None:

@@ -1,0 +1,159 @@
+"""MuJoCo's flex elasticity, as the objects use it, against Hertz: a graded tet sphere.
+
+A silicone sphere pressed between a rigid floor and a rigid plate with a force F indents
+at each contact by Hertz's delta = (9 F^2 / (16 E*^2 R))^(1/3), E* = E / (1 - nu^2)
+(small strain, frictionless). A flex reproduces it only if it resolves the contact patch
+(radius a = sqrt(R delta), 4-6 mm here) and its contacts are stiff beside the flattening:
+
+* the mesh: a tetrahedral sphere from gmsh, graded from ``h_pole`` at the two contact
+  poles to ``h_far`` away from them (MuJoCo's own ``ellipsoid`` flexcomp is a mapped grid,
+  uniform, and its linear tetrahedra converge from the stiff side: 0.84x Hertz at 9^3
+  vertices, 0.80x at 11^3, measured);
+* the contacts: time constant twice the step (MuJoCo's safe limit), so their own
+  penetration, which spreads the load like a soft layer, falls as the step squared (at
+  1 ms it was 0.6 mm beside a 1.1 mm flattening; at 0.1 ms 0.03 mm).
+
+The flattening is read from the vertices, (2R - height) / 2, so the contacts' penetration
+is excluded. Needs the ``mesh`` extra (gmsh).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from bistable_gripper.exceptions import ConfigError, ModelError, check_finite
+from bistable_gripper.physics.materials import get_material
+from bistable_gripper.sim import flex
+
+__all__ = ["Pressed", "graded_sphere", "hertz_indentation", "press_sphere"]
+
+
+class Pressed(NamedTuple):
+    """A flex sphere pressed to rest between two plates."""
+
+    flattening_m: float  # Indentation per contact from the vertices [m].
+    penetration_m: float  # Deepest vertex into the floor, the vertex radius removed [m].
+    seconds_per_step: float  # Wall time of one step [s].
+    vertices: int
+
+
+def hertz_indentation(force_n: float, radius_m: float, youngs_modulus_pa: float,
+                      poisson: float) -> float:
+    """Hertz indentation of an elastic sphere on a rigid flat [m]."""
+    e_star = youngs_modulus_pa / (1.0 - poisson * poisson)
+    return float((9.0 * force_n ** 2 / (16.0 * e_star ** 2 * radius_m)) ** (1.0 / 3.0))
+
+
+def graded_sphere(radius_m: float, h_pole_m: float, h_far_m: float,
+                  grade_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """A tetrahedral ball centred at the origin, finest at its poles (0, 0, +-R).
+
+    Args:
+        radius_m: Radius [m].
+        h_pole_m: Element size at the poles [m].
+        h_far_m: Element size from ``grade_m`` away from them [m].
+        grade_m: Distance over which the size grows linearly [m] (default 2/3 R).
+
+    Returns:
+        Vertices (N, 3) [m] and tetrahedra (M, 4) (vertex ids).
+    """
+    r = check_finite("radius_m", radius_m, positive=True, unit="m")
+    hp = check_finite("h_pole_m", h_pole_m, positive=True, unit="m")
+    hf = check_finite("h_far_m", h_far_m, positive=True, unit="m")
+    grade = 2.0 * r / 3.0 if grade_m is None else check_finite("grade_m", grade_m,
+                                                                positive=True, unit="m")
+    if hp > hf:
+        raise ConfigError(f"h_pole_m={hp:g} must not exceed h_far_m={hf:g}")
+    try:
+        import gmsh
+    except ImportError as e:  # pragma: no cover - the mesh extra
+        raise ModelError("graded_sphere needs gmsh: pip install 'bistable_gripper[mesh]'") from e
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("ball")
+        gmsh.model.occ.addSphere(0.0, 0.0, 0.0, r)
+        poles = [gmsh.model.occ.addPoint(0.0, 0.0, s * r) for s in (1.0, -1.0)]
+        gmsh.model.occ.synchronize()
+        fld = gmsh.model.mesh.field
+        dist = fld.add("Distance")
+        fld.setNumbers(dist, "PointsList", poles)
+        size = fld.add("Threshold")
+        fld.setNumber(size, "InField", dist)
+        fld.setNumber(size, "SizeMin", hp)
+        fld.setNumber(size, "SizeMax", hf)
+        fld.setNumber(size, "DistMin", 0.0)
+        fld.setNumber(size, "DistMax", grade)
+        fld.setAsBackgroundMesh(size)
+        for opt in ("Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints",
+                    "Mesh.MeshSizeFromCurvature"):
+            gmsh.option.setNumber(opt, 0)
+        gmsh.option.setNumber("Mesh.RandomSeed", 1.0)  # reproducible meshes
+        gmsh.model.mesh.generate(3)
+        gmsh.model.mesh.optimize("Netgen")
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        _types, nodes = gmsh.model.mesh.getElementsByType(4)  # 4-node tetrahedra
+    finally:
+        gmsh.finalize()
+    index = {int(t): i for i, t in enumerate(tags)}
+    tets = np.array([index[int(n)] for n in nodes], dtype=np.int64).reshape(-1, 4)
+    xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    used = np.unique(tets)  # geometry points (the poles' helpers) may be left unused
+    remap = np.full(len(xyz), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return xyz[used], remap[tets]
+
+
+#: Collision radius of the ball's vertices [m] (thin beside the millimetre flattening).
+_VERTEX_RADIUS = 1e-4
+
+
+def press_sphere(points: np.ndarray, tets: np.ndarray, force_n: float, *,
+                 material: str = "ecoflex-00-30", poisson: float = flex.POISSON,
+                 mass_kg: float = 0.015, timestep_s: float = 1e-4,
+                 seconds: float = 0.4) -> Pressed:
+    """Presses a tetrahedral ball (centred at the origin) between a floor and a plate.
+
+    The ball's elasticity is the objects' (`flex`): the material's Young's modulus, the
+    given Poisson ratio, `flex.DAMPING`; ``discrete`` integration, no gravity; the plate's
+    force ramps up over the first quarter of ``seconds`` and is then held.
+    """
+    f = check_finite("force_n", force_n, positive=True, unit="N")
+    dt = check_finite("timestep_s", timestep_s, positive=True, unit="s")
+    mat = get_material(material)
+    pts = np.asarray(points, dtype=float)
+    radius = float(np.max(np.linalg.norm(pts, axis=1)))
+    pts = pts + np.array([0.0, 0.0, radius + _VERTEX_RADIUS])
+    tc = 2.0 * dt
+    xml = f"""<mujoco><option timestep="{dt:.9g}" integrator="discrete" gravity="0 0 0"/>
+<worldbody><geom type="plane" size="1 1 0.1" solref="{tc:.9g} 1"/>
+<flexcomp name="ball" type="direct" dim="3" radius="{_VERTEX_RADIUS}" mass="{mass_kg:.9g}"
+          point="{' '.join(f'{v:.9g}' for v in pts.ravel())}"
+          element="{' '.join(str(int(i)) for i in np.asarray(tets).ravel())}">
+  <elasticity young="{mat.youngs_modulus_pa:.9g}" poisson="{poisson:.9g}"
+              damping="{flex.DAMPING:.9g}"/>
+  <contact condim="1" solref="{tc:.9g} 1" selfcollide="none"/>
+</flexcomp>
+<body name="plate" pos="0 0 {2.0 * (radius + _VERTEX_RADIUS) + 0.005:.9g}">
+  <joint name="plate_joint" type="slide" axis="0 0 1" damping="2"/>
+  <geom type="box" size="0.03 0.03 0.005" mass="0.01" condim="1" solref="{tc:.9g} 1"/>
+</body></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    plate = m.body("plate").id
+    steps = max(1, round(seconds / dt))
+    ramp = 0.25 * steps
+    t0 = time.perf_counter()
+    for i in range(steps):
+        d.xfrc_applied[plate, 2] = -f * min(1.0, i / ramp)
+        mujoco.mj_step(m, d)
+    per_step = (time.perf_counter() - t0) / steps
+    z = d.flexvert_xpos[:, 2]
+    if not np.all(np.isfinite(z)):
+        raise ModelError("the pressed flex sphere diverged")
+    return Pressed((2.0 * radius - float(np.ptp(z))) / 2.0,
+                   _VERTEX_RADIUS - float(z.min()), per_step, int(m.nflexvert))
