@@ -17,7 +17,6 @@ flattening, (2R - its height) / 2 from its vertices (the contacts' penetration e
 from __future__ import annotations
 
 import argparse
-import time
 
 import mujoco
 import numpy as np
@@ -30,36 +29,15 @@ R = 0.015
 MESHES = ((0.003, 0.006), (0.0015, 0.006), (0.0015, 0.004), (0.0007, 0.004), (0.003, 0.003))
 
 
-def grid_indentation(count: int, dof: str, force: float, young: float, poisson: float,
-                     timestep: float = 0.001, seconds: float = 0.8
-                     ) -> tuple[float, float, float, int]:
-    """The ``ellipsoid`` flexcomp pressed to rest: (flattening [m], deepest vertex below
-    the floor [m], s per step, vertices); contacts of time constant twice the step."""
+def ellipsoid_mesh(count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and tetrahedra of MuJoCo's ``ellipsoid`` flexcomp (count^3 grid), R."""
     sp = 2 * R / (count - 1)
-    steps = round(seconds / timestep)
-    tc = 2.0 * timestep
-    xml = f"""<mujoco><option timestep="{timestep}" integrator="discrete" gravity="0 0 0"/>
-<worldbody><geom type="plane" size="1 1 0.1" solref="{tc} 1"/>
-<flexcomp name="ball" type="ellipsoid" count="{count} {count} {count}" spacing="{sp} {sp} {sp}"
-          pos="0 0 {R}" dim="3" radius="0.0001" mass="0.015" dof="{dof}">
-  <elasticity young="{young}" poisson="{poisson}" damping="0.002"/>
-  <contact condim="1" solref="{tc} 1" selfcollide="none"/>
-</flexcomp>
-<body name="plate" pos="0 0 {2 * R + 0.0051}"><joint name="z" type="slide" axis="0 0 1"
-      damping="2"/><geom type="box" size="0.03 0.03 0.005" mass="0.01" condim="1"
-      solref="{tc} 1"/></body>
-</worldbody></mujoco>"""
-    m = mujoco.MjModel.from_xml_string(xml)
+    m = mujoco.MjModel.from_xml_string(f"""<mujoco><worldbody>
+<flexcomp name="ball" type="ellipsoid" count="{count} {count} {count}"
+          spacing="{sp} {sp} {sp}" dim="3" radius="0.0001" mass="0.015"/></worldbody></mujoco>""")
     d = mujoco.MjData(m)
-    bid = m.body("plate").id
-    t = time.perf_counter()
-    for i in range(steps):
-        d.xfrc_applied[bid, 2] = -force * min(1.0, i / (0.25 * steps))
-        mujoco.mj_step(m, d)
-    per_step = (time.perf_counter() - t) / steps
-    v, n = m.flex_vertadr[0], m.flex_vertnum[0]
-    z = d.flexvert_xpos[v:v + n, 2]
-    return (2 * R - np.ptp(z)) / 2, -float(z.min()), per_step, int(n)
+    mujoco.mj_forward(m, d)
+    return d.flexvert_xpos.copy(), m.flex_elem.reshape(-1, 4).copy()
 
 
 def main() -> None:
@@ -89,11 +67,14 @@ def main() -> None:
     for dt in (1e-3, 1e-4):
         rows = [(c, "full") for c in args.counts] + [(5, "trilinear")]
         for count, dof in rows:
-            ratios, nv = [], 0
+            pts, tets = ellipsoid_mesh(count)
+            ratios = []
             for f in args.forces_n:
-                flat, _pen, per, nv = grid_indentation(count, dof, f, young, nu, timestep=dt)
-                ratios.append(f"{flat / hertz[f]:.3f}")
-            print(f"| ellipsoid {dof} {count}^3 ({dt * 1e3:g} ms) | {nv} | "
+                r = flex_check.press_sphere(pts, tets, f, poisson=nu, timestep_s=dt,
+                                            seconds=0.8, dof=dof)
+                ratios.append(f"{r.flattening_m / hertz[f]:.3f}")
+                per = r.seconds_per_step
+            print(f"| ellipsoid {dof} {count}^3 ({dt * 1e3:g} ms) | {len(pts)} | "
                   f"{' | '.join(ratios)} | {per * 1e3:.2f} |", flush=True)
 
 

@@ -25,9 +25,10 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper.exceptions import ConfigError, ModelError, check_finite
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.sim import flex
+from bistable_gripper.task.objects import FLEX_DOFS
 
 __all__ = ["Pressed", "graded_sphere", "hertz_indentation", "press_sphere"]
 
@@ -115,15 +116,19 @@ _VERTEX_RADIUS = 1e-4
 def press_sphere(points: np.ndarray, tets: np.ndarray, force_n: float, *,
                  material: str = "ecoflex-00-30", poisson: float = flex.POISSON,
                  mass_kg: float = 0.015, timestep_s: float = 1e-4,
-                 seconds: float = 0.4) -> Pressed:
+                 seconds: float = 0.4, dof: str = "full") -> Pressed:
     """Presses a tetrahedral ball (centred at the origin) between a floor and a plate.
 
     The ball's elasticity is the objects' (`flex`): the material's Young's modulus, the
     given Poisson ratio, `flex.DAMPING`; ``discrete`` integration, no gravity; the plate's
-    force ramps up over the first quarter of ``seconds`` and is then held.
+    force ramps up over the first quarter of ``seconds`` and is then held. ``dof``:
+    ``full`` (every vertex moves) or an interpolation of `flex.FLEX_DOFS`.
     """
     f = check_finite("force_n", force_n, positive=True, unit="N")
     dt = check_finite("timestep_s", timestep_s, positive=True, unit="s")
+    if dof != "full" and dof not in FLEX_DOFS:
+        raise InvalidNameError("flex dof", dof, ("full", *FLEX_DOFS))
+    dof_attr = "" if dof == "full" else f'dof="{dof}"'
     mat = get_material(material)
     pts = np.asarray(points, dtype=float)
     radius = float(np.max(np.linalg.norm(pts, axis=1)))
@@ -132,6 +137,7 @@ def press_sphere(points: np.ndarray, tets: np.ndarray, force_n: float, *,
     xml = f"""<mujoco><option timestep="{dt:.9g}" integrator="discrete" gravity="0 0 0"/>
 <worldbody><geom type="plane" size="1 1 0.1" solref="{tc:.9g} 1"/>
 <flexcomp name="ball" type="direct" dim="3" radius="{_VERTEX_RADIUS}" mass="{mass_kg:.9g}"
+          {dof_attr}
           point="{' '.join(f'{v:.9g}' for v in pts.ravel())}"
           element="{' '.join(str(int(i)) for i in np.asarray(tets).ravel())}">
   <elasticity young="{mat.youngs_modulus_pa:.9g}" poisson="{poisson:.9g}"
