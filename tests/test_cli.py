@@ -164,6 +164,11 @@ BAD_TRIAL = [
     (("trial", "--gap-mm", "40", "--object", "paper-cup", "--timestep-ms", "0"), "0", "> 0"),
     (("trial", "--gap-mm", "40", "--object", "paper-cup", "--integrator", "verlet"), "verlet",
      "implicitfast"),
+    (("trial", "--gap-mm", "40", "--object", "paper-cup", "--law", "fitted"), "fitted",
+     "derived, template"),
+    (("suite", "--law", "fitted"), "fitted", "derived, template"),
+    (("bench-chamber", "--block", "dragon-skin-30", "--law", "fitted"), "fitted",
+     "derived, template"),
     (("suite", "--shapes", "cone"), "cone", "cylinder"),
     (("suite", "--materials", "steel"), "steel", "rigid"),
     (("suite", "--workers", "0"), "0", ">= 1"),
@@ -187,6 +192,21 @@ def test_bad_trial_and_suite_input(tmp_path: Path, args: tuple[str, ...], value:
     assert value in lines[0] and choices in lines[0], lines[0]
     assert "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_trial_law_flag_reports_the_law_and_a_monostable_contact_chamber() -> None:
+    """--law derived runs the derived tables, says so in the JSON, and warns that its
+    contact chamber has no rest state where the scene primes it (template: no warning)."""
+    for law, warns in (("template", False), ("derived", True)):
+        r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--law", law,
+                "--json")
+        assert r.returncode == 0, r.stderr
+        out = json.loads(r.stdout)
+        assert out["law"] == law
+        primed = [w for w in out["warnings"] if "no rest state at its primed" in w]
+        assert bool(primed) == warns, out["warnings"]
+        if warns:
+            assert out["outcome"] == "not_triggered"
 
 
 @pytest.mark.parametrize("path", ["out.txt", "missing/out.json"])

@@ -228,14 +228,17 @@ def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
             raise ConfigError(f"{flag} {value!r} must be a finite number > 0")
     plot = _plot_path(args.plot)
     t0 = time.perf_counter()
+    law = _law_name(args.law)
     cfg = BenchConfig(block=block, gap_m=args.gap_mm * 1e-3,
-                      flow_m3_s=args.flow_mm3_per_s * 1e-9, volume_m3=args.volume_mm3 * 1e-9)
+                      flow_m3_s=args.flow_mm3_per_s * 1e-9, volume_m3=args.volume_mm3 * 1e-9,
+                      law=law)
     res = run_bench(cfg)
     wall = time.perf_counter() - t0
     vol, pres = _downsample(res.injected_m3 * 1e9, res.pressure_pa / 1e3, 5.0)
     e1, e2 = res.phase_end_volume_m3
     out = {
         "block": args.block,
+        "law": law,
         "gap_mm": args.gap_mm,
         "flow_mm3_per_s": args.flow_mm3_per_s,
         "volume_mm3": vol,
@@ -327,6 +330,8 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
         kw["engine"] = args.engine
     if args.protocol is not None:
         kw["protocol"] = args.protocol
+    if args.law is not None:
+        kw["law"] = _law_name(args.law)
     return kw
 
 
@@ -672,6 +677,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="syringe flow [mm^3/s]")
     bc.add_argument("--volume-mm3", type=_number, default=params.BENCH_VOLUME * 1e9,
                     help="injected volume at which to stop [mm^3]")
+    bc.add_argument("--law", default="template",
+                    help="chamber law: template (calibrated) or derived (axisymmetric solver)")
     bc.add_argument("--plot", metavar="FILE.png", help="write the P-V figure with phases")
     bc.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     bc.set_defaults(func=cmd_bench_chamber)
@@ -686,6 +693,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "pressure's onset, then a planned stroke), depth (to a depth "
                             "planned from the object's height) or membrane (on the contact "
                             "membrane's simulated position, for comparisons)")
+        p.add_argument("--law", help="chamber law: template (calibrated, the default) or "
+                                     "derived (axisymmetric solver; monostable, see README)")
         p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 0.25)")
         p.add_argument("--integrator", choices=list(INTEGRATORS),
                        help="MuJoCo integrator (default implicitfast)")

@@ -471,6 +471,7 @@ class TrialResult(NamedTuple):
             "circuit_variant": cfg.circuit_variant,
             "engine": self.engine,
             "protocol": cfg.protocol,
+            "law": cfg.law,
             "pressure_trigger_time_s": (None if self.pressure_trigger_time_s is None
                                         else round(self.pressure_trigger_time_s, 6)),
             "response_time_s": (None if self.response_time_s is None
@@ -711,6 +712,32 @@ MAX_TRANSITIONS = 1024
 GripperLaw = TemplateChamberLaw | TabulatedChamberLaw
 
 
+#: Largest elastic force at the contact membrane's primed position, as a fraction of its
+#: law's largest force over the travel, for the primed gripper to count as at rest [-]
+#: (chosen: a bistable law's snapped state is a zero of F, to interpolation error).
+PRIMED_FORCE_TOLERANCE = 0.01
+
+
+def primed_force_warning(contact: GripperLaw, law_name: str) -> str | None:
+    """A warning if the contact chamber's law has no rest state where the scene primes it.
+
+    The scene primes the contact membrane at ``params.CONTACT_TRAVEL`` (snapped). A
+    bistable law has a zero of its elastic force there; a monostable one (the derived law
+    today) pushes its liquid into the gripping chambers at once, so the pressure
+    protocol's onset fires before any contact and the gripper never latches.
+    """
+    x = params.CONTACT_TRAVEL
+    f = float(contact.force(x))
+    scale = max(abs(float(contact.force(xi)))
+                for xi in np.linspace(0.0, max(x, contact.travel), 201))
+    if abs(f) <= PRIMED_FORCE_TOLERANCE * scale:
+        return None
+    return (f"the contact chamber's {law_name} law has no rest state at its primed position "
+            f"(elastic force {f:.3g} N at {x * 1e3:.1f} mm, {abs(f) / scale:.0%} of its "
+            f"largest; the law's travel {contact.travel * 1e3:.1f} mm): it is monostable, "
+            "so the primed membrane pushes liquid into the gripping chambers at once")
+
+
 def gripper_chambers(laws: tuple[GripperLaw, GripperLaw, GripperLaw]
                      ) -> tuple[callback.Chamber, ...]:
     """The gripper's three chambers (left, right, contact) as the callback maps them."""
@@ -756,6 +783,9 @@ class GripperBinding:
         # Refuse (or, forced, warn about) a setting past the measured stable limit.
         warning = check_stability(m, self.laws, force=cfg.force_unstable)
         self.warnings: list[str] = [] if warning is None else [warning]
+        primed = primed_force_warning(contact, cfg.law)
+        if primed is not None:
+            self.warnings.append(primed)
         self.hydraulics = callback.hydraulic_state(d)
         n_user = callback.HYD_STATE_SIZE + S.TRIAL_STATE.itemsize // 8
         if n_user > d.userdata.shape[0]:
