@@ -27,14 +27,14 @@ from bistable_gripper.physics.chamber import (
 from bistable_gripper.physics.circuit import CircuitConfig, LiquidCircuit, hagen_poiseuille
 from bistable_gripper.physics.design import DesignRow, design_study
 from bistable_gripper.physics.materials import MATERIALS, Material, get_material
-from bistable_gripper.physics.pvcurve import PVCurve, pv_curve
+from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
 from bistable_gripper.physics.statemachine import (
     BistableStateMachine,
     GripperState,
     Schmitt,
     StateThresholds,
 )
-from bistable_gripper.physics.tables import chamber_law, derived_law
+from bistable_gripper.physics.tables import DerivedCurve, chamber_law, derived_curve, derived_law
 from bistable_gripper.runs.backends import make_backend
 from bistable_gripper.runs.store import ResultStore, config_hash, read_rows
 from bistable_gripper.runs.suite import SuiteConfig, SuiteResult, WindowEdges, run_suite
@@ -87,6 +87,7 @@ __all__ = [
     "ChamberLaw",
     "CircuitConfig",
     "ConfigError",
+    "DerivedCurve",
     "DesignRow",
     "DivergenceError",
     "EquilibriumPath",
@@ -130,6 +131,7 @@ __all__ = [
     "clear_caches",
     "config_hash",
     "default_fixture_beam",
+    "derived_curve",
     "derived_law",
     "design_study",
     "direct_solref",
@@ -147,6 +149,7 @@ __all__ = [
     "make_backend",
     "make_law",
     "parametric_object",
+    "path_pv_curve",
     "pv_curve",
     "read_rows",
     "rectangular_second_moment",

@@ -14,7 +14,8 @@ traces each chamber twice with the solver the tables use, Dragon Skin 30:
 
 and prints onset, valley, whether the pressure turns negative, the number of pressure
 extrema and isochoric jumps. It changes nothing the package uses; it is a sensitivity
-of the model to its edge condition, not a fit.
+of the model to its edge condition, not a fit. (`design --edge rim` and `pv-curve --law
+derived --edge rim` run the same variant through the design study.)
 """
 
 from __future__ import annotations
@@ -27,12 +28,6 @@ import numpy as np
 from bistable_gripper.physics import axisym
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.physics.tables import DEFAULT_N_THICK
-
-
-def _rim(prof: axisym.Profile) -> axisym.Profile:
-    """The profile without its wall: the membrane clamped where it meets the wall's top."""
-    return axisym.Profile(f"{prof.name}-rim", prof.points[1:], prof.thickness, "clamped",
-                          prof.meta)
 
 
 def main() -> None:
@@ -49,7 +44,7 @@ def main() -> None:
     for chamber, tilt in cases:
         prof = (axisym.gripping_profile(tilt) if chamber == "gripping"
                 else axisym.contact_profile(tilt))
-        for edge, pr in (("wall", prof), ("rim", _rim(prof))):
+        for edge, pr in (("wall", prof), ("rim", axisym.held_edge(prof))):
             t0 = time.perf_counter()
             path = axisym.trace_path(pr, c10, n_thick=args.n_thick)
             sec = time.perf_counter() - t0

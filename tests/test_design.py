@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
@@ -82,6 +83,9 @@ def test_pv_curve_law_flag(capsys):
     (["design", "--materials", "rubber"], "'rubber'"),
     (["design", "--tilts-deg", "45", "95"], "95"),
     (["design", "--law", "exact"], "'exact'"),
+    (["design", "--edge", "lip"], "'lip'"),
+    (["pv-curve", "--law", "derived", "--wall-mm", "-1"], "-1"),
+    (["pv-curve", "--edge", "rim"], "derived only"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, word, capsys, tmp_path):
     plot = tmp_path / "x.png"
@@ -89,3 +93,64 @@ def test_bad_input_is_one_line_and_exit_2(argv, word, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and word in err[0]
     assert not plot.exists()
+
+
+def test_path_curve_jump_and_area_against_a_closed_form():
+    """v = s^3 - 3s, p = -s, E = -(3/4 s^4 - 3/2 s^2) (dE = p dv): the volume maximum at
+    s = -1 (v = 2, p = 1) jumps to s = 2 (v = 2, p = -2), releasing E(-1) - E(2) = 6.75."""
+    from bistable_gripper.physics.pvcurve import path_pv_curve
+
+    s = np.linspace(-2.0, 3.0, 50001)
+    v, p = s ** 3 - 3 * s, -s
+    e = -(0.75 * s ** 4 - 1.5 * s ** 2)
+    c = path_pv_curve(s, v, p, e)
+    assert len(c.jumps) == 1
+    j = c.jumps[0]
+    assert j.volume_m3 == pytest.approx(2.0, abs=1e-6)
+    assert (j.pressure_from_pa, j.pressure_to_pa) == pytest.approx((1.0, -2.0), abs=1e-3)
+    assert c.enclosed_area_j == pytest.approx(6.75, rel=1e-4)
+    assert c.limit_points == 2  # the two volume turning points; p is monotone
+    assert c.negative_pressure and c.bistable
+
+
+def test_path_curve_reads_the_law_curve_where_both_exist():
+    """On the paper's 45° chamber (apex monotone) the path's own curve and the reduced
+    law's agree: onset to the table's interpolation error, the same criteria."""
+    from bistable_gripper.physics.pvcurve import path_pv_curve
+    from bistable_gripper.physics.tables import derived_curve
+
+    dc = derived_curve("gripping", "dragon-skin-30", 45.0)
+    assert dc.law is not None
+    pc = path_pv_curve(dc.path.apex_m, dc.path.volume_m3, dc.path.pressure_pa,
+                       dc.path.energy_j)
+    assert pc.peak_pressure_pa == pytest.approx(dc.curve.peak_pressure_pa, rel=5e-3)
+    assert pc.valley_pressure_pa == pytest.approx(dc.curve.valley_pressure_pa, rel=5e-3)
+    assert (pc.limit_points, pc.negative_pressure) == (dc.curve.limit_points,
+                                                       dc.curve.negative_pressure)
+    assert pc.enclosed_area_j == dc.curve.enclosed_area_j == 0.0
+
+
+def test_design_variants_order_as_the_mechanics_says():
+    """A rigid rim stiffens the membrane's edge (higher onset), a thinner wall softens it
+    (bending ~ t^3: lower onset); the variants are cached apart from the paper's wall."""
+    kw = {"n_thick": 2}
+    wall, = design_study("gripping", [45.0], ["dragon-skin-30"], **kw)
+    rim, = design_study("gripping", [45.0], ["dragon-skin-30"], edge="rim", **kw)
+    thin, = design_study("gripping", [45.0], ["dragon-skin-30"], wall_m=1.5e-3, **kw)
+    assert wall.onset_pressure_pa is not None and rim.onset_pressure_pa is not None
+    assert thin.onset_pressure_pa is not None
+    assert rim.onset_pressure_pa > 1.5 * wall.onset_pressure_pa
+    assert thin.onset_pressure_pa < 0.8 * wall.onset_pressure_pa
+    with pytest.raises(ConfigError, match="derived law only"):
+        design_study("gripping", [45.0], ["dragon-skin-30"], law="template", edge="rim")
+    with pytest.raises(InvalidNameError, match="wall, rim"):
+        design_study("gripping", [45.0], ["dragon-skin-30"], edge="lip")
+
+
+def test_pv_curve_variant_json(capsys):
+    assert main(["pv-curve", "--law", "derived", "--wall-mm", "1.5", "--edge", "rim",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (out["wall_mm"], out["edge"], out["law"]) == (1.5, "rim", "derived")
+    assert main(["pv-curve", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["edge"] == "wall"

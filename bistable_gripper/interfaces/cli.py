@@ -127,6 +127,28 @@ def _law_name(value: str) -> str:
     return value
 
 
+def _design_variant(args: argparse.Namespace, law_name: str) -> dict[str, Any]:
+    """``--wall-mm`` and ``--edge`` as derived-law keywords (refused for the template)."""
+    from bistable_gripper.physics.axisym import EDGES
+
+    if args.edge not in EDGES:
+        raise InvalidNameError("edge", args.edge, EDGES)
+    if args.wall_mm is not None:
+        _positive("--wall-mm", args.wall_mm, " [mm]")
+    if law_name != "derived" and (args.wall_mm is not None or args.edge != "wall"):
+        raise ConfigError("--wall-mm and --edge apply to --law derived only (the template's "
+                          "shape is fixed)")
+    return {"wall_m": None if args.wall_mm is None else args.wall_mm * 1e-3,
+            "edge": args.edge}
+
+
+def _variant_json(geo: dict[str, Any]) -> dict[str, Any]:
+    from bistable_gripper import params
+
+    wall = params.WALL_THICKNESS if geo["wall_m"] is None else geo["wall_m"]
+    return {"wall_mm": wall * 1e3, "edge": geo["edge"]}
+
+
 def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.physics.chamber import make_law
     from bistable_gripper.physics.materials import get_material
@@ -135,17 +157,22 @@ def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     plot = _plot_path(args.plot)
     tilt = args.tilt_deg
     law_name = _law_name(args.law)
+    geo = _design_variant(args, law_name)
     law: PVLaw = make_law(args.chamber, args.material, tilt)  # validates all three
     if law_name == "derived":
-        from bistable_gripper.physics.tables import derived_law
+        from bistable_gripper.physics.tables import chamber_profile, derived_curve
 
-        law = derived_law(args.chamber, args.material, tilt, cache=not args.no_cache)
-    curve = pv_curve(law)
+        chamber_profile(args.chamber, tilt, **geo)  # the geometry fits, before any solve
+        curve = derived_curve(args.chamber, args.material, tilt, cache=not args.no_cache,
+                              **geo).curve
+    else:
+        curve = pv_curve(law)
     ev = [float(v) for v in curve.volume_m3 * 1e9]
     ep = [float(v) for v in curve.pressure_pa / 1e3]
     out = {
         "chamber": args.chamber,
         "law": law_name,
+        **_variant_json(geo),
         "tilt_deg": tilt,
         "material": args.material,
         "c10_kpa": get_material(args.material).c10_pa / 1e3,
@@ -166,8 +193,10 @@ def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     if plot is not None:
         from bistable_gripper.interfaces.plots import plot_pv_curve
 
+        variant = "" if law_name != "derived" else (
+            f", wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}")
         plot_pv_curve(curve, f"{args.chamber} chamber, {args.material}, tilt {tilt:g}°, "
-                      f"{law_name} law", plot)
+                      f"{law_name} law{variant}", plot)
     return out
 
 
@@ -179,15 +208,16 @@ def cmd_design(args: argparse.Namespace) -> dict[str, Any]:
     if args.chamber not in CHAMBER_NAMES:
         raise InvalidNameError("chamber", args.chamber, CHAMBER_NAMES)
     law_name = _law_name(args.law)
+    geo = _design_variant(args, law_name)
     for m in args.materials:
         get_material(m)
     from bistable_gripper.physics.tables import chamber_profile
 
     for t in args.tilts_deg:  # every tilt checked (range, fit) before any solve
-        chamber_profile(args.chamber, t)
+        chamber_profile(args.chamber, t, **geo)
     t0 = time.perf_counter()
     rows = design_study(args.chamber, args.tilts_deg, args.materials, law=law_name,
-                        cache=not args.no_cache)
+                        cache=not args.no_cache, **geo)
     wall = time.perf_counter() - t0
     out_rows = [{
         "tilt_deg": r.tilt_deg, "material": r.material,
@@ -212,8 +242,11 @@ def cmd_design(args: argparse.Namespace) -> dict[str, Any]:
     if plot is not None:
         from bistable_gripper.interfaces.plots import plot_design
 
-        plot_design(rows, f"{args.chamber} chamber, {law_name} law", plot)
-    return {"chamber": args.chamber, "law": law_name, "wall_time_s": wall, "rows": out_rows}
+        variant = "" if law_name != "derived" else (
+            f", wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}")
+        plot_design(rows, f"{args.chamber} chamber, {law_name} law{variant}", plot)
+    return {"chamber": args.chamber, "law": law_name, **_variant_json(geo),
+            "wall_time_s": wall, "rows": out_rows}
 
 
 def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
@@ -642,6 +675,13 @@ def build_parser() -> argparse.ArgumentParser:
                  description="Simulate a source-free bistable fluidic gripper in MuJoCo.")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
+    def design_geometry(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--wall-mm", type=_number,
+                       help="derived law: wall thickness [mm] (default the paper's 2)")
+        p.add_argument("--edge", default="wall",
+                       help="derived law: the membrane's edge, wall (hanging from the "
+                            "cylindrical wall, the paper's) or rim (clamped at the wall's top)")
+
     pv = sub.add_parser("pv-curve", help="pressure-volume design curve of one chamber")
     pv.add_argument("--chamber", default="gripping", help=f"one of {', '.join(CHAMBER_NAMES)}")
     pv.add_argument("--tilt-deg", type=_number, default=params.DESIGN_TILT_DEG,
@@ -651,6 +691,7 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("--plot", metavar="FILE.png", help="write the P-V figure")
     pv.add_argument("--law", default="template",
                     help="chamber law: derived (axisymmetric solver) or template (calibrated)")
+    design_geometry(pv)
     pv.add_argument("--no-cache", action="store_true",
                     help="recompute the derived law's solver path")
     pv.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -663,6 +704,7 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--materials", nargs="+", default=["dragon-skin-30"],
                     help=f"chamber silicones: {', '.join(MATERIALS)}")
     de.add_argument("--law", default="derived", help="derived or template")
+    design_geometry(de)
     de.add_argument("--no-cache", action="store_true", help="recompute every solver path")
     de.add_argument("--plot", metavar="FILE.png", help="write the study's figure")
     de.add_argument("--json", action="store_true", help="print one JSON object on stdout")

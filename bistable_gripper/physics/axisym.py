@@ -46,6 +46,7 @@ from bistable_gripper.exceptions import (
 
 __all__ = [
     "AXISYM_CODE_VERSION",
+    "EDGES",
     "GRIPPING_READINGS",
     "AxisymMesh",
     "EquilibriumPath",
@@ -55,6 +56,7 @@ __all__ = [
     "blocked_compliance",
     "contact_profile",
     "gripping_profile",
+    "held_edge",
     "plate_profile",
     "snap_jumps",
     "sphere_profile",
@@ -144,8 +146,14 @@ def _tilt(tilt_deg: float) -> float:
 GRIPPING_READINGS = ("diameter", "slant")
 
 
+def _wall(thickness_m: float | None) -> float:
+    if thickness_m is None:
+        return params.WALL_THICKNESS
+    return check_finite("thickness_m", thickness_m, positive=True, unit="m")
+
+
 def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
-                     reading: str = "diameter") -> Profile:
+                     reading: str = "diameter", thickness_m: float | None = None) -> Profile:
     """The gripping chamber's wall from the paper's dimensions (README "Derived chamber law").
 
     ``diameter`` (the default): R = 30 mm and r = 13 mm are the outer and cap diameters, so
@@ -156,8 +164,11 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
 
     ``slant``: r = 13 mm is the bore radius, w = 8.5 mm the membrane's slant from a roof lip,
     h = w sin beta, k = w cos beta (kept for comparison; see the README).
+
+    ``thickness_m`` replaces the paper's 2 mm wall (membrane, wall and cap) for design
+    studies; the outer dimensions stay the paper's.
     """
-    t = params.WALL_THICKNESS
+    t = _wall(thickness_m)
     if reading == "diameter":
         return _cone_chamber(0.5 * params.GRIPPING_R, 0.5 * params.GRIPPING_r,
                              params.GRIPPING_m, t, tilt_deg, "gripping")
@@ -180,16 +191,31 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
                     "tilt_deg": float(tilt_deg)})
 
 
-def contact_profile(tilt_deg: float = params.DESIGN_TILT_DEG) -> Profile:
+def contact_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
+                    thickness_m: float | None = None) -> Profile:
     """The contact chamber's wall, the gripping chamber's construction (``diameter``).
 
     a = 35 mm and b = 20 mm are the outer and cap diameters, c = 12 mm the cavity height; the
     depth d = (a/2 - t/2 - b/2) tan alpha is the one dimension that varies with the tilt, as
     the paper says. (The real contact chamber is a x b in plan; this is its axisymmetric
-    reading.)
+    reading.) ``thickness_m`` as for `gripping_profile`.
     """
     return _cone_chamber(0.5 * params.CONTACT_a, 0.5 * params.CONTACT_b, params.CONTACT_c,
-                         params.WALL_THICKNESS, tilt_deg, "contact")
+                         _wall(thickness_m), tilt_deg, "contact")
+
+
+#: Edge conditions of a chamber's membrane: ``wall`` (it hangs from the cylindrical wall,
+#: clamped at the wall's foot: the paper's text) or ``rim`` (clamped where it meets the
+#: wall's top: a rigid rim, the stiffest edge a fixture can give; for design studies).
+EDGES = ("wall", "rim")
+
+
+def held_edge(profile: Profile) -> Profile:
+    """The profile without its wall: the membrane clamped where it meets the wall's top."""
+    if profile.support != "clamped" or len(profile.points) < 4:
+        raise ConfigError(f"{profile.name}: only a clamped chamber wall has an edge to hold")
+    return Profile(f"{profile.name}-rim", profile.points[1:], profile.thickness, "clamped",
+                   profile.meta)
 
 
 def sphere_profile(radius: float, thickness: float, segments: int = 48) -> Profile:

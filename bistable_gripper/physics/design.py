@@ -15,7 +15,7 @@ from bistable_gripper.exceptions import ConfigError
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.physics.pvcurve import PVCurve, pv_curve
-from bistable_gripper.physics.tables import DEFAULT_N_THICK, derived_law, derived_path
+from bistable_gripper.physics.tables import DEFAULT_N_THICK, derived_curve
 
 __all__ = ["DESIGN_LAWS", "DesignRow", "design_study"]
 
@@ -40,7 +40,8 @@ class DesignRow(NamedTuple):
 
 def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[str], *,
                  law: str = "derived", n_thick: int = DEFAULT_N_THICK,
-                 cache: bool = True) -> list[DesignRow]:
+                 cache: bool = True, wall_m: float | None = None,
+                 edge: str = "wall") -> list[DesignRow]:
     """Rows of the tilt and material study of one chamber.
 
     Args:
@@ -50,11 +51,16 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
         law: ``derived`` (the solver) or ``template`` (the calibrated reduced law).
         n_thick: Elements through the wall (derived law).
         cache: Use the disk cache of solver paths.
+        wall_m: Wall thickness [m] (derived law; default the paper's 2 mm).
+        edge: The membrane's edge, ``wall`` or ``rim`` (derived law; `axisym.EDGES`).
     """
     if law not in DESIGN_LAWS:
         from bistable_gripper.exceptions import InvalidNameError
 
         raise InvalidNameError("law", law, DESIGN_LAWS)
+    if law != "derived" and (wall_m is not None or edge != "wall"):
+        raise ConfigError("a wall thickness or edge applies to the derived law only (the "
+                          "template's shape is fixed)")
     if not tilts_deg or not materials:
         raise ConfigError("the design study needs at least one tilt and one material")
     for m in materials:
@@ -64,17 +70,16 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
         for mat in materials:
             t0 = time.perf_counter()
             if law == "derived":
-                path = derived_path(chamber, mat, tilt, n_thick=n_thick, cache=cache)
-                lw = derived_law(chamber, mat, tilt, n_thick=n_thick, cache=True)
-                seconds, hit = path.seconds, path.from_cache
+                dc = derived_curve(chamber, mat, tilt, n_thick=n_thick, cache=cache,
+                                   wall_m=wall_m, edge=edge, samples=1501)
+                curve, travel = dc.curve, dc.travel_m
+                seconds, hit = dc.path.seconds, dc.path.from_cache
             else:
-                lw = make_law(chamber, mat, tilt)  # type: ignore[assignment]
-                hit = False
-            curve = pv_curve(lw, samples=1501)
-            if law != "derived":
-                seconds = time.perf_counter() - t0
+                lw = make_law(chamber, mat, tilt)
+                curve, travel = pv_curve(lw, samples=1501), lw.travel
+                seconds, hit = time.perf_counter() - t0, False
             rows.append(DesignRow(float(tilt), mat, curve.peak_pressure_pa,
                                   curve.valley_pressure_pa, curve.negative_pressure,
-                                  curve.enclosed_area_j, curve.limit_points, lw.travel,
+                                  curve.enclosed_area_j, curve.limit_points, travel,
                                   seconds, hit, curve))
     return rows

@@ -18,7 +18,7 @@ import numpy as np
 from bistable_gripper import params
 from bistable_gripper.physics.chamber import ChamberLaw
 
-__all__ = ["PVCurve", "PVLaw", "SnapJump", "pv_curve", "stored_energy"]
+__all__ = ["PVCurve", "PVLaw", "SnapJump", "path_pv_curve", "pv_curve", "stored_energy"]
 
 
 class PVLaw(ChamberLaw, Protocol):
@@ -148,6 +148,62 @@ def pv_curve(law: PVLaw, samples: int = 4001) -> PVCurve:
         i = j
     area = float(sum(jmp.energy_released_j for jmp in jumps))
     return PVCurve(x, vol, p, np.asarray(sv), np.asarray(sp), tuple(jumps), peak, valley,
+                   limit_points, area)
+
+
+def path_pv_curve(apex_m: np.ndarray, volume_m3: np.ndarray, pressure_pa: np.ndarray,
+                  energy_j: np.ndarray) -> PVCurve:
+    """The design curve read off a solver's equilibrium path directly (no reduced law).
+
+    For chambers whose apex turns back along the path (a snap-back in the apex as well as
+    in volume: the bistable designs), where no law in the apex coordinate exists. The
+    criteria are `pv_curve`'s: onset = first pressure maximum, valley = the least pressure
+    after it, limit points = pressure extrema plus volume turning points, and at each volume
+    maximum an isochoric jump to the first later path point at that volume (interpolated
+    linearly between path points), releasing the path's stored-energy difference.
+
+    Args:
+        apex_m: Apex displacement per path point [m] (reported as the curve's x).
+        volume_m3: Cavity volume change [m^3].
+        pressure_pa: Pressure [Pa].
+        energy_j: Stored elastic energy [J].
+    """
+    x = np.asarray(apex_m, dtype=float)
+    v = np.asarray(volume_m3, dtype=float)
+    p = np.asarray(pressure_pa, dtype=float)
+    e = np.asarray(energy_j, dtype=float)
+    n = len(p)
+    peak_i = next((i for i in range(1, n - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
+    peak = None if peak_i is None else float(p[peak_i])
+    valley = None if peak_i is None else float(np.min(p[peak_i:]))
+    limit_points = _sign_changes(np.diff(p)) + _sign_changes(np.diff(v))
+    jumps: list[SnapJump] = []
+    sv: list[float] = [float(v[0])]
+    sp: list[float] = [float(p[0])]
+    i = 1
+    while i < n:
+        if i < n - 1 and v[i - 1] < v[i] >= v[i + 1] and v[i] >= sv[-1]:
+            va = float(v[i])
+            j = i + 1
+            while j < n and v[j] <= va:
+                j += 1
+            if j >= n:  # the path ends before it regains the volume
+                break
+            w = (va - v[j - 1]) / (v[j] - v[j - 1])
+            pb = float(p[j - 1] + w * (p[j] - p[j - 1]))
+            eb = float(e[j - 1] + w * (e[j] - e[j - 1]))
+            xb = float(x[j - 1] + w * (x[j] - x[j - 1]))
+            jumps.append(SnapJump(float(x[i]), xb, va, float(p[i]), pb, float(e[i]) - eb))
+            sv += [va, va]
+            sp += [float(p[i]), pb]
+            i = j
+            continue
+        if v[i] >= sv[-1]:
+            sv.append(float(v[i]))
+            sp.append(float(p[i]))
+        i += 1
+    area = float(sum(jmp.energy_released_j for jmp in jumps))
+    return PVCurve(x, v, p, np.asarray(sv), np.asarray(sp), tuple(jumps), peak, valley,
                    limit_points, area)
 
 

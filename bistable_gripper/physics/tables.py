@@ -34,10 +34,12 @@ from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError
 from bistable_gripper.physics.axisym import (
     AXISYM_CODE_VERSION,
+    EDGES,
     Profile,
     blocked_compliance,
     contact_profile,
     gripping_profile,
+    held_edge,
     trace_path,
 )
 from bistable_gripper.physics.chamber import (
@@ -50,16 +52,19 @@ from bistable_gripper.physics.chamber import (
     table_energies,
 )
 from bistable_gripper.physics.materials import Material, get_material
+from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
 
 __all__ = [
     "DEFAULT_N_THICK",
     "LAW_KINDS",
     "TABLE_VERSION",
+    "DerivedCurve",
     "DerivedPath",
     "build_table",
     "cache_dir",
     "chamber_law",
     "chamber_profile",
+    "derived_curve",
     "derived_law",
     "derived_path",
     "law_wall_compliance",
@@ -104,13 +109,25 @@ def cache_dir() -> Path:
     return (Path(xdg) if xdg else Path.home() / ".cache") / "bistable_gripper"
 
 
-def chamber_profile(chamber: str, tilt_deg: float) -> Profile:
-    """The axisymmetric wall of a named chamber at a tilt."""
+def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = None,
+                    edge: str = "wall") -> Profile:
+    """The axisymmetric wall of a named chamber at a tilt.
+
+    Args:
+        chamber: ``gripping`` or ``contact``.
+        tilt_deg: Tilt [deg].
+        wall_m: Wall thickness [m] (default the paper's 2 mm).
+        edge: ``wall`` (the paper's) or ``rim`` (`axisym.EDGES`).
+    """
+    if edge not in EDGES:
+        raise InvalidNameError("edge", edge, EDGES)
     if chamber == "gripping":
-        return gripping_profile(tilt_deg)
-    if chamber == "contact":
-        return contact_profile(tilt_deg)
-    raise InvalidNameError("chamber", chamber, CHAMBER_NAMES)
+        prof = gripping_profile(tilt_deg, thickness_m=wall_m)
+    elif chamber == "contact":
+        prof = contact_profile(tilt_deg, thickness_m=wall_m)
+    else:
+        raise InvalidNameError("chamber", chamber, CHAMBER_NAMES)
+    return held_edge(prof) if edge == "rim" else prof
 
 
 def _key(profile: Profile, c10: float, n_thick: int) -> str:
@@ -123,7 +140,8 @@ def _key(profile: Profile, c10: float, n_thick: int) -> str:
 
 
 def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
-                 n_thick: int = DEFAULT_N_THICK, cache: bool = True) -> DerivedPath:
+                 n_thick: int = DEFAULT_N_THICK, cache: bool = True,
+                 wall_m: float | None = None, edge: str = "wall") -> DerivedPath:
     """The solver's equilibrium path of a chamber, from the disk cache when present.
 
     Args:
@@ -132,11 +150,13 @@ def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
         tilt_deg: Tilt [deg].
         n_thick: Elements through the wall.
         cache: Read the cache (``False`` recomputes); the result is always written.
+        wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
     """
     import time
 
     mat = get_material(material) if isinstance(material, str) else material
-    prof = chamber_profile(chamber, tilt_deg)
+    prof = chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge)
     path_file = cache_dir() / f"{chamber}-{_key(prof, mat.c10_pa, n_thick)}.npz"
     if cache and path_file.is_file():
         try:
@@ -227,7 +247,8 @@ def _travel(table: HermiteTable, p: np.ndarray, depth: float) -> float:
 
 def derived_law(chamber: str = "gripping", material: str | Material = "dragon-skin-30",
                 tilt_deg: float = params.DESIGN_TILT_DEG, *, n_thick: int = DEFAULT_N_THICK,
-                cache: bool = True) -> TabulatedChamberLaw:
+                cache: bool = True, wall_m: float | None = None,
+                edge: str = "wall") -> TabulatedChamberLaw:
     """The chamber law derived from the paper's geometry and the material (cached solver).
 
     Args:
@@ -236,17 +257,64 @@ def derived_law(chamber: str = "gripping", material: str | Material = "dragon-sk
         tilt_deg: Tilt [deg] in (0, 90).
         n_thick: Elements through the wall.
         cache: Use the disk cache.
+        wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
     """
     if not isinstance(n_thick, int) or n_thick < 1:
         raise ConfigError(f"n_thick={n_thick!r} must be an integer >= 1")
     mat = get_material(material) if isinstance(material, str) else material
-    path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache)
+    path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache, wall_m=wall_m,
+                        edge=edge)
     table, p, dp = build_table(path)
-    travel = _travel(table, p, chamber_profile(chamber, tilt_deg).meta["depth_m"])
+    travel = _travel(table, p, chamber_profile(chamber, tilt_deg, wall_m=wall_m,
+                                               edge=edge).meta["depth_m"])
     if not math.isfinite(travel) or travel <= 0.0:
         raise ModelError(f"{chamber} chamber: no positive snapped position on the path")
     return TabulatedChamberLaw(table, chamber_geometry(chamber), mat.c10_pa, tilt_deg, travel,
                                p, dp)
+
+
+class DerivedCurve(NamedTuple):
+    """A derived chamber's design curve and where it comes from."""
+
+    curve: PVCurve
+    travel_m: float  # Snapped stable position [m] (see `derived_curve`).
+    path: DerivedPath
+    law: TabulatedChamberLaw | None  # None where no law in the apex exists.
+
+
+def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
+                  n_thick: int = DEFAULT_N_THICK, cache: bool = True,
+                  wall_m: float | None = None, edge: str = "wall",
+                  samples: int = 4001) -> DerivedCurve:
+    """The design curve of a derived chamber: from its law where one exists, else its path.
+
+    Where the apex advances along the whole path the reduced law is built
+    (`derived_law`) and traced (`pvcurve.pv_curve`): what trials use. Where it turns back
+    (the chamber snaps back in the apex too: rigid-rim and thin-wall designs), no law in
+    the apex exists and the curve is read off the solver's path (`pvcurve.path_pv_curve`);
+    the travel is then the apex where the pressure comes back up through zero after the
+    valley (the snapped stable state), else at the valley.
+    """
+    path = derived_path(chamber, material, tilt_deg, n_thick=n_thick, cache=cache,
+                        wall_m=wall_m, edge=edge)
+    if np.all(np.diff(path.apex_m) > 0.0):
+        law = derived_law(chamber, material, tilt_deg, n_thick=n_thick, cache=True,
+                          wall_m=wall_m, edge=edge)
+        return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
+    curve = path_pv_curve(path.apex_m, path.volume_m3, path.pressure_pa, path.energy_j)
+    p, x = path.pressure_pa, path.apex_m
+    peak = next((i for i in range(1, len(p) - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
+    travel = float(x[-1])
+    if peak is not None:
+        valley = peak + int(np.argmin(p[peak:]))
+        travel = float(x[valley])
+        for i in range(valley, len(p) - 1):
+            if p[i] < 0.0 <= p[i + 1]:
+                w = -p[i] / (p[i + 1] - p[i])
+                travel = float(x[i] + w * (x[i + 1] - x[i]))
+                break
+    return DerivedCurve(curve, travel, path, None)
 
 
 LAW_KINDS = ("template", "derived")
