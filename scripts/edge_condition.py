@@ -12,10 +12,10 @@ traces each chamber twice with the solver the tables use, Dragon Skin 30:
 * ``rim``: the same membrane and cap, clamped at the wall's top (the wall removed: a
   rigid rim, the stiffest edge a fixture can give).
 
-and prints onset, valley, whether the pressure turns negative, the number of pressure
-extrema and isochoric jumps. It changes nothing the package uses; it is a sensitivity
-of the model to its edge condition, not a fit. (`design --edge rim` and `pv-curve --law
-derived --edge rim` run the same variant through the design study.)
+and prints onset, the least pressure after it, whether the pressure turns negative, the
+number of pressure extrema and isochoric jumps. It changes nothing the package uses; it is
+a sensitivity of the model to its edge condition, not a fit. (`design --edge rim` and
+`pv-curve --law derived --edge rim` run the same variant through the design study.)
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def main() -> None:
     args = ap.parse_args()
     c10 = get_material("dragon-skin-30").c10_pa
     print(f"Dragon Skin 30 (C10 = {c10 / 1e3:.0f} kPa), n = {args.n_thick} through the wall")
-    print("| chamber | edge | tilt [deg] | onset [kPa] | valley [kPa] | negative | "
+    print("| chamber | edge | tilt [deg] | onset [kPa] | least after onset [kPa] | negative | "
           "extrema | isochoric jumps | apex at end [mm] | time [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     cases = [("gripping", t) for t in args.tilts_deg] + [("contact", 45.0)]

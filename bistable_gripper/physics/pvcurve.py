@@ -157,8 +157,8 @@ def path_pv_curve(apex_m: np.ndarray, volume_m3: np.ndarray, pressure_pa: np.nda
 
     For chambers whose apex turns back along the path (a snap-back in the apex as well as
     in volume: the bistable designs), where no law in the apex coordinate exists. The
-    criteria are `pv_curve`'s: onset = first pressure maximum, valley = the least pressure
-    after it, limit points = pressure extrema plus volume turning points, and at each volume
+    criteria are `pv_curve`'s: onset = first pressure maximum, valley = the first pressure
+    minimum after it, limit points = pressure extrema plus volume turning points, and at each volume
     maximum an isochoric jump to the first later path point at that volume (interpolated
     linearly between path points), releasing the path's stored-energy difference.
 
@@ -175,7 +175,11 @@ def path_pv_curve(apex_m: np.ndarray, volume_m3: np.ndarray, pressure_pa: np.nda
     n = len(p)
     peak_i = next((i for i in range(1, n - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
     peak = None if peak_i is None else float(p[peak_i])
-    valley = None if peak_i is None else float(np.min(p[peak_i:]))
+    valley: float | None = None
+    if peak_i is not None:  # the first pressure minimum after the onset, as `pv_curve`
+        after = next((i for i in range(peak_i + 1, n - 1) if p[i - 1] >= p[i] < p[i + 1]),
+                     n - 1)
+        valley = float(p[after])
     limit_points = _sign_changes(np.diff(p)) + _sign_changes(np.diff(v))
     jumps: list[SnapJump] = []
     sv: list[float] = [float(v[0])]

@@ -294,7 +294,7 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     (the chamber snaps back in the apex too: rigid-rim and thin-wall designs), no law in
     the apex exists and the curve is read off the solver's path (`pvcurve.path_pv_curve`);
     the travel is then the apex where the pressure comes back up through zero after the
-    valley (the snapped stable state), else at the valley.
+    onset (a stable state at zero pressure: the snapped one), else at the first valley.
     """
     path = derived_path(chamber, material, tilt_deg, n_thick=n_thick, cache=cache,
                         wall_m=wall_m, edge=edge)
@@ -307,13 +307,14 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     peak = next((i for i in range(1, len(p) - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
     travel = float(x[-1])
     if peak is not None:
-        valley = peak + int(np.argmin(p[peak:]))
-        travel = float(x[valley])
-        for i in range(valley, len(p) - 1):
-            if p[i] < 0.0 <= p[i + 1]:
-                w = -p[i] / (p[i + 1] - p[i])
-                travel = float(x[i] + w * (x[i + 1] - x[i]))
-                break
+        up = next((i for i in range(peak, len(p) - 1) if p[i] < 0.0 <= p[i + 1]), None)
+        if up is not None:  # the zero-pressure state the path climbs back through
+            w = -p[up] / (p[up + 1] - p[up])
+            travel = float(x[up] + w * (x[up + 1] - x[up]))
+        else:  # the first valley
+            valley = next((i for i in range(peak + 1, len(p) - 1)
+                           if p[i - 1] >= p[i] < p[i + 1]), len(p) - 1)
+            travel = float(x[valley])
     return DerivedCurve(curve, travel, path, None)
 
 
