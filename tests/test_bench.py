@@ -26,7 +26,8 @@ def test_stiff_blocks(runs: dict[str | None, BenchResult]) -> None:
 @pytest.mark.xfail(strict=True, reason="a known miss of the derived contact law: a soft "
                    "block's physical stiffness (0.9-1.7 kN/m under the pad) exceeds the "
                    "bench-fitted beam's 567 N/m, so the soft blocks read 10-12 kPa, not the "
-                   "paper's 2-4 kPa (README, 'What the model does not reproduce')")
+                   "paper's 2-4 kPa (README, 'One mechanics chain', 'Why the soft blocks "
+                   "miss')")
 @pytest.mark.parametrize("block", ["ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30"])
 def test_soft_blocks(runs: dict[str | None, BenchResult], block: str) -> None:
     assert 1.5 <= runs[block].pressure_at_reading_pa / KPA <= 4.5

@@ -62,9 +62,8 @@ def test_paper_object_is_grasped_lifted_and_held(paper: dict[str, TrialResult],
 
 @pytest.mark.xfail(strict=True, reason="a known miss: with the bench-fitted beam and every "
                    "contact derived, the pushed-home contact chamber's volume holds the "
-                   "stiff objects at 4.3 kPa on average even with no air (README, 'What "
-                   "the model does not "
-                   "reproduce'); the paper reads about 6 kPa")
+                   "stiff objects at 4.3 kPa on average even with no air (README, 'One "
+                   "mechanics chain', 'The grasp (Fig. 10)'); the paper reads about 6 kPa")
 def test_stiff_objects_hold_about_6_kpa(paper: dict[str, TrialResult]) -> None:
     holds = [paper[n].hold_pressure_pa for n in STIFF]
     assert all(h is not None for h in holds)
