@@ -158,6 +158,24 @@ def test_stress_rows_are_deterministic_and_explained() -> None:
             assert r["reason"] and "timestep" in r["reason"]
 
 
+def test_a_knocked_sphere_that_rolls_away_is_no_divergence() -> None:
+    """Stress trial 219 of seed 0: a 141 g sphere the snapping pads knock off centre rolls
+    0.43 m over the table (MuJoCo's sphere on a plane has no rolling resistance) at a
+    peak of 0.22 m/s. The re-check reports it as completed with a note; only an object
+    faster than anything could have driven it counts as flown off."""
+    from bistable_gripper.runs import stress
+
+    row = stress._one((0, 219, stress.StressConfig().hold_time_s))
+    assert row["status"] == "completed", row
+    assert "rolled or slid" in row["reason"]
+    cfg = stress.random_trial(0, 219)
+    trial = GraspTrial(cfg)
+    trial.scene.data.qpos[trial.scene.object_qadr] += 0.5  # far from its placement
+    assert stress._recheck(trial, cfg, 0.5) is None
+    flown = stress._recheck(trial, cfg, 1.01 * stress.OBJECT_SPEED_BOUND)
+    assert flown is not None and "flew off" in flown
+
+
 def test_chatter_counts_only_transitions_their_signal_does_not_explain() -> None:
     from bistable_gripper.runs.stress import _chatter
 

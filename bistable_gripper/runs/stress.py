@@ -46,7 +46,13 @@ from bistable_gripper.runs.backends import BACKENDS, TaskFailure, make_backend
 from bistable_gripper.sim.scene import INTEGRATORS, OBJECT_XY
 from bistable_gripper.sim.stability import StabilityError
 from bistable_gripper.task.objects import SHAPES, parametric_object
-from bistable_gripper.task.trial import GraspTrial, Phase, TrialConfig, TrialState
+from bistable_gripper.task.trial import (
+    PAD_SPEED_LIMIT,
+    GraspTrial,
+    Phase,
+    TrialConfig,
+    TrialState,
+)
 
 __all__ = ["StressConfig", "random_trial", "run_stress", "soak"]
 
@@ -134,10 +140,14 @@ class _Watch:
         self.hold_start: tuple[float, float] | None = None  # (energy, kinetic) [J]
         self.hold_max = -math.inf
         self.signals: list[tuple[float, float, float]] = []  # (t, push, closure)
+        self.max_object_speed = 0.0  # [m/s] over the whole trial
 
     def __call__(self, state: TrialState) -> None:
         t = state.time_s
         self.signals.append((t, state.contact_push, state.grip_closure))
+        sc = state.scene
+        v = state.data.qvel[sc.object_vadr:sc.object_vadr + 3]
+        self.max_object_speed = max(self.max_object_speed, math.sqrt(float(v @ v)))
         # The reference is taken once the arm has caught up with the end of the lift
         # (the servos lag ~0.1 s and still raise the object a little).
         hold = state.hold_start_s
@@ -173,8 +183,22 @@ def _chatter(transitions: tuple[tuple[float, str], ...],
     return n
 
 
-def _recheck(trial: GraspTrial, cfg: TrialConfig) -> str | None:
-    """Independent check of a finished trial; the failure it finds, or None."""
+#: Fastest an object can physically move in a trial [m/s]: twice the pads' speed limit
+#: (a light pad striking a heavier body gives it at most twice its own speed), which is
+#: above the 1.4 m/s of a fall from the 100 mm lift and the arm's 0.5 m/s.
+OBJECT_SPEED_BOUND = 2.0 * PAD_SPEED_LIMIT
+#: Displacement from the placement past which a finished trial's object is checked [m].
+OBJECT_TRAVEL_CHECK = 0.3
+
+
+def _recheck(trial: GraspTrial, cfg: TrialConfig, max_object_speed: float) -> str | None:
+    """Independent check of a finished trial; the failure it finds, or None.
+
+    An object found far from where it was placed has diverged only if it moved faster than
+    anything in the scene could have driven it (`OBJECT_SPEED_BOUND`); slower, it rolled
+    or slid there (a sphere knocked by a snapping pad rolls on: MuJoCo's sphere on a plane
+    has no rolling resistance), which `_roll_note` reports.
+    """
     d = trial.scene.data
     if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
         return "final state not finite"
@@ -187,8 +211,10 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig) -> str | None:
     if not -0.05 < z < 1.0:
         return f"object at z = {z:.3g} m, outside the workspace"
     xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
-    if float(np.hypot(*(xy - np.asarray(OBJECT_XY)))) > 0.3:
-        return "object flew off the table"
+    if (float(np.hypot(*(xy - np.asarray(OBJECT_XY)))) > OBJECT_TRAVEL_CHECK
+            and max_object_speed > OBJECT_SPEED_BOUND):
+        return (f"object flew off the table (peak speed {max_object_speed:.3g} m/s > "
+                f"{OBJECT_SPEED_BOUND:.3g} m/s)")
     lift = z - trial.obj_z0
     if lift > cfg.lift_height_m + 0.03:
         return f"object rose {lift * 1e3:.1f} mm, more than the arm lifted"
@@ -196,6 +222,16 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig) -> str | None:
         if not -0.005 < x < 0.04:
             return f"membrane at {x * 1e3:.3g} mm, outside its travel"
     return None
+
+
+def _roll_note(trial: GraspTrial, max_object_speed: float) -> list[str]:
+    """A note when a completed trial's object ended far from its placement."""
+    d = trial.scene.data
+    xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
+    away = float(np.hypot(*(xy - np.asarray(OBJECT_XY))))
+    if away <= OBJECT_TRAVEL_CHECK:
+        return []
+    return [f"object rolled or slid {away:.2f} m away (peak speed {max_object_speed:.2f} m/s)"]
 
 
 def _base_row(index: int, cfg: TrialConfig) -> dict[str, Any]:
@@ -242,14 +278,15 @@ def _one(args: tuple[int, int, float]) -> dict[str, Any]:
     figures = [res.peak_pressure_pa, res.lift_height_m, res.volume_error_rel,
                *(v for v in (res.hold_pressure_pa, res.snap_duration_s, res.grip_force_n)
                  if v is not None)]
-    silent = _recheck(trial, cfg)
+    silent = _recheck(trial, cfg, watch.max_object_speed)
     if not all(math.isfinite(v) for v in figures):
         row.update(status="nan", reason="a result figure is not finite")
     elif silent is not None:
         row.update(status="silent_divergence", reason=silent)
     else:
         row["status"] = "completed"
-        row["reason"] = "; ".join(res.warnings) or None
+        notes = [*res.warnings, *_roll_note(trial, watch.max_object_speed)]
+        row["reason"] = "; ".join(notes) or None
     return row
 
 
