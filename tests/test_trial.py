@@ -218,6 +218,12 @@ def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
     assert b.series is None
     assert lean.rows().shape[1] == 7 and with_series.rows().shape[1] == 17
     assert lean.rows().nbytes < 0.45 * with_series.rows().nbytes
+    # The hold's rows are summed as chunks fill, not kept: of the 12 s hold (48 000 steps)
+    # at most the last, partial chunk's rows remain.
+    from bistable_gripper.task.trial import CHUNK_ROWS
+
+    assert a.hold_duration_s > 11.0
+    assert int(np.count_nonzero(lean.rows()[:, 4] == 1.0)) < CHUNK_ROWS
 
 
 def test_response_time_from_a_synthetic_signal() -> None:

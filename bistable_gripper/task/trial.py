@@ -912,14 +912,35 @@ class GripperBinding:
 
 
 def _compact(rows: np.ndarray, settled_s: float | None) -> np.ndarray:
-    """The rows of a full chunk that the figures need (`FIGURE_COLS`): hold rows and the
-    snap's track until it settled."""
-    keep = rows[:, 14] == 1.0
-    if settled_s is None:
-        keep |= True  # the snap has not settled: every row may still be its track
-    else:
-        keep |= rows[:, 0] <= settled_s
+    """The rows of a full chunk that the figures still need (`FIGURE_COLS`): the snap's
+    track until it settled. (The hold's rows are summed at the flush, `_HoldSums`.)"""
+    if settled_s is None:  # the snap has not settled: every row may still be its track
+        return rows[:, FIGURE_COLS]
+    keep = (rows[:, 0] <= settled_s) & (rows[:, 14] != 1.0)
     return rows[keep][:, FIGURE_COLS]
+
+
+class _HoldSums:
+    """Running sums of the hold's junction pressure and mean pad force, for their means.
+
+    Summed chunk by chunk at each flush and once over the last, partial chunk, in the same
+    order whether or not the trial keeps its series, so both give the same bits; a long
+    hold then costs no memory per step.
+    """
+
+    __slots__ = ("force", "n", "pressure")
+
+    def __init__(self) -> None:
+        self.pressure = 0.0
+        self.force = 0.0
+        self.n = 0
+
+    def add(self, rows: np.ndarray) -> None:
+        hold = rows[:, 14] == 1.0
+        if hold.any():
+            self.pressure += float(np.sum(rows[hold, 1]))
+            self.force += float(np.sum(0.5 * (rows[hold, 8] + rows[hold, 9])))
+            self.n += int(np.count_nonzero(hold))
 
 
 #: Columns of a row the figures need (time, junction pressure, left and right pad force,
@@ -991,6 +1012,7 @@ class GraspTrial:
         self.params = self.binding.params
         self._rows, self._tr = self.binding.rows, self.binding.transitions
         self._chunks: list[np.ndarray] = []
+        self._hold_sums = _HoldSums()
         self._load_trajectory(self.descent)
         self.observer = observer
         self.state = TrialState(self)
@@ -1064,9 +1086,10 @@ class GraspTrial:
             self._flush_if_full()
             return False
         if code == S.EV_FULL:
-            # Without a series only what the figures need is kept: the hold's pressure
-            # and pad forces, and the gripping membranes until the snap settled (a long
-            # hold then costs 24 bytes a step, not a whole row).
+            # Without a series only what the figures need is kept: the gripping
+            # membranes until the snap settled; the hold's pressure and pad forces are
+            # summed (a long hold then costs no memory per step, not a whole row).
+            self._hold_sums.add(self._rows)
             self._chunks.append(self._rows.copy() if self.config.record
                                 else _compact(self._rows, _opt(self.record[0]["settled_t"])))
             self.record[0]["nrows"] = 0
@@ -1198,10 +1221,12 @@ class GraspTrial:
             self._snap_end = snap_end_time(fig[1:, [0, 5, 6]], trig, settled)
         snap = None if trig is None or self._snap_end is None else self._snap_end - trig
         lift = float(d.qpos[self.scene.object_qadr + 2] - self.obj_z0)
-        hold = fig[:, 4] == 1.0
-        hold_p = float(np.mean(list(fig[hold, 1]))) if hold.any() else None
-        hold_f = (float(np.mean(list(0.5 * (fig[hold, 2] + fig[hold, 3]))))
-                  if hold.any() else None)
+        sums = _HoldSums()  # the flushed chunks' sums, then the last chunk's
+        sums.pressure, sums.force, sums.n = (self._hold_sums.pressure, self._hold_sums.force,
+                                             self._hold_sums.n)
+        sums.add(self._rows[:int(t["nrows"])])
+        hold_p = sums.pressure / sums.n if sums.n else None
+        hold_f = sums.force / sums.n if sums.n else None
         series = None
         if cfg.record:
             x = rows[:, 5:8]
