@@ -149,6 +149,13 @@ def _variant_json(geo: dict[str, Any]) -> dict[str, Any]:
     return {"wall_mm": wall * 1e3, "edge": geo["edge"]}
 
 
+def _variant_title(law_name: str, geo: dict[str, Any]) -> str:
+    """A plot title's law, with the derived law's wall and edge."""
+    if law_name != "derived":
+        return f"{law_name} law"
+    return f"{law_name} law, wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}"
+
+
 def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.physics.chamber import make_law
     from bistable_gripper.physics.materials import get_material
@@ -193,10 +200,8 @@ def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
     if plot is not None:
         from bistable_gripper.interfaces.plots import plot_pv_curve
 
-        variant = "" if law_name != "derived" else (
-            f", wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}")
         plot_pv_curve(curve, f"{args.chamber} chamber, {args.material}, tilt {tilt:g}°, "
-                      f"{law_name} law{variant}", plot)
+                      f"{_variant_title(law_name, geo)}", plot)
     return out
 
 
@@ -242,9 +247,7 @@ def cmd_design(args: argparse.Namespace) -> dict[str, Any]:
     if plot is not None:
         from bistable_gripper.interfaces.plots import plot_design
 
-        variant = "" if law_name != "derived" else (
-            f", wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}")
-        plot_design(rows, f"{args.chamber} chamber, {law_name} law{variant}", plot)
+        plot_design(rows, f"{args.chamber} chamber, {_variant_title(law_name, geo)}", plot)
     return {"chamber": args.chamber, "law": law_name, **_variant_json(geo),
             "wall_time_s": wall, "rows": out_rows}
 

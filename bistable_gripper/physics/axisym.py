@@ -55,8 +55,11 @@ __all__ = [
     "band_mesh",
     "blocked_compliance",
     "contact_profile",
+    "first_peak",
+    "first_valley",
     "gripping_profile",
     "held_edge",
+    "isochoric_jumps",
     "plate_profile",
     "snap_jumps",
     "sphere_profile",
@@ -453,20 +456,27 @@ class EquilibriumPath(NamedTuple):
     @property
     def onset_pressure_pa(self) -> float | None:
         """The first pressure maximum (the snap-through onset p_s) [Pa], or None."""
-        i = _first_peak(self.pressure_pa)
+        i = first_peak(self.pressure_pa)
         return None if i is None else _refine_peak(self.apex_m, self.pressure_pa, i)
 
     @property
     def onset_index(self) -> int | None:
         """Path point at the first pressure maximum, or None."""
-        return _first_peak(self.pressure_pa)
+        return first_peak(self.pressure_pa)
 
 
-def _first_peak(p: np.ndarray) -> int | None:
+def first_peak(p: np.ndarray) -> int | None:
+    """Index of the first pressure maximum on a path (the snap-through onset), or None."""
     for i in range(1, len(p) - 1):
         if p[i] >= p[i - 1] and p[i] > p[i + 1]:
             return i
     return None
+
+
+def first_valley(p: np.ndarray, peak: int) -> int:
+    """Index of the first pressure minimum after ``peak`` (the path's end if none)."""
+    return next((i for i in range(peak + 1, len(p) - 1) if p[i - 1] >= p[i] < p[i + 1]),
+                len(p) - 1)
 
 
 def _refine_peak(s: np.ndarray, p: np.ndarray, i: int) -> float:
@@ -650,7 +660,7 @@ def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | 
         ds = min(max_step, ds * (1.5 if it <= 4 else (1.0 if it <= 7 else 0.6)))
         apex = float(np.mean(x[apex_dofs] - x0[apex_dofs]))
         if peak_seen is None:
-            ip = _first_peak(np.asarray(ps))
+            ip = first_peak(np.asarray(ps))
             if ip is not None:
                 peak_seen = float(ps[ip])
         elif not valley_seen and ps[-1] > ps[-2]:
@@ -680,9 +690,17 @@ class SnapJumpV(NamedTuple):
 def snap_jumps(path: EquilibriumPath) -> list[SnapJumpV]:
     """Isochoric jumps of the volume-controlled path: from each volume maximum to the first
     later point on the path at the same volume (the enclosed-area criterion)."""
-    v = path.volume_m3
-    p = path.pressure_pa
-    e = path.energy_j
+    return isochoric_jumps(path.volume_m3, path.pressure_pa, path.energy_j)[0]
+
+
+def isochoric_jumps(v: np.ndarray, p: np.ndarray, e: np.ndarray
+                    ) -> tuple[list[SnapJumpV], int | None]:
+    """`snap_jumps` on arrays (volume [m^3], pressure [Pa], stored energy [J] per point).
+
+    Returns:
+        The jumps, and the index of a last volume maximum that the path never regains
+        (where the volume-controlled path ends), or None.
+    """
     out: list[SnapJumpV] = []
     i = 1
     vmax_run = v[0]
@@ -693,7 +711,7 @@ def snap_jumps(path: EquilibriumPath) -> list[SnapJumpV]:
             while j < len(v) and v[j] <= va:
                 j += 1
             if j >= len(v):
-                break
+                return out, i
             w = (va - v[j - 1]) / (v[j] - v[j - 1])
             pb = p[j - 1] + w * (p[j] - p[j - 1])
             eb = e[j - 1] + w * (e[j] - e[j - 1])
@@ -703,7 +721,7 @@ def snap_jumps(path: EquilibriumPath) -> list[SnapJumpV]:
             continue
         vmax_run = max(vmax_run, v[i])
         i += 1
-    return out
+    return out, None
 
 
 def blocked_compliance(profile: Profile, c10_pa: float, *, n_thick: int = 4,

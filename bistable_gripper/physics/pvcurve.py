@@ -16,6 +16,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 from bistable_gripper import params
+from bistable_gripper.physics.axisym import first_peak, first_valley, isochoric_jumps
 from bistable_gripper.physics.chamber import ChamberLaw
 
 __all__ = ["PVCurve", "PVLaw", "SnapJump", "path_pv_curve", "pv_curve", "stored_energy"]
@@ -158,9 +159,9 @@ def path_pv_curve(apex_m: np.ndarray, volume_m3: np.ndarray, pressure_pa: np.nda
     For chambers whose apex turns back along the path (a snap-back in the apex as well as
     in volume: the bistable designs), where no law in the apex coordinate exists. The
     criteria are `pv_curve`'s: onset = first pressure maximum, valley = the first pressure
-    minimum after it, limit points = pressure extrema plus volume turning points, and at each volume
-    maximum an isochoric jump to the first later path point at that volume (interpolated
-    linearly between path points), releasing the path's stored-energy difference.
+    minimum after it, limit points = pressure extrema plus volume turning points, and the
+    isochoric jumps of `axisym.isochoric_jumps` (each volume maximum to the first later path
+    point at that volume, releasing the path's stored-energy difference).
 
     Args:
         apex_m: Apex displacement per path point [m] (reported as the curve's x).
@@ -173,39 +174,33 @@ def path_pv_curve(apex_m: np.ndarray, volume_m3: np.ndarray, pressure_pa: np.nda
     p = np.asarray(pressure_pa, dtype=float)
     e = np.asarray(energy_j, dtype=float)
     n = len(p)
-    peak_i = next((i for i in range(1, n - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
+    peak_i = first_peak(p)
     peak = None if peak_i is None else float(p[peak_i])
-    valley: float | None = None
-    if peak_i is not None:  # the first pressure minimum after the onset, as `pv_curve`
-        after = next((i for i in range(peak_i + 1, n - 1) if p[i - 1] >= p[i] < p[i + 1]),
-                     n - 1)
-        valley = float(p[after])
+    valley = None if peak_i is None else float(p[first_valley(p, peak_i)])
     limit_points = _sign_changes(np.diff(p)) + _sign_changes(np.diff(v))
+    found, stop = isochoric_jumps(v, p, e)
     jumps: list[SnapJump] = []
     sv: list[float] = [float(v[0])]
     sp: list[float] = [float(p[0])]
+
+    def climb(lo: int, hi: int) -> None:  # the stable branch while the volume rises
+        for k in range(lo, hi):
+            if v[k] >= sv[-1]:
+                sv.append(float(v[k]))
+                sp.append(float(p[k]))
+
     i = 1
-    while i < n:
-        if i < n - 1 and v[i - 1] < v[i] >= v[i + 1] and v[i] >= sv[-1]:
-            va = float(v[i])
-            j = i + 1
-            while j < n and v[j] <= va:
-                j += 1
-            if j >= n:  # the path ends before it regains the volume
-                break
-            w = (va - v[j - 1]) / (v[j] - v[j - 1])
-            pb = float(p[j - 1] + w * (p[j] - p[j - 1]))
-            eb = float(e[j - 1] + w * (e[j] - e[j - 1]))
-            xb = float(x[j - 1] + w * (x[j] - x[j - 1]))
-            jumps.append(SnapJump(float(x[i]), xb, va, float(p[i]), pb, float(e[i]) - eb))
-            sv += [va, va]
-            sp += [float(p[i]), pb]
-            i = j
-            continue
-        if v[i] >= sv[-1]:
-            sv.append(float(v[i]))
-            sp.append(float(p[i]))
-        i += 1
+    for jv in found:
+        climb(i, jv.index_from)
+        b = jv.index_to
+        w = (jv.volume_m3 - v[b - 1]) / (v[b] - v[b - 1])
+        jumps.append(SnapJump(float(x[jv.index_from]), float(x[b - 1] + w * (x[b] - x[b - 1])),
+                              jv.volume_m3, jv.pressure_from_pa, jv.pressure_to_pa,
+                              jv.energy_released_j))
+        sv += [jv.volume_m3, jv.volume_m3]
+        sp += [jv.pressure_from_pa, jv.pressure_to_pa]
+        i = b
+    climb(i, n if stop is None else stop)
     area = float(sum(jmp.energy_released_j for jmp in jumps))
     return PVCurve(x, v, p, np.asarray(sv), np.asarray(sp), tuple(jumps), peak, valley,
                    limit_points, area)

@@ -38,6 +38,8 @@ from bistable_gripper.physics.axisym import (
     Profile,
     blocked_compliance,
     contact_profile,
+    first_peak,
+    first_valley,
     gripping_profile,
     held_edge,
     trace_path,
@@ -93,10 +95,8 @@ class DerivedPath(NamedTuple):
     @property
     def onset_pressure_pa(self) -> float | None:
         """The first pressure maximum on the path (a path point) [Pa], or None."""
-        p = self.pressure_pa
-        i = next((i for i in range(1, len(p) - 1) if p[i] >= p[i - 1] and p[i] > p[i + 1]),
-                 None)
-        return None if i is None else float(p[i])
+        i = first_peak(self.pressure_pa)
+        return None if i is None else float(self.pressure_pa[i])
 
 
 def cache_dir() -> Path:
@@ -234,7 +234,7 @@ def _travel(table: HermiteTable, p: np.ndarray, depth: float) -> float:
     (the lowest pressure after it); without an onset, the inverted cone (twice the depth)."""
     f = table.force
     x = table.x
-    peak = next((i for i in range(1, len(p) - 1) if p[i] >= p[i - 1] and p[i] > p[i + 1]), None)
+    peak = first_peak(p)
     if peak is None:
         return float(min(2.0 * depth, x[-1]))
     for i in range(peak, len(f) - 1):
@@ -304,17 +304,15 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
         return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
     curve = path_pv_curve(path.apex_m, path.volume_m3, path.pressure_pa, path.energy_j)
     p, x = path.pressure_pa, path.apex_m
-    peak = next((i for i in range(1, len(p) - 1) if p[i - 1] <= p[i] > p[i + 1]), None)
+    peak = first_peak(p)
     travel = float(x[-1])
     if peak is not None:
         up = next((i for i in range(peak, len(p) - 1) if p[i] < 0.0 <= p[i + 1]), None)
         if up is not None:  # the zero-pressure state the path climbs back through
             w = -p[up] / (p[up + 1] - p[up])
             travel = float(x[up] + w * (x[up + 1] - x[up]))
-        else:  # the first valley
-            valley = next((i for i in range(peak + 1, len(p) - 1)
-                           if p[i - 1] >= p[i] < p[i + 1]), len(p) - 1)
-            travel = float(x[valley])
+        else:
+            travel = float(x[first_valley(p, peak)])
     return DerivedCurve(curve, travel, path, None)
 
 

@@ -210,9 +210,7 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig, max_object_speed: float) -> st
     z = float(d.qpos[trial.scene.object_qadr + 2])
     if not -0.05 < z < 1.0:
         return f"object at z = {z:.3g} m, outside the workspace"
-    xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
-    if (float(np.hypot(*(xy - np.asarray(OBJECT_XY)))) > OBJECT_TRAVEL_CHECK
-            and max_object_speed > OBJECT_SPEED_BOUND):
+    if _object_travel(trial) > OBJECT_TRAVEL_CHECK and max_object_speed > OBJECT_SPEED_BOUND:
         return (f"object flew off the table (peak speed {max_object_speed:.3g} m/s > "
                 f"{OBJECT_SPEED_BOUND:.3g} m/s)")
     lift = z - trial.obj_z0
@@ -224,11 +222,15 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig, max_object_speed: float) -> st
     return None
 
 
+def _object_travel(trial: GraspTrial) -> float:
+    """How far the object ended from where it was placed, over the table [m]."""
+    xy = trial.scene.data.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
+    return float(np.hypot(*(xy - np.asarray(OBJECT_XY))))
+
+
 def _roll_note(trial: GraspTrial, max_object_speed: float) -> list[str]:
     """A note when a completed trial's object ended far from its placement."""
-    d = trial.scene.data
-    xy = d.qpos[trial.scene.object_qadr:trial.scene.object_qadr + 2]
-    away = float(np.hypot(*(xy - np.asarray(OBJECT_XY))))
+    away = _object_travel(trial)
     if away <= OBJECT_TRAVEL_CHECK:
         return []
     return [f"object rolled or slid {away:.2f} m away (peak speed {max_object_speed:.2f} m/s)"]

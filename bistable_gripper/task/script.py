@@ -441,7 +441,7 @@ def after_step(P: Any) -> int:
             if p.protocol != PROTO_MEMBRANE:
                 # Whether the snap was triggered is the gripper's state (the outcome's
                 # label), not what the program stopped on.
-                ts.triggered = 1 if ts.snap_start_t == ts.snap_start_t else 0
+                ts.triggered = 0 if math.isnan(ts.snap_start_t) else 1  # a snap started
             if not both:
                 # A pad that cannot reach the object after the snap: nothing to lift; no
                 # snap at all: it was never triggered.

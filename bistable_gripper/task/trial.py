@@ -916,8 +916,7 @@ def _compact(rows: np.ndarray, settled_s: float | None) -> np.ndarray:
     track until it settled. (The hold's rows are summed at the flush, `_HoldSums`.)"""
     if settled_s is None:  # the snap has not settled: every row may still be its track
         return rows[:, FIGURE_COLS]
-    keep = (rows[:, 0] <= settled_s) & (rows[:, 14] != 1.0)
-    return rows[keep][:, FIGURE_COLS]
+    return rows[rows[:, 0] <= settled_s][:, FIGURE_COLS]  # the hold starts after the settle
 
 
 class _HoldSums:
@@ -936,11 +935,21 @@ class _HoldSums:
         self.n = 0
 
     def add(self, rows: np.ndarray) -> None:
+        """Adds a flushed chunk's hold rows."""
+        self.pressure, self.force, self.n = self._with(rows)
+
+    def means(self, rows: np.ndarray) -> tuple[float | None, float | None]:
+        """The hold's mean pressure [Pa] and pad force [N] with the last ``rows`` added."""
+        pressure, force, n = self._with(rows)
+        return (pressure / n, force / n) if n else (None, None)
+
+    def _with(self, rows: np.ndarray) -> tuple[float, float, int]:
         hold = rows[:, 14] == 1.0
-        if hold.any():
-            self.pressure += float(np.sum(rows[hold, 1]))
-            self.force += float(np.sum(0.5 * (rows[hold, 8] + rows[hold, 9])))
-            self.n += int(np.count_nonzero(hold))
+        if not hold.any():
+            return self.pressure, self.force, self.n
+        return (self.pressure + float(np.sum(rows[hold, 1])),
+                self.force + float(np.sum(0.5 * (rows[hold, 8] + rows[hold, 9]))),
+                self.n + int(np.count_nonzero(hold)))
 
 
 #: Columns of a row the figures need (time, junction pressure, left and right pad force,
@@ -1194,8 +1203,8 @@ class GraspTrial:
         """Every row of the time series so far, the initial state first (see script.COLS).
 
         Without ``TrialConfig.record`` the full chunks keep only the rows and columns the
-        figures need (`FIGURE_COLS`: the hold's, and the snap's until it settled), and
-        this returns those columns.
+        figures need (`FIGURE_COLS`: the snap's track until it settled; the hold's rows are
+        summed as chunks fill, `_HoldSums`), and this returns those columns.
         """
         n = int(self.record[0]["nrows"])
         if self.config.record:
@@ -1221,12 +1230,7 @@ class GraspTrial:
             self._snap_end = snap_end_time(fig[1:, [0, 5, 6]], trig, settled)
         snap = None if trig is None or self._snap_end is None else self._snap_end - trig
         lift = float(d.qpos[self.scene.object_qadr + 2] - self.obj_z0)
-        sums = _HoldSums()  # the flushed chunks' sums, then the last chunk's
-        sums.pressure, sums.force, sums.n = (self._hold_sums.pressure, self._hold_sums.force,
-                                             self._hold_sums.n)
-        sums.add(self._rows[:int(t["nrows"])])
-        hold_p = sums.pressure / sums.n if sums.n else None
-        hold_f = sums.force / sums.n if sums.n else None
+        hold_p, hold_f = self._hold_sums.means(self._rows[:int(t["nrows"])])
         series = None
         if cfg.record:
             x = rows[:, 5:8]
