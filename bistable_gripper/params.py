@@ -39,8 +39,9 @@ DESIGN_TILT_DEG = 45.0  # [deg] paper §II-C: the chosen tilt of both chambers.
 # Snap travel of the gripping membrane: the stable snapped state of the reduced
 # coordinate sits here. FACTS.md: "about 1 cm (max deformation during snap-through)".
 GRIPPING_TRAVEL = 10.0e-3  # [m]
-# Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted:
-# scripts/calibrate.py, to the bench's end of phase II at about 3500 mm^3 (FACTS.md).
+# Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted by hand
+# (part of the template's construction) to the bench's end of phase II at about 3500 mm^3
+# (FACTS.md); scripts/calibrate.py checks it and does not refit it.
 GRIPPING_SWEPT_AREA = 280.0e-6  # [m^2]
 # The contact chamber's travel and swept area. chosen: pushed home, its snapped volume
 # closes both gripping chambers through their full travel plus a 5 % margin (the paper's
