@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +12,17 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def _closed_port() -> int:
+    """A loopback port nothing listens at (bound, then released)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port: int = s.getsockname()[1]
+    return port
+
+
+_CLOSED_PORT = _closed_port()
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -174,6 +186,11 @@ BAD_TRIAL = [
     (("suite", "--workers", "0"), "0", ">= 1"),
     (("suite", "--backend", "dask"), "dask", "local, ray"),
     (("suite", "--ray-address", "auto"), "auto", "--backend ray"),
+    # Nothing listens there: refused at once, before Ray retries and logs for minutes.
+    (("suite", "--backend", "ray", "--ray-address", f"127.0.0.1:{_CLOSED_PORT}"),
+     f"127.0.0.1:{_CLOSED_PORT}", "nothing answers"),
+    (("suite", "--backend", "ray", "--ray-address", "head-node"), "head-node",
+     "ray://HOST:PORT, HOST:PORT, auto"),
     (("suite", "--resume"), "--resume", "--out"),
     (("stress", "--backend", "dask"), "dask", "local, ray"),
     (("suite", "--sizes-mm", "nan"), "nan", "finite"),

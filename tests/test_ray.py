@@ -179,3 +179,25 @@ def test_kill_the_ray_driver_then_resume(tmp_path: Path, local_rows: list[dict[s
     assert r.returncode == 0, r.stderr
     rows = [json.loads(x) for x in out.read_text().splitlines()]
     assert _strip(rows) == local_rows
+
+
+def test_the_cli_joins_a_running_cluster_by_address(backend: RayBackend,
+                                                    local_rows: list[dict[str, Any]]) -> None:
+    """--ray-address HOST:PORT of the test's instance: the address check passes, the join
+    works and the rows are the local pool's (its two 16 mm boxes)."""
+    import json
+    import subprocess
+    import sys
+
+    address = ray.get_runtime_context().gcs_address
+    root = Path(__file__).resolve().parent.parent
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "suite", "--gap-mm", "40",
+                        "--sizes-mm", "16", "--shapes", "box", "--materials", "rigid",
+                        "ecoflex-00-30", "--backend", "ray", "--ray-address", address,
+                        "--workers", "1", "--quiet", "--json"],
+                       env=dict(os.environ, PYTHONPATH=str(root)), capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    same = {r["config_hash"]: r for r in _strip(local_rows)}
+    assert len(rows) == 2 and [same[r["config_hash"]] for r in _strip(rows)] == _strip(rows)

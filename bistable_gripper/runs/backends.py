@@ -19,22 +19,25 @@ task (`auto_chunk`), whose jobs then rerun one per task to find the one that kil
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import multiprocessing.connection
 import os
 import signal
+import socket
 import sys
+import tempfile
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple, Protocol
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
 
 __all__ = ["BACKENDS", "CRASH_ENV", "Backend", "LocalPool", "RayBackend", "TaskFailure",
-           "auto_chunk", "crash_hook", "make_backend"]
+           "auto_chunk", "check_ray_address", "crash_hook", "make_backend"]
 
 BACKENDS = ("local", "ray")
 #: Test hook (environment variable): ``KEY[,KEY...]:MARKER_DIR`` makes the worker that
@@ -327,6 +330,8 @@ class RayBackend:
             raise ConfigError("backend 'ray' needs Ray: pip install 'bistable_gripper[ray]'; "
                               "valid choices without it: local") from None
         self._ray = ray
+        if address is not None and not ray.is_initialized():
+            check_ray_address(address)
         # Ray's usage statistics would try the network; the user may still opt in.
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         t0 = time.perf_counter()
@@ -341,7 +346,8 @@ class RayBackend:
                     ray.init(num_cpus=workers, include_dashboard=False,
                              log_to_driver=False, configure_logging=False)
                 else:
-                    ray.init(address=address, log_to_driver=False, configure_logging=False)
+                    with _stderr_kept_on_success():
+                        ray.init(address=address, log_to_driver=False, configure_logging=False)
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 where = "a local instance" if address is None else f"--ray-address {address!r}"
                 raise ConfigError(f"cannot start or join Ray at {where}: "
@@ -446,6 +452,65 @@ class RayBackend:
         if self._owns and self._ray.is_initialized():
             self._ray.shutdown()
         self._owns = False
+
+
+@contextlib.contextmanager
+def _stderr_kept_on_success() -> Iterator[None]:
+    """Holds back what is written to file descriptor 2 inside the block; passes it on if
+    the block succeeds and drops it if it raises.
+
+    Joining a cluster at an address where something other than Ray answers makes Ray's core
+    log a warning line per retry (about 20 in 20 s) straight to the descriptor, before
+    ``ray.init`` raises: the caller's one-line error is then the whole message. Only for
+    joining: a local instance's processes would inherit the descriptor.
+    """
+    sys.stderr.flush()
+    saved = os.dup(2)
+    ok = False
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), 2)
+        try:
+            yield
+            ok = True
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            if ok:
+                held.seek(0)
+                text = held.read()
+                if text:
+                    os.write(2, text)
+
+
+#: How long `check_ray_address` waits for a cluster's port to answer [s].
+RAY_CONNECT_TIMEOUT_S = 5.0
+
+
+def check_ray_address(address: str, timeout_s: float = RAY_CONNECT_TIMEOUT_S) -> None:
+    """Refuses a cluster address whose port does not answer, before Ray is started.
+
+    ``ray.init`` on an address nobody listens at retries for a long time (minutes on
+    loopback) and logs a line per retry on stderr; one TCP connect says it at once.
+    ``auto`` (Ray's own discovery) is left to Ray.
+
+    Raises:
+        ConfigError: If the address is malformed or nothing answers at it.
+    """
+    if address == "auto":
+        return
+    forms = "valid forms: ray://HOST:PORT, HOST:PORT, auto"
+    hostport = address.removeprefix("ray://")
+    host, sep, port_text = hostport.rpartition(":")
+    if not sep or not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
+        raise ConfigError(f"--ray-address {address!r} is not an address; {forms}")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port_text)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ConfigError(f"cannot join Ray at --ray-address {address!r}: nothing answers at "
+                          f"{hostport} ({reason}, {timeout_s:g} s timeout)") from None
 
 
 def make_backend(name: str, workers: int | None, address: str | None = None) -> Backend:
