@@ -186,8 +186,10 @@ def main() -> None:
     print(f"scripted episode: {out['outcome']}, {out['control_steps']} control steps of "
           f"{n_sub} physics steps, medians over {args.episodes} replays")
     print(f"{'way':34s} {'ms/control step':>16s} {'ratio':>7s}")
-    print(f"{'bare mj_step x20, no callback':34s} {med['bare_mj_step_no_callback_ms']:16.3f}")
-    print(f"{'bare mj_step x20, callback active':34s} {med['bare_mj_step_ms']:16.3f} {1.0:7.2f}")
+    print(f"{f'bare mj_step x{n_sub}, no callback':34s} "
+          f"{med['bare_mj_step_no_callback_ms']:16.3f}")
+    print(f"{f'bare mj_step x{n_sub}, callback active':34s} {med['bare_mj_step_ms']:16.3f} "
+          f"{1.0:7.2f}")
     print(f"{'env.step, IK aside':34s} {med['env_step_ik_aside_ms']:16.3f} "
           f"{out['ratio_ik_aside']:7.2f}  (target <= 1.3)")
     print(f"{'env.step, dls IK':34s} {med['env_step_dls_ms']:16.3f} {out['ratio_dls']:7.2f}"
