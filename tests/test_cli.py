@@ -125,6 +125,11 @@ def test_parametric_trial_reports_why_not() -> None:
     out = json.loads(r.stdout)
     assert out["outcome"] == "too_large" and out["grasped"] is False
     assert out["object"]["shape"] == "box" and out["object"]["size_mm"] == 45.0
+    # --material rigid (suite's spelling) is the same object as no --material.
+    r = run("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "45", "--material",
+            "rigid", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["object"] == out["object"]
 
 
 def test_objects_json_lists_the_catalogue() -> None:
@@ -170,7 +175,15 @@ BAD_TRIAL = [
     (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--mass-g", "5000"),
      "5000", "at most 2000"),
     (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--material", "wood"),
-     "wood", "ecoflex-00-30"),
+     "wood", "rigid, ecoflex-gel-2"),
+    (("trial", "--gap-mm", "40", "--object", "paper-cup", "--shape", "box"), "paper-cup",
+     "--shape or --object-file"),
+    (("trial", "--gap-mm", "40", "--shape", "cylinder", "--size-mm", "30", "--material",
+      "ecoflex-00-30", "--soft-model", "flex"), "cylinder", "sphere|box"),
+    (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--material", "rigid",
+      "--soft-model", "flex"), "rigid", "ecoflex-00-30"),
+    (("trial", "--gap-mm", "40", "--object", "paper-cup", "--soft-model", "flex"),
+     "--object paper-cup", "sphere|box"),
     (("trial", "--gap-mm", "40", "--shape", "box", "--size-mm", "30", "--stiffness-n-per-m",
       "inf"), "inf", "finite"),
     (("trial", "--gap-mm", "40", "--object", "paper-cup", "--timestep-ms", "0"), "0", "> 0"),

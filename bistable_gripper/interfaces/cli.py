@@ -301,6 +301,20 @@ def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
+def _k_text(k: float) -> str:
+    """A stiffness [N/m] in 7 columns: whole newtons per metre, or two decimals below 10."""
+    return f"{k:7.0f}" if k >= 10.0 else f"{k:7.2f}"
+
+
+def _object_material(name: str | None) -> str | None:
+    """A trial's ``--material``: a silicone's name, or ``rigid`` (as in ``suite``) for none."""
+    if name is None or name == "rigid":
+        return None
+    if name not in MATERIALS:
+        raise InvalidNameError("material", name, ("rigid", *MATERIALS))
+    return name
+
+
 def _file_trial_object(args: argparse.Namespace) -> Any:
     """The object of ``trial --object-file FILE`` (with its material, mass, orientation)."""
     from bistable_gripper.task.object_files import load_object_file
@@ -312,10 +326,9 @@ def _file_trial_object(args: argparse.Namespace) -> Any:
             raise ConfigError(f"{flag} goes without --object-file (the file gives the shape)")
     _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
     _positive("--mass-g", args.mass_g, " [g]")
-    if args.material is not None and args.material not in MATERIALS:
-        raise InvalidNameError("material", args.material, MATERIALS)
+    material = _object_material(args.material)
     src = load_object_file(args.object_file, args.object_quat)
-    return file_object(src, material=args.material, stiffness_n_per_m=args.stiffness_n_per_m,
+    return file_object(src, material=material, stiffness_n_per_m=args.stiffness_n_per_m,
                        mass_kg=None if args.mass_g is None else args.mass_g * 1e-3)
 
 
@@ -332,8 +345,9 @@ def _trial_object(args: argparse.Namespace) -> Any:
                         ("--stiffness-n-per-m", args.stiffness_n_per_m),
                         ("--mass-g", args.mass_g)):
             if v is not None:
-                raise ConfigError(f"{flag} goes with --shape, not with --object "
-                                  f"{args.object!r}")
+                raise ConfigError(f"{flag} goes without --object {args.object!r} (a catalogue "
+                                  "object has its own shape, size, material and mass; "
+                                  "use --shape or --object-file to set them)")
         return get_object(args.object)  # an unknown name lists the catalogue
     if args.shape is None:
         raise ConfigError("give --object NAME or --shape {" + ",".join(SHAPES) + "} "
@@ -345,9 +359,8 @@ def _trial_object(args: argparse.Namespace) -> Any:
     _positive("--size-mm", args.size_mm, " [mm]")
     _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
     _positive("--mass-g", args.mass_g, " [g]")
-    if args.material is not None and args.material not in MATERIALS:
-        raise InvalidNameError("material", args.material, MATERIALS)
-    return parametric_object(args.shape, args.size_mm * 1e-3, material=args.material,
+    material = _object_material(args.material)
+    return parametric_object(args.shape, args.size_mm * 1e-3, material=material,
                              stiffness_n_per_m=args.stiffness_n_per_m,
                              mass_kg=None if args.mass_g is None else args.mass_g * 1e-3)
 
@@ -382,9 +395,16 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
 
         from bistable_gripper.sim.flex import FLEX_INTEGRATORS
 
-        if obj.shape not in ("sphere", "box") or obj.material is None or obj.core_size_m:
+        if args.object is not None or args.object_file is not None or obj.core_size_m:
+            given = (f"--object {args.object}" if args.object is not None
+                     else f"--object-file {args.object_file}")
             raise ConfigError(f"--soft-model flex takes --shape sphere|box with --material "
-                              f"(a silicone), not {obj.name!r}")
+                              f"(a silicone), not {given}")
+        if obj.shape not in ("sphere", "box"):
+            raise ConfigError(f"--soft-model flex takes --shape sphere|box, not {obj.shape}")
+        if obj.material is None:
+            raise ConfigError(f"--soft-model flex needs --material (a silicone: "
+                              f"{', '.join(MATERIALS)}); the {obj.shape} is rigid")
         obj = replace(obj, soft_model="flex", flex_dof=args.flex_dof)
         # MuJoCo integrates flex elasticity with these only (sim/flex.py).
         base.setdefault("integrator", FLEX_INTEGRATORS[0])
@@ -921,14 +941,14 @@ def _print(args: argparse.Namespace, out: dict[str, Any]) -> None:
               f"{'mass g':>7s} {'k N/m':>7s}  material")
         for o in out["objects"]:
             print(f"{o['name']:22s} {o['shape']:8s} {o['size_mm']:6.1f} {o['depth_mm']:6.1f} "
-                  f"{o['height_mm']:6.1f} {o['mass_g']:7.1f} {o['stiffness_n_per_m']:7.0f}  "
+                  f"{o['height_mm']:6.1f} {o['mass_g']:7.1f} {_k_text(o['stiffness_n_per_m'])}  "
                   f"{o['material'] or 'rigid'}")
     elif args.func is cmd_objects:
         print(f"{'name':18s} {'shape':8s} {'size mm':>7s} {'height':>6s} {'mass g':>6s} "
               f"{'k N/m':>7s}  group")
         for o in out["objects"]:
             print(f"{o['name']:18s} {o['shape']:8s} {o['size_mm']:7g} {o['height_mm']:6g} "
-                  f"{o['mass_g']:6.1f} {o['stiffness_n_per_m']:7.0f}  {o['group']}")
+                  f"{o['mass_g']:6.1f} {_k_text(o['stiffness_n_per_m'])}  {o['group']}")
         print(f"parametric shapes: {', '.join(out['parametric']['shapes'])}; rigid contact "
               f"{out['parametric']['rigid_stiffness_n_per_m']:g} N/m")
     else:
