@@ -492,10 +492,11 @@ def _backend_args(args: argparse.Namespace) -> tuple[str, int | None, str | None
     return args.backend, workers, args.ray_address
 
 
-def _interrupted_note(out: Path | None) -> None:
+def _interrupted_note(exc: KeyboardInterrupt, out: Path | None) -> None:
+    """Tells `main`'s one interrupt line where the finished trials are, if they were kept."""
     if out is not None and out.suffix.lower() != ".json":
-        print(f"bistable-gripper: interrupted; the finished trials are in {str(out)!r}: "
-              "run the same command with --resume to finish", file=sys.stderr)
+        hint = f"; the finished trials are in {str(out)!r}: run the same command with --resume"
+        exc.resume_hint = hint  # type: ignore[attr-defined]
 
 
 def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
@@ -543,8 +544,8 @@ def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
         res = run_suite(cfg, progress=None if args.quiet else progress_bar(),
                         record_dir=record_dir, record_fps=fps, out=durable,
                         resume=args.resume)
-    except KeyboardInterrupt:
-        _interrupted_note(durable)
+    except KeyboardInterrupt as exc:
+        _interrupted_note(exc, durable)
         raise
     print(summary_table(res) if objects is None else object_table(res), file=sys.stderr)
     if out_path is not None and durable is None:
@@ -569,8 +570,8 @@ def cmd_sweep(args: argparse.Namespace) -> dict[str, Any]:
         res = run_sweep(spec, backend=backend, workers=workers, ray_address=address,
                         out=out_path, resume=args.resume,
                         progress=None if args.quiet else progress_bar(label="sweep"))
-    except KeyboardInterrupt:
-        _interrupted_note(out_path)
+    except KeyboardInterrupt as exc:
+        _interrupted_note(exc, out_path)
         raise
     print(sweep_table(res), file=sys.stderr)
     if plot is not None:
@@ -910,8 +911,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = args.func(args)
     except KeyboardInterrupt as exc:
         term = isinstance(exc, _Terminated)
-        print(f"bistable-gripper: interrupted ({'SIGTERM' if term else 'SIGINT'})",
-              file=sys.stderr)
+        print(f"bistable-gripper: interrupted ({'SIGTERM' if term else 'SIGINT'})"
+              f"{getattr(exc, 'resume_hint', '')}", file=sys.stderr)
         return 128 + (signal.SIGTERM if term else signal.SIGINT)
     except DivergenceError as exc:
         print(f"bistable-gripper: diverged: {exc}", file=sys.stderr)
