@@ -119,7 +119,7 @@ GRIPPING_MEMBRANE_MASS = CHAMBER_SILICONE_DENSITY * WALL_THICKNESS * (
     + math.pi * (_GRIP_CAP_R + _GRIP_RIM_R) * _GRIP_SLANT / 3.0)  # [kg], 0.87 g
 GRIPPING_PAD_BLOCK_MASS = (CHAMBER_SILICONE_DENSITY * math.pi * _GRIP_CAP_R**2
                            * GRIPPING_z)  # [kg] the z = 7.5 mm pad on the cap, 1.07 g
-PAD_RADIUS = math.sqrt(GRIPPING_SWEPT_AREA / math.pi)  # [m] the pad's contact disc, 9.44 mm
+PAD_RADIUS = math.sqrt(GRIPPING_SWEPT_AREA / math.pi)  # [m] disc of the swept area, 9.44 mm
 PAD_ADDED_WATER = 4.0 / 3.0 * WATER_DENSITY * PAD_RADIUS**3  # [kg], 1.12 g
 PAD_MASS = GRIPPING_MEMBRANE_MASS + GRIPPING_PAD_BLOCK_MASS + PAD_ADDED_WATER  # [kg], 3.1 g
 # Contact chamber: an a x b membrane of wall 2 mm snapping as a plate, weighted by its
@@ -142,7 +142,7 @@ BEAM_WIDTH = 8.0e-3  # [m] chosen.
 BEAM_THICKNESS = 2.04e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
 # [kg] what moves with the beam tip: the gripping chamber's silicone and base plate
 # (~12 g, chosen) and the 28 g of water in its cavity (GRIPPING_CAVITY_VOLUME); on the
-# fitted 567 N/m beam it rings at 19 Hz.
+# fitted 569 N/m beam it rings at 19 Hz.
 BEAM_BODY_MASS = 40.0e-3
 BEAM_DAMPING = 1.0  # [N s/m] chosen: structural damping of the printed beam.
 

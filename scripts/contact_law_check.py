@@ -4,9 +4,10 @@ Prints (1) the punch's finite-thickness factor f(a/h) = P / (2 E* a δ): Shull's
 form, the module's FE table (what `punch_stiffness` uses), the FE with a bonded bottom at
 three mesh refinements, the FE with a roller (symmetry-plane) bottom; (2) the half-space
 check; (3) the stiffness of the bench block and of a squeezed silicone object for the
-package's silicones; (4) the ring pinch stiffness of a paper cup wall and a biscuit
-wrapper. ``--table`` instead prints the correction tables as the literal stored in
-indentation.py::
+package's silicones, under the pad's contact disc (params.PAD_CONTACT_RADIUS); (4) the
+packaging walls the objects use: the soaked paper cup's pinched cylinder and the biscuit
+wrapper's ring (params' dimensions and moduli, as task/objects.py builds them).
+``--table`` instead prints the correction tables as the literal stored in indentation.py::
 
     python scripts/contact_law_check.py [--table]
 """
@@ -17,7 +18,10 @@ import argparse
 import math
 import time
 
+from bistable_gripper import params
 from bistable_gripper.physics import indentation as ind
+from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
+from bistable_gripper.task import objects
 
 TABLE_RATIOS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0, 1.25, 1.5, 2.0, 2.5,
                 3.0)
@@ -25,10 +29,9 @@ TABLE_ELEMENTS = 24
 CHECK_RATIOS = (0.1, 0.2, 0.3, 0.475, 0.5, 0.75, 0.95, 1.0, 1.5, 2.0, 3.0)
 REFINE = (8, 16, 32)
 
-SILICONES = (("Dragon Skin 30", 593e3), ("Dragon Skin 20", 338e3), ("Ecoflex 00-30", 69e3),
-             ("Ecoflex 00-10", 55e3), ("Ecoflex Gel 2", 34e3))
-PAD_RADIUS_M = 9.5e-3
-BLOCK_THICKNESS_M = 20e-3
+SILICONES = tuple((name, MATERIALS[name].youngs_modulus_pa) for name in reversed(BLOCK_NAMES))
+PAD_RADIUS_M = params.PAD_CONTACT_RADIUS
+BLOCK_THICKNESS_M = params.BENCH_BLOCK_SIZE[2]
 OBJECT_WIDTH_M = 20e-3
 
 
@@ -102,16 +105,21 @@ def main() -> None:
               f" {k_inf:9.1f}")
     print("  (the object's two halves in series: half the per-pad value between the pads)")
 
-    print("\nThin ring squeezed across a diameter, per pad [N/m] (closed form / numeric):")
-    rings = (("paper cup wall (E = 0.2 GPa is an ESTIMATE for wet paperboard)",
-              0.2e9, 0.4e-3, 43e-3, 19e-3),
-             ("biscuit wrapper film", 1.5e9, 0.05e-3, 17e-3, 19e-3))
-    for name, e, t, r, length in rings:
-        k = ind.ring_pinch_stiffness(e, t, r, length)
-        kn = ind.ring_pinch_stiffness_numeric(e, t, r, length)
-        print(f"  {name}: E = {e / 1e9:g} GPa, t = {t * 1e3:g} mm, R = {r * 1e3:g} mm, "
-              f"L = {length * 1e3:g} mm: k = {k:.4f} / {kn:.4f} N/m")
-    print(f"  coefficient pi/4 - 2/pi = {ind.ring_pinch_coefficient():.6f}")
+    print("\nPackaging walls, per pad [N/m] (the wall alone; with the pad's silicone in "
+          "series in brackets, what the objects use):")
+    e, t = params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL
+    k = ind.pinched_cylinder_stiffness(e, t, 0.043, 0.095)
+    print(f"  paper cup wall, pinched cylinder (E = {e / 1e9:g} GPa wet, an estimate; "
+          f"t = {t * 1e3:g} mm, R = 43 mm, L = 95 mm): {k:.1f} "
+          f"({objects.PAPER_CUP_WALL_STIFFNESS:.1f})")
+    e, t, length = (params.BISCUIT_FILM_MODULUS, params.BISCUIT_FILM_THICKNESS,
+                    2.0 * params.PAD_CONTACT_RADIUS)
+    k = ind.ring_pinch_stiffness(e, t, 0.017, length)
+    kn = ind.ring_pinch_stiffness_numeric(e, t, 0.017, length)
+    print(f"  biscuit wrapper, film ring (E = {e / 1e9:g} GPa, t = {t * 1e6:g} um, R = 17 mm, "
+          f"L = {length * 1e3:g} mm): closed form {k:.4f} / numeric {kn:.4f} "
+          f"({objects.BISCUIT_WRAPPER_STIFFNESS:.4f})")
+    print(f"  ring coefficient pi/4 - 2/pi = {ind.ring_pinch_coefficient():.6f}")
     print(f"\n[{time.perf_counter() - t0:.1f} s]")
 
 

@@ -23,14 +23,26 @@ def test_stiff_blocks(runs: dict[str | None, BenchResult]) -> None:
     assert runs["dragon-skin-20"].pressure_at_reading_pa / KPA >= 8.0
 
 
-@pytest.mark.xfail(strict=True, reason="a known miss of the derived contact law: a soft "
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a known miss of the derived contact law: a soft "
                    "block's physical stiffness (0.9-1.7 kN/m under the pad) exceeds the "
-                   "bench-fitted beam's 567 N/m, so the soft blocks read 10-12 kPa, not the "
+                   "bench-fitted beam's 569 N/m, so the soft blocks read 10-12 kPa, not the "
                    "paper's 2-4 kPa (README, 'One mechanics chain', 'Why the soft blocks "
                    "miss')")
 @pytest.mark.parametrize("block", ["ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30"])
 def test_soft_blocks(runs: dict[str | None, BenchResult], block: str) -> None:
     assert 1.5 <= runs[block].pressure_at_reading_pa / KPA <= 4.5
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a known miss of the derived contact law: Ecoflex 00-30 "
+                   "under the pad (1.7 kN/m) is three times stiffer than the bench-fitted beam "
+                   "(569 N/m), so the beam takes most of the travel (5.92 against 1.85 mm), "
+                   "not the block (README, 'The bench (Fig. 8)')")
+def test_the_soft_block_takes_most_of_the_travel(runs: dict[str | None, BenchResult]) -> None:
+    r = runs["ecoflex-00-30"]
+    assert r.block_indentation_at_reading_m is not None
+    assert r.block_indentation_at_reading_m > r.beam_deflection_at_reading_m
 
 
 def test_beam_and_block_share_the_membranes_travel_in_series(

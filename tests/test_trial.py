@@ -60,7 +60,8 @@ def test_paper_object_is_grasped_lifted_and_held(paper: dict[str, TrialResult],
     assert r.triggered and r.trigger_time_s is not None
 
 
-@pytest.mark.xfail(strict=True, reason="a known miss: with the bench-fitted beam and every "
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a known miss: with the bench-fitted beam and every "
                    "contact derived, the pushed-home contact chamber's volume holds the "
                    "stiff objects at 4.3 kPa on average even with no air (README, 'One "
                    "mechanics chain', 'The grasp (Fig. 10)'); the paper reads about 6 kPa")
@@ -69,6 +70,32 @@ def test_stiff_objects_hold_about_6_kpa(paper: dict[str, TrialResult]) -> None:
     assert all(h is not None for h in holds)
     assert sum(h for h in holds if h is not None) / len(holds) / KPA == pytest.approx(
         6.0, abs=1.0)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a known miss: the soaked cup's pinched-shell wall "
+                   "(480 N/m, derived) holds at 2.05 kPa, half the stiff objects' level, where "
+                   "the paper reads 'extremely low' at the bottom of its 1-6 kPa range (README, "
+                   "'The grasp (Fig. 10)')")
+def test_the_paper_cup_holds_extremely_low(paper: dict[str, TrialResult]) -> None:
+    cup = paper["paper-cup"].hold_pressure_pa
+    assert cup is not None and cup / KPA <= 1.5  # the paper's range starts at 1 kPa
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a known miss: in the closed circuit each millimetre of "
+                   "width costs the gripping membranes 280 mm^3 that the compliances take, "
+                   "0.52 kPa per mm, and nothing regulates the pressure below the contact "
+                   "chamber's 9 kPa snap-back (README, 'The plateau: the physics says "
+                   "otherwise', scripts/plateau.py)")
+def test_rigid_objects_across_the_window_hold_on_a_plateau() -> None:
+    """Rigid cylinders at 10 % and 90 % of the 40 mm gap's window (22 and 38 mm) both hold
+    within the paper's 6 +- 2 kPa plateau."""
+    with ProcessPoolExecutor(2) as pool:
+        res = list(pool.map(run_trial, [TrialConfig(obj=parametric_object("cylinder", d),
+                                                    gap_m=0.040) for d in (0.022, 0.038)]))
+    assert all(r.grasped and r.hold_pressure_pa is not None for r in res)
+    assert all(4.0 <= (r.hold_pressure_pa or 0.0) / KPA <= 8.0 for r in res)
 
 
 def test_hold_pressure_follows_the_objects_stiffness(paper: dict[str, TrialResult]) -> None:

@@ -53,9 +53,10 @@ STABILITY_LIMITS = {"implicitfast": 0.7, "implicit": 0.7, "euler": 0.7, "rk4": 0
 EXPLICIT_HYDRAULIC_LIMITS = {"euler": 2.0, "rk4": 4.0}
 #: Limit of (omega h)^2 for a joint spring or a position servo, which MuJoCo integrates
 #: explicitly with every integrator but ``discrete``: semi-implicit Euler is stable below
-#: 4, RK4 below 7.9; taken below for margin. The fixture beam (k_b = 6106 N/m on 15 g)
-#: sets it in the trials: past 2.7 ms its chamber slide rings up within ~20 steps
-#: (measured, stress). ``discrete`` (mujoco 4's step map with the constraint solve in the
+#: 4, RK4 below 7.9; taken below for margin. The fixture beam (k_b = 569 N/m on its 40 g
+#: of chamber and water) allows 14.5 ms; an earlier, stiffer beam (6106 N/m on 15 g) set
+#: it at 2.7 ms, past which its chamber slide rang up within ~20 steps (measured, stress).
+#: ``discrete`` (mujoco 4's step map with the constraint solve in the
 #: effective metric) held every grid point and ran the trials at 4 ms (measured).
 SPRING_LIMITS = {"implicitfast": 3.0, "implicit": 3.0, "euler": 3.0, "rk4": 5.0,
                  "discrete": math.inf}
