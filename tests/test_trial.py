@@ -88,14 +88,39 @@ def test_the_paper_cup_holds_extremely_low(paper: dict[str, TrialResult]) -> Non
                    "0.52 kPa per mm, and nothing regulates the pressure below the contact "
                    "chamber's 9 kPa snap-back (README, 'The plateau: the physics says "
                    "otherwise', scripts/plateau.py)")
-def test_rigid_objects_across_the_window_hold_on_a_plateau() -> None:
+def test_rigid_objects_across_the_window_hold_on_a_plateau(
+        window_ends: list[TrialResult]) -> None:
     """Rigid cylinders at 10 % and 90 % of the 40 mm gap's window (22 and 38 mm) both hold
     within the paper's 6 +- 2 kPa plateau."""
+    assert all(4.0 <= (r.hold_pressure_pa or 0.0) / KPA <= 8.0 for r in window_ends)
+
+
+@pytest.fixture(scope="module")
+def window_ends() -> list[TrialResult]:
+    """Rigid cylinders at 10 % and 90 % of the 40 mm gap's window (22 and 38 mm)."""
     with ProcessPoolExecutor(2) as pool:
-        res = list(pool.map(run_trial, [TrialConfig(obj=parametric_object("cylinder", d),
-                                                    gap_m=0.040) for d in (0.022, 0.038)]))
-    assert all(r.grasped and r.hold_pressure_pa is not None for r in res)
-    assert all(4.0 <= (r.hold_pressure_pa or 0.0) / KPA <= 8.0 for r in res)
+        return list(pool.map(run_trial, [TrialConfig(obj=parametric_object("cylinder", d),
+                                                     gap_m=0.040) for d in (0.022, 0.038)]))
+
+
+def test_the_window_ends_are_held_and_rise_with_width(window_ends: list[TrialResult]) -> None:
+    """Both ends of the window are held (so the plateau test above tests the pressure), and
+    the hold rises with width as the circuit's closed form says: each millimetre of width
+    leaves the gripping membranes A x 1 mm of swept volume that the compliances must take,
+    the two beams referred to the membranes (2 A^2 / k_b) and the three walls (README,
+    'The plateau'; the liquid's and the absent air's compliance are negligible)."""
+    from bistable_gripper import params
+    from bistable_gripper.physics.beam import default_fixture_beam
+    from bistable_gripper.physics.chamber import make_law
+
+    assert all(r.grasped and r.hold_pressure_pa is not None for r in window_ends)
+    lo, hi = ((r.hold_pressure_pa or 0.0) for r in window_ends)
+    area = params.GRIPPING_SWEPT_AREA
+    compliance = (2.0 * area**2 / default_fixture_beam().stiffness_n_per_m
+                  + 2.0 * make_law("gripping").wall_compliance
+                  + make_law("contact").wall_compliance)
+    slope = area * 1e-3 / compliance  # [Pa per mm of width]
+    assert (hi - lo) / 16.0 == pytest.approx(slope, rel=0.15)  # measured: 0.90 of it
 
 
 def test_hold_pressure_follows_the_objects_stiffness(paper: dict[str, TrialResult]) -> None:
