@@ -1,0 +1,237 @@
+"""Computes the README's "Figures it reproduces" table from the model and prints it.
+
+Every "simulated" cell is measured here, in this run (nothing is copied from the README):
+the template's P-V curves, the syringe bench on the five blocks, the six paper objects'
+default trials, rigid cylinders across the inner 80 % of both windows (as
+scripts/plateau.py), the standard 180-trial suite (window edges, slips) and the payload
+bisection of tests/test_trial.py. The labels (fitted, by construction, predicted) are the
+README's and params.py's; the met/missed verdicts are computed against the paper's figures
+(FACTS.md) with the tolerances the tests use.
+
+Usage: python scripts/figures_table.py [--workers 2]   (about 2 min on 2 cores)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import numpy as np
+
+from bistable_gripper.physics.chamber import make_law
+from bistable_gripper.physics.materials import BLOCK_NAMES
+from bistable_gripper.physics.pvcurve import pv_curve
+from bistable_gripper.runs.suite import SuiteConfig, run_suite
+from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, parametric_object
+from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
+from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
+
+STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
+SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
+KPA = 1e3
+
+
+def _paper(name: str) -> TrialResult:
+    return run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name], record=False))
+
+
+def _cylinder(args: tuple[float, float, float]) -> TrialResult:
+    gap, size, mass = args
+    return run_trial(TrialConfig(obj=parametric_object("cylinder", size, mass_kg=mass),
+                                 gap_m=gap, record=False))
+
+
+def _bench(block: str) -> BenchResult:
+    return run_bench(BenchConfig(block=block))
+
+
+def _payload_limit(pool: ProcessPoolExecutor) -> tuple[float, float]:
+    """(bisected limit, friction x grip force / g) [kg]: tests/test_trial.py's bisection."""
+    light = _cylinder((0.040, 0.030, 0.03))
+    assert light.grip_force_n is not None
+    predicted = 2.0 * light.config.obj.friction * light.grip_force_n / 9.81
+    lo, hi = 0.03, 2.0 * predicted
+    for _ in range(5):
+        mid = 0.5 * (lo + hi)
+        if _cylinder((0.040, 0.030, mid)).outcome == "grasped":
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi), predicted
+
+
+def _signed(value: float, digits: int = 2, plus: bool = False) -> str:
+    """A number with a typographic minus (and a plus if asked), as the README writes them."""
+    text = f"{value:+.{digits}f}" if plus else f"{value:.{digits}f}"
+    return text.replace("-", "−")
+
+
+def _span2(values: list[float]) -> str:
+    """min–max to two decimals, one number if they round alike."""
+    lo, hi = f"{min(values):.2f}", f"{max(values):.2f}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "**missed**"
+
+
+def measure(workers: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    law = make_law("gripping", "dragon-skin-30", 45.0)
+    out["pv"] = {t: pv_curve(make_law("gripping", "dragon-skin-30", t))
+                 for t in (25.0, 30.0, 35.0, 40.0, 45.0)}
+    out["onset_kpa"] = pv_curve(law).peak_pressure_pa / KPA
+    with ProcessPoolExecutor(workers) as pool:
+        out["bench"] = dict(zip(BLOCK_NAMES, pool.map(_bench, BLOCK_NAMES), strict=True))
+        out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
+        fractions = np.linspace(0.1, 0.9, 9)
+        jobs = [(gap, round(gap - 0.020 * (1.0 - f), 6), 0.030) for gap in (0.040, 0.100)
+                for f in fractions]
+        out["plateau"] = list(zip(jobs, pool.map(_cylinder, jobs), strict=True))
+        out["payload"] = _payload_limit(pool)
+    out["suite"] = run_suite(SuiteConfig(workers=workers))
+    return out
+
+
+def table(m: dict[str, Any]) -> str:
+    rows: list[tuple[str, str, str]] = []
+    pv = m["pv"]
+    c45, c40 = pv[45.0], pv[40.0]
+    neither = all(not c.negative_pressure and c.enclosed_area_j <= 0.0
+                  for t, c in pv.items() if t < 40.0)
+    rows.append(("P–V 45°: negative pressure and enclosed area",
+                 f"valley {_signed(c45.valley_pressure_pa / KPA)} kPa, area "
+                 f"{c45.enclosed_area_j * 1e3:.3f} mJ", "*by construction* (template shape)"))
+    rows.append(("P–V 40°: area, no negative pressure; 35°–25° neither",
+                 f"{_signed(c40.valley_pressure_pa / KPA, plus=True)} kPa, "
+                 f"{c40.enclosed_area_j * 1e3:.3f} mJ; "
+                 f"{'none' if neither else 'some'}", "*by construction* (template shape)"))
+    rows.append(("snap-through onset, DS30, 45°: ~6 kPa", f"{m['onset_kpa']:.2f} kPa",
+                 "**fitted** by hand (the template's peak, 0.06 C10, set to it)"))
+    bench: dict[str, BenchResult] = m["bench"]
+    ends = [b.phase_end_volume_m3[1] * 1e9 for b in bench.values()
+            if b.phase_end_volume_m3[1] is not None]
+    three = all(all(v is not None for v in b.phase_end_volume_m3[:2]) for b in bench.values())
+    rows.append(("bench: three phases, phase II ends near 3500 mm³",
+                 f"{'three phases' if three else 'not three phases'}; "
+                 f"{min(ends):.0f}–{max(ends):.0f} mm³",
+                 "three phases predicted; the end **fitted** by hand (`GRIPPING_SWEPT_AREA` "
+                 "set to it)"))
+    ds30 = bench["dragon-skin-30"]
+    rows.append(("bench DS30 block at 3500 mm³: 14 ± 2 kPa",
+                 f"{ds30.pressure_at_reading_pa / KPA:.2f} kPa",
+                 "**fitted** (beam thickness, `scripts/calibrate.py`)"))
+    beam, block = ds30.beam_deflection_at_reading_m, ds30.block_indentation_at_reading_m or 0.0
+    rows.append(("bench: the beam takes most of the travel on DS30",
+                 f"beam {beam * 1e3:.2f} mm, block {block * 1e3:.2f} mm",
+                 f"predicted, {_verdict(beam > block)}"))
+    e30 = bench["ecoflex-00-30"]
+    beam, block = e30.beam_deflection_at_reading_m, e30.block_indentation_at_reading_m or 0.0
+    rows.append(("bench: the block takes most of it on Ecoflex 00-30",
+                 f"beam {beam * 1e3:.2f} mm, block {block * 1e3:.2f} mm",
+                 f"predicted, {_verdict(block > beam)}"))
+    soft = [bench[b].pressure_at_reading_pa / KPA for b in SOFT_BLOCKS]
+    ok = all(1.5 <= p <= 4.5 for p in soft)
+    rows.append(("bench soft blocks 2–4 kPa", f"{min(soft):.1f}–{max(soft):.1f} kPa",
+                 f"predicted, {_verdict(ok)}" + ("" if ok else " (why: above)")))
+    paper: dict[str, TrialResult] = m["paper"]
+    held = [n for n, r in paper.items() if r.outcome == "grasped" and r.lift_height_m >= 0.090
+            and r.hold_duration_s >= 2.0 - 1e-9]
+    rows.append(("all six paper objects grasped, lifted ≥ 90 mm, held 2 s",
+                 "all six" if len(held) == 6 else f"{len(held)} of 6",
+                 f"predicted, {_verdict(len(held) == 6)}"))
+    hold = {n: (r.hold_pressure_pa or 0.0) / KPA for n, r in paper.items()}
+    stiff = [hold[n] for n in STIFF]
+    mean = sum(stiff) / len(stiff)
+    rows.append(("stiff objects hold ~6 kPa",
+                 f"{min(stiff):.2f}–{max(stiff):.2f}, mean {mean:.2f} kPa (no air)",
+                 "**fitted** (air fraction, `scripts/calibrate_grasp.py`), at its bound: "
+                 + _verdict(abs(mean - 6.0) <= 1.0)))
+    biscuit, cup = hold["biscuit-pack"], hold["paper-cup"]
+    rows.append(("biscuit pack ~4 kPa, below the stiff objects",
+                 f"{biscuit:.2f} kPa, {biscuit / mean:.2f} of the stiff mean (paper 0.67)",
+                 "predicted: ratio " + ("met" if abs(biscuit / mean - 4 / 6) <= 0.1 else
+                                        "**missed**")
+                 + (", level met" if abs(biscuit - 4.0) <= 1.0 else ", level low")))
+    rows.append(("paper cup very low, below the biscuit pack", f"{cup:.2f} kPa",
+                 "predicted: order " + ("met" if cup < biscuit else "**missed**")
+                 + (', "very low" met' if cup <= 1.5 else ', "very low" **missed**')))
+    peaks = [r.peak_pressure_pa / KPA for r in paper.values()]
+    ok = all(r.peak_pressure_pa > 6.0 * KPA > (r.hold_pressure_pa or 0.0)
+             for r in paper.values())
+    rows.append(("a snap pressure above 6 kPa before the hold plateau",
+                 f"{min(peaks):.2f}–{max(peaks):.2f} kPa, every object",
+                 f"predicted, {_verdict(ok)}"))
+    snaps = [paper[n].snap_duration_s or float("nan") for n in STIFF]
+    resp = [paper[n].response_time_s or float("nan") for n in STIFF]
+    rows.append(("snap within ~1 s for stiff objects",
+                 f"{_span2(snaps)} s (pressure response "
+                 f"{_span2(resp)} s)", f"predicted, {_verdict(max(snaps) < 1.0)}"))
+    cup_r = paper["paper-cup"]
+    others = [r.snap_duration_s or 0.0 for n, r in paper.items() if n != "paper-cup"]
+    rows.append(("paper cup responds more slowly",
+                 f"snap {cup_r.snap_duration_s:.3f} s against ≤ {max(others):.3f} s (all five "
+                 f"others); response {cup_r.response_time_s:.3f} s against ≤ {max(resp):.3f} s "
+                 f"(the stiff objects; biscuit pack "
+                 f"{paper['biscuit-pack'].response_time_s:.3f} s)",
+                 f"predicted, {_verdict((cup_r.snap_duration_s or 0.0) > max(others))} "
+                 "(snap: tested)"))
+    pts = [(job, r) for job, r in m["plateau"] if r.grasped and r.hold_pressure_pa is not None]
+    inner = [r.hold_pressure_pa / KPA for _, r in pts]
+    x = np.array([job[1] * 1e3 for job, _ in pts])
+    slope = float(np.mean([np.polyfit(x[[j[0] == g for j, _ in pts]],
+                                      np.array(inner)[[j[0] == g for j, _ in pts]], 1)[0]
+                           for g in (0.040, 0.100)]))
+    ok = len(pts) == len(m["plateau"]) and all(4.0 <= v <= 8.0 for v in inner)
+    rows.append(("rigid objects across the inner 80 % of a window hold 6 ± 2 kPa",
+                 f"{min(inner):.1f}–{max(inner):.1f} kPa, {slope:.2f} kPa per mm",
+                 f"predicted, {_verdict(ok)}" + ("" if ok else " (why: above)")))
+    suite = m["suite"]
+    def span(gap: float, side: str) -> str:
+        got = {round(v * 1e3, 2) for e in suite.edges if e.gap_m == gap
+               for v in (getattr(e, side),) if v is not None}
+        return "–".join(f"{v:g}" for v in sorted({min(got), max(got)})) if got else "-"
+
+    per_gap = [f"{span(g, 'lower_m')} / {span(g, 'upper_m')}"
+               for g in sorted({e.gap_m for e in suite.edges})]
+    slips = [r for r in suite.rows if r["outcome"] == "slipped"]
+    near = all(abs(r["size_mm"] - (r["gap_mm"] - 20.0)) <= 0.5 + 1e-9 for r in slips)
+    ok = all(e.lower_m is not None and e.upper_m is not None
+             and abs(e.lower_m - (e.gap_m - 0.020)) <= 0.002
+             and abs(e.upper_m - e.gap_m) <= 0.002 for e in suite.edges)
+    rows.append(("window (gap − 20, gap) for gaps 40 and 100 mm, 3 shapes, rigid and Ecoflex "
+                 "00-30",
+                 f"edges {' and '.join(per_gap)} mm (lower / upper), each within 2 mm of the "
+                 "paper's; "
+                 f"{len(slips)} of the {len(suite.rows)} slip"
+                 + (", all within 0.5 mm of the nominal lower edge gap − 20 mm, where the pads "
+                    "barely reach" if near else ""), f"predicted, {_verdict(ok)}"))
+    limit, predicted = m["payload"]
+    rows.append(("payload limit = friction × grip force",
+                 f"{limit * 1e3:.0f} g bisected against {predicted * 1e3:.0f} g "
+                 f"({_signed(100 * (limit / predicted - 1), 0, plus=True)} %; test: within 20 %)",
+                 "conservation of forces"))
+    errs = ([r.volume_error_rel for r in paper.values()]
+            + [r["volume_error_rel"] for r in suite.rows if r["volume_error_rel"] is not None])
+    rows.append(("liquid volume conserved ≤ 1e-9",
+                 f"≤ {max(errs):.1e} in every trial here ({len(errs)})", "conservation law"))
+    head = "| figure (paper) | simulated | label |\n|---|---|---|\n"
+    return head + "\n".join(f"| {a} | {b} | {c} |" for a, b, c in rows)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    print(table(measure(args.workers)))
+    print(f"({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
