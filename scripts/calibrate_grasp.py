@@ -21,11 +21,8 @@ import argparse
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
-from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS
+from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF
 from bistable_gripper.task.trial import TrialConfig, run_trial
-
-STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
-
 
 Row = tuple[str, float | None, float | None, float, float | None, float | None]
 
@@ -44,7 +41,7 @@ def run_all(pool: ProcessPoolExecutor, air: float, names: tuple[str, ...]) -> di
 
 
 def mean_stiff(res: dict[str, Row]) -> float:
-    holds = [res[n][1] for n in STIFF]
+    holds = [res[n][1] for n in PAPER_STIFF]
     if any(h is None for h in holds):
         raise SystemExit(f"a stiff object was not held: {res}")
     return sum(h for h in holds if h is not None) / len(holds)
@@ -57,8 +54,8 @@ def main() -> int:
     args = ap.parse_args()
     lo, hi = 0.0, 0.4
     with ProcessPoolExecutor() as pool:
-        f_lo = mean_stiff(run_all(pool, lo, STIFF)) - args.target_kpa
-        f_hi = mean_stiff(run_all(pool, hi, STIFF)) - args.target_kpa
+        f_lo = mean_stiff(run_all(pool, lo, PAPER_STIFF)) - args.target_kpa
+        f_hi = mean_stiff(run_all(pool, hi, PAPER_STIFF)) - args.target_kpa
         print(f"air 0.000: mean stiff hold {f_lo + args.target_kpa:.3f} kPa")
         print(f"air {hi:.3f}: mean stiff hold {f_hi + args.target_kpa:.3f} kPa")
         mid = lo
@@ -72,7 +69,7 @@ def main() -> int:
             raise SystemExit("the target is not bracketed by air fractions 0 and 0.4")
         for _ in range(30 if f_lo * f_hi < 0 else 0):
             mid = 0.5 * (lo + hi)
-            f = mean_stiff(run_all(pool, mid, STIFF)) - args.target_kpa
+            f = mean_stiff(run_all(pool, mid, PAPER_STIFF)) - args.target_kpa
             print(f"air {mid:.4f}: mean stiff hold {f + args.target_kpa:.3f} kPa")
             if abs(f) < args.tol_kpa:
                 break
@@ -87,7 +84,7 @@ def main() -> int:
     print(f"{'object':18s} {'outcome':10s} {'hold kPa':>9s} {'peak kPa':>9s} {'snap s':>7s} "
           f"{'response s':>10s}  role")
     for name, (outcome, hold, snap, peak, _, resp) in res.items():
-        role = "fitted (mean)" if name in STIFF else "predicted"
+        role = "fitted (mean)" if name in PAPER_STIFF else "predicted"
         print(f"{name:18s} {outcome:10s} {hold if hold is not None else nan:9.2f} "
               f"{peak:9.2f} {snap if snap is not None else nan:7.3f} "
               f"{resp if resp is not None else nan:10.3f}  {role}")

@@ -25,11 +25,10 @@ from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
-from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, parametric_object
+from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF, parametric_object
 from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
-STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
 
@@ -145,7 +144,7 @@ def table(m: dict[str, Any]) -> str:
                  "all six" if len(held) == 6 else f"{len(held)} of 6",
                  f"predicted, {_verdict(len(held) == 6)}"))
     hold = {n: (r.hold_pressure_pa or 0.0) / KPA for n, r in paper.items()}
-    stiff = [hold[n] for n in STIFF]
+    stiff = [hold[n] for n in PAPER_STIFF]
     mean = sum(stiff) / len(stiff)
     rows.append(("stiff objects hold ~6 kPa",
                  f"{min(stiff):.2f}–{max(stiff):.2f}, mean {mean:.2f} kPa (no air)",
@@ -166,8 +165,8 @@ def table(m: dict[str, Any]) -> str:
     rows.append(("a snap pressure above 6 kPa before the hold plateau",
                  f"{min(peaks):.2f}–{max(peaks):.2f} kPa, every object",
                  f"predicted, {_verdict(ok)}"))
-    snaps = [paper[n].snap_duration_s or float("nan") for n in STIFF]
-    resp = [paper[n].response_time_s or float("nan") for n in STIFF]
+    snaps = [paper[n].snap_duration_s or float("nan") for n in PAPER_STIFF]
+    resp = [paper[n].response_time_s or float("nan") for n in PAPER_STIFF]
     rows.append(("snap within ~1 s for stiff objects",
                  f"{_span2(snaps)} s (pressure response "
                  f"{_span2(resp)} s)", f"predicted, {_verdict(max(snaps) < 1.0)}"))

@@ -30,9 +30,9 @@ from typing import Any
 from sensitivity import BASELINE, EDGE_GAPS_M, run_worker
 
 from bistable_gripper import params
+from bistable_gripper.task.objects import PAPER_STIFF
 
-STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
-OBJECTS = (*STIFF, "biscuit-pack", "paper-cup")
+OBJECTS = (*PAPER_STIFF, "biscuit-pack", "paper-cup")
 
 
 def _hold(res: dict[str, Any], name: str) -> float | None:
@@ -58,7 +58,7 @@ def main() -> int:
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(run, args.margins))
     gaps = [f"{g * 1e3:g}" for g in EDGE_GAPS_M]
-    head = ("margin", "volume/chamber [mm3]", *STIFF, "stiff mean", "biscuit", "cup",
+    head = ("margin", "volume/chamber [mm3]", *PAPER_STIFF, "stiff mean", "biscuit", "cup",
             *(f"lower edge {g} [mm]" for g in gaps))
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
@@ -67,7 +67,7 @@ def main() -> int:
         if "error" in res:
             print(f"| {m:g} | error: {res['error']} |")
             continue
-        holds = [_hold(res, n) for n in STIFF]
+        holds = [_hold(res, n) for n in PAPER_STIFF]
         known = [h for h in holds if h is not None]
         mean = sum(known) / len(known) if len(known) == len(holds) else None
         edges = [res["edges"][g]["lower"].get("edge_mm") for g in gaps]

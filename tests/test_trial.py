@@ -19,6 +19,7 @@ import pytest
 from bistable_gripper.exceptions import InvalidNameError
 from bistable_gripper.task.objects import (
     PAPER_OBJECTS,
+    PAPER_STIFF,
     RIGID_STIFFNESS,
     get_object,
     parametric_object,
@@ -36,7 +37,6 @@ from bistable_gripper.task.trial import (
 
 GAP = {"centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
        "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
-STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 KPA = 1e3
 
 
@@ -66,7 +66,7 @@ def test_paper_object_is_grasped_lifted_and_held(paper: dict[str, TrialResult],
                    "stiff objects at 4.3 kPa on average even with no air (README, 'One "
                    "mechanics chain', 'The grasp (Fig. 10)'); the paper reads about 6 kPa")
 def test_stiff_objects_hold_about_6_kpa(paper: dict[str, TrialResult]) -> None:
-    holds = [paper[n].hold_pressure_pa for n in STIFF]
+    holds = [paper[n].hold_pressure_pa for n in PAPER_STIFF]
     assert all(h is not None for h in holds)
     assert sum(h for h in holds if h is not None) / len(holds) / KPA == pytest.approx(
         6.0, abs=1.0)
@@ -130,7 +130,7 @@ def test_hold_pressure_follows_the_objects_stiffness(paper: dict[str, TrialResul
     assert all(v is not None for v in hold.values())
     biscuit, cup = hold["biscuit-pack"], hold["paper-cup"]
     assert biscuit is not None and cup is not None
-    stiff = [h for n, h in hold.items() if n in STIFF and h is not None]
+    stiff = [h for n, h in hold.items() if n in PAPER_STIFF and h is not None]
     assert cup < biscuit < min(stiff)
     assert biscuit / (sum(stiff) / len(stiff)) == pytest.approx(4.0 / 6.0, abs=0.1)
     # A snap pressure above the 6 kPa critical pressure before every hold plateau.
@@ -139,13 +139,13 @@ def test_hold_pressure_follows_the_objects_stiffness(paper: dict[str, TrialResul
 
 
 def test_snap_durations(paper: dict[str, TrialResult]) -> None:
-    stiff = [paper[n].snap_duration_s for n in STIFF]
+    stiff = [paper[n].snap_duration_s for n in PAPER_STIFF]
     assert all(s is not None and s < 1.0 for s in stiff)
 
 
 
 def test_the_paper_cup_responds_more_slowly(paper: dict[str, TrialResult]) -> None:
-    stiff = [paper[n].snap_duration_s for n in STIFF]
+    stiff = [paper[n].snap_duration_s for n in PAPER_STIFF]
     cup = paper["paper-cup"].snap_duration_s
     assert cup is not None and cup > max(s for s in stiff if s is not None)
 

@@ -43,6 +43,7 @@ __all__ = [
     "FILE_SHAPE",
     "PAPER_GAPS",
     "PAPER_OBJECTS",
+    "PAPER_STIFF",
     "RIGID_STIFFNESS",
     "SHAPES",
     "GraspObject",
@@ -414,6 +415,9 @@ PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects()
 PAPER_GAPS: dict[str, float] = {
     "centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
     "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
+#: The paper objects it calls stiff (FACTS.md: "about 6 kPa for stiff objects"), the ones
+#: whose mean hold is that figure.
+PAPER_STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 
 
 def _block_objects() -> dict[str, GraspObject]:
