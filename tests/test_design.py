@@ -147,6 +147,25 @@ def test_design_variants_order_as_the_mechanics_says():
         design_study("gripping", [45.0], ["dragon-skin-30"], edge="lip")
 
 
+def test_a_volume_snap_back_with_an_advancing_apex_reads_the_path():
+    """A 1.3 mm wall at 45° (n = 3): the apex advances along the whole path but the swept
+    volume V_path - C_w p turns back, so no reduced law exists (derived_law says so); the
+    design curve is read off the solver's path instead: an isochoric jump down in pressure,
+    inside the path's volumes, releasing energy (path_pv_curve's own checks are above)."""
+    from bistable_gripper.exceptions import ModelError
+    from bistable_gripper.physics.tables import derived_curve, derived_law
+
+    kw = {"n_thick": 3, "wall_m": 1.3e-3}
+    d = derived_curve("gripping", "dragon-skin-30", 45.0, **kw)
+    assert d.law is None and bool(np.all(np.diff(d.path.apex_m) > 0.0))
+    assert d.curve.jumps and d.curve.enclosed_area_j > 0.0
+    v = d.path.volume_m3
+    for j in d.curve.jumps:
+        assert v.min() < j.volume_m3 < v.max() and j.pressure_from_pa > j.pressure_to_pa
+    with pytest.raises(ModelError, match="not increasing"):
+        derived_law("gripping", "dragon-skin-30", 45.0, **kw)
+
+
 def test_pv_curve_variant_json(capsys):
     assert main(["pv-curve", "--law", "derived", "--wall-mm", "1.5", "--edge", "rim",
                  "--json"]) == 0

@@ -199,6 +199,13 @@ def law_wall_compliance(path: DerivedPath) -> float:
     return float(min(path.wall_compliance, 0.5 * max(least, 0.0)))
 
 
+def _swept_volume_advances(path: DerivedPath) -> bool:
+    """Whether the law's swept volume V_path - C_w p increases along the whole path (what
+    `build_table` requires)."""
+    dvol = path.dvolume_dapex - law_wall_compliance(path) * path.dpressure_dapex
+    return bool(np.all(dvol > 0.0))
+
+
 def build_table(path: DerivedPath, knots: np.ndarray | None = None
                 ) -> tuple[HermiteTable, np.ndarray, np.ndarray]:
     """The Hermite table of a path (optionally on a subset of its points).
@@ -291,14 +298,16 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
 
     Where the apex advances along the whole path the reduced law is built
     (`derived_law`) and traced (`pvcurve.pv_curve`): what trials use. Where it turns back
-    (the chamber snaps back in the apex too: rigid-rim and thin-wall designs), no law in
-    the apex exists and the curve is read off the solver's path (`pvcurve.path_pv_curve`);
-    the travel is then the apex where the pressure comes back up through zero after the
-    onset (a stable state at zero pressure: the snapped one), else at the first valley.
+    (the chamber snaps back in the apex too: rigid-rim and thin-wall designs), or where it
+    advances but the swept volume V_path - C_w p does not (the volume snaps back while
+    the apex goes on: walls of 1.3-1.4 mm at 45°), no law in the apex exists and the curve
+    is read off the solver's path (`pvcurve.path_pv_curve`); the travel is then the apex
+    where the pressure comes back up through zero after the onset (a stable state at zero
+    pressure: the snapped one), else at the first valley.
     """
     path = derived_path(chamber, material, tilt_deg, n_thick=n_thick, cache=cache,
                         wall_m=wall_m, edge=edge)
-    if np.all(np.diff(path.apex_m) > 0.0):
+    if np.all(np.diff(path.apex_m) > 0.0) and _swept_volume_advances(path):
         law = derived_law(chamber, material, tilt_deg, n_thick=n_thick, cache=True,
                           wall_m=wall_m, edge=edge)
         return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
