@@ -139,3 +139,79 @@ def test_profiles_validate():
     g = gripping_profile(45.0)
     assert g.meta["depth_m"] == pytest.approx(7.5e-3)
     assert g.meta["cap_radius_m"] == pytest.approx(6.5e-3)
+
+
+def test_a_membrane_thinner_than_its_wall_is_meshed_to_each_thickness():
+    """Per-segment thickness: one thickness given per segment is the same profile; a 1 mm
+    membrane and cap under the 2 mm side wall put every node of a segment's interior at
+    f t_k from that segment's mid-line (f its through-thickness fraction), each corner on
+    both neighbours' offset lines, and the solid's volume of revolution is the exact one."""
+    from bistable_gripper.physics.axisym import Profile
+
+    one = gripping_profile(45.0)
+    same = Profile(one.name, one.points, one.thickness, one.support, one.meta,
+                   (one.thickness,) * (len(one.points) - 1))
+    assert same == one and same.segment_thickness is None
+    n = 4
+    prof = gripping_profile(45.0, membrane_m=1.0e-3)
+    assert prof.segment_thickness == (2.0e-3, 1.0e-3, 1.0e-3)
+    mesh = band_mesh(prof, n)
+    nodes = mesh.nodes.reshape(mesh.n_along + 1, n + 1, 2)
+    P = np.asarray(prof.points)
+    f = np.linspace(-0.5, 0.5, n + 1)
+    for k, t_k in enumerate(prof.segment_thickness):
+        a, b = P[k], P[k + 1]
+        tang = (b - a) / np.linalg.norm(b - a)
+        normal = np.array([-tang[1], tang[0]])
+        d = nodes[:, n // 2] - a
+        on_seg = [i for i in range(len(nodes)) if
+                  abs(tang[0] * d[i, 1] - tang[1] * d[i, 0]) < 1e-12
+                  and -1e-12 <= np.dot(nodes[i, n // 2] - a, tang) <= np.linalg.norm(b - a)
+                  + 1e-12]
+        assert len(on_seg) >= 2
+        for i in on_seg:  # corners included: they lie on this segment's offset lines too
+            assert np.allclose((nodes[i] - nodes[i, n // 2]) @ normal, f * t_k, atol=1e-12)
+    # Volume of revolution of the solid against the exact stepped-thickness solid (Pappus
+    # on the polygon of its outer and cavity-side boundaries, built independently here).
+    el = mesh.nodes[mesh.elements]  # (E, 4, 2)
+    r, z = el[..., 0], el[..., 1]
+    area = 0.5 * np.sum(r * np.roll(z, -1, axis=1) - np.roll(r, -1, axis=1) * z, axis=1)
+    rc = np.sum((r + np.roll(r, -1, axis=1)) * (r * np.roll(z, -1, axis=1)
+                - np.roll(r, -1, axis=1) * z), axis=1) / (6.0 * area)
+    vol_mesh = float(np.sum(2.0 * math.pi * rc * area))
+
+    def offset_polyline(sign: float) -> np.ndarray:
+        pts = [P[0] + sign * 0.5 * prof.segment_thickness[0] * _left(P[0], P[1])]
+        for k in range(1, len(P) - 1):
+            n1, n2 = _left(P[k - 1], P[k]), _left(P[k], P[k + 1])
+            t1, t2 = prof.segment_thickness[k - 1], prof.segment_thickness[k]
+            pts.append(P[k] + sign * 0.5 * np.linalg.solve(np.stack([n1, n2]), [t1, t2]))
+        pts.append(P[-1] + sign * 0.5 * prof.segment_thickness[-1] * _left(P[-2], P[-1]))
+        return np.array(pts)
+
+    poly = np.vstack([offset_polyline(-1.0), offset_polyline(1.0)[::-1]])
+    pr, pz = poly[:, 0], poly[:, 1]
+    cross = pr * np.roll(pz, -1) - np.roll(pr, -1) * pz
+    a_poly = 0.5 * np.sum(cross)
+    rc_poly = np.sum((pr + np.roll(pr, -1)) * cross) / (6.0 * a_poly)
+    vol_exact = abs(2.0 * math.pi * rc_poly * a_poly)
+    assert abs(vol_mesh) == pytest.approx(vol_exact, rel=1e-12)
+    with pytest.raises(ConfigError, match="segment_thickness has 2 values"):
+        Profile("x", one.points, 2e-3, "clamped", {}, (2e-3, 1e-3))
+
+
+def _left(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    t = (b - a) / np.linalg.norm(b - a)
+    return np.array([-t[1], t[0]])
+
+
+def test_a_thinner_membrane_under_the_same_wall_snaps_at_a_lower_onset():
+    """Bending of the membrane ~ t^3: a 1.5 mm membrane under the 2 mm wall snaps below the
+    2 mm one and above the all-1.5 mm chamber (whose softer side wall lets its edge turn)."""
+    kw = {"n_thick": 2}
+    base = trace_path(gripping_profile(45.0), 0.1e6, **kw).onset_pressure_pa
+    thin = trace_path(gripping_profile(45.0, membrane_m=1.5e-3), 0.1e6, **kw).onset_pressure_pa
+    all_thin = trace_path(gripping_profile(45.0, thickness_m=1.5e-3), 0.1e6,
+                          **kw).onset_pressure_pa
+    assert base is not None and thin is not None and all_thin is not None
+    assert all_thin < thin < base

@@ -86,6 +86,8 @@ def test_pv_curve_law_flag(capsys):
     (["design", "--edge", "lip"], "'lip'"),
     (["pv-curve", "--law", "derived", "--wall-mm", "-1"], "-1"),
     (["pv-curve", "--edge", "rim"], "derived only"),
+    (["pv-curve", "--membrane-mm", "1.2"], "derived only"),
+    (["design", "--membrane-mm", "0"], "0"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, word, capsys, tmp_path):
     plot = tmp_path / "x.png"
@@ -172,4 +174,5 @@ def test_pv_curve_variant_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert (out["wall_mm"], out["edge"], out["law"]) == (1.5, "rim", "derived")
     assert main(["pv-curve", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["edge"] == "wall"
+    out = json.loads(capsys.readouterr().out)
+    assert out["edge"] == "wall" and out["membrane_mm"] == out["wall_mm"] == 2.0

@@ -128,17 +128,22 @@ def _law_name(value: str) -> str:
 
 
 def _design_variant(args: argparse.Namespace, law_name: str) -> dict[str, Any]:
-    """``--wall-mm`` and ``--edge`` as derived-law keywords (refused for the template)."""
+    """``--wall-mm``, ``--membrane-mm`` and ``--edge`` as derived-law keywords (refused for
+    the template)."""
     from bistable_gripper.physics.axisym import EDGES
 
     if args.edge not in EDGES:
         raise InvalidNameError("edge", args.edge, EDGES)
     if args.wall_mm is not None:
         _positive("--wall-mm", args.wall_mm, " [mm]")
-    if law_name != "derived" and (args.wall_mm is not None or args.edge != "wall"):
-        raise ConfigError("--wall-mm and --edge apply to --law derived only (the template's "
-                          "shape is fixed)")
+    if args.membrane_mm is not None:
+        _positive("--membrane-mm", args.membrane_mm, " [mm]")
+    if law_name != "derived" and (args.wall_mm is not None or args.membrane_mm is not None
+                                  or args.edge != "wall"):
+        raise ConfigError("--wall-mm, --membrane-mm and --edge apply to --law derived only "
+                          "(the template's shape is fixed)")
     return {"wall_m": None if args.wall_mm is None else args.wall_mm * 1e-3,
+            "membrane_m": None if args.membrane_mm is None else args.membrane_mm * 1e-3,
             "edge": args.edge}
 
 
@@ -146,14 +151,17 @@ def _variant_json(geo: dict[str, Any]) -> dict[str, Any]:
     from bistable_gripper import params
 
     wall = params.WALL_THICKNESS if geo["wall_m"] is None else geo["wall_m"]
-    return {"wall_mm": wall * 1e3, "edge": geo["edge"]}
+    membrane = wall if geo["membrane_m"] is None else geo["membrane_m"]
+    return {"wall_mm": wall * 1e3, "membrane_mm": membrane * 1e3, "edge": geo["edge"]}
 
 
 def _variant_title(law_name: str, geo: dict[str, Any]) -> str:
     """A plot title's law, with the derived law's wall and edge."""
     if law_name != "derived":
         return f"{law_name} law"
-    return f"{law_name} law, wall {_variant_json(geo)['wall_mm']:g} mm, edge {geo['edge']}"
+    v = _variant_json(geo)
+    membrane = "" if geo["membrane_m"] is None else f", membrane {v['membrane_mm']:g} mm"
+    return f"{law_name} law, wall {v['wall_mm']:g} mm{membrane}, edge {geo['edge']}"
 
 
 def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
@@ -702,6 +710,9 @@ def build_parser() -> argparse.ArgumentParser:
     def design_geometry(p: argparse.ArgumentParser) -> None:
         p.add_argument("--wall-mm", type=_number,
                        help="derived law: wall thickness [mm] (default the paper's 2)")
+        p.add_argument("--membrane-mm", type=_number,
+                       help="derived law: the membrane's and cap's own thickness [mm] under "
+                            "the side wall (default the wall's)")
         p.add_argument("--edge", default="wall",
                        help="derived law: the membrane's edge, wall (hanging from the "
                             "cylindrical wall, the paper's) or rim (clamped at the wall's top)")

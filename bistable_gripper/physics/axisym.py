@@ -74,7 +74,7 @@ _GAUSS = 1.0 / math.sqrt(3.0)
 
 @dataclass(frozen=True)
 class Profile:
-    """A wall of constant thickness about a mid-surface polyline in the (r, z) half-plane.
+    """A wall about a mid-surface polyline in the (r, z) half-plane.
 
     The polyline runs from the supported end to the axis (its last point has r = 0 and a
     horizontal last segment); the cavity lies on its left (the left normal of the running
@@ -83,11 +83,14 @@ class Profile:
     Attributes:
         name: Label.
         points: Mid-surface corner points (r, z) [m].
-        thickness: Wall thickness [m].
+        thickness: Wall thickness [m] (of every segment unless ``segment_thickness``).
         support: ``clamped`` (first section fixed, bonded to a rigid fixture) or ``symmetry``
             (first section slides on z = const, the equator of a sphere).
         meta: Derived dimensions for reports (``depth_m``, ``slant_m``, ``cap_radius_m``,
             ...); not part of the profile's identity.
+        segment_thickness: Thickness of each segment [m] (one per pair of points), for a
+            wall thinner in one part (a membrane under a thicker side wall); None for
+            ``thickness`` everywhere.
     """
 
     name: str
@@ -95,11 +98,21 @@ class Profile:
     thickness: float
     support: str = "clamped"
     meta: dict[str, float] = field(default_factory=dict, compare=False)
+    segment_thickness: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         check_finite("thickness", self.thickness, positive=True, unit="m")
         if len(self.points) < 2:
             raise ConfigError("a profile needs at least two points")
+        if self.segment_thickness is not None:
+            if len(self.segment_thickness) != len(self.points) - 1:
+                raise ConfigError(f"segment_thickness has {len(self.segment_thickness)} values "
+                                  f"for {len(self.points) - 1} segments")
+            for v in self.segment_thickness:
+                check_finite("segment_thickness", v, positive=True, unit="m")
+            if all(v == self.thickness for v in self.segment_thickness):
+                # One thickness after all: the same profile (and cache key) as without.
+                object.__setattr__(self, "segment_thickness", None)
         if self.support not in ("clamped", "symmetry"):
             raise ConfigError(f"support={self.support!r}; valid choices: clamped, symmetry")
         r_end, z_end = self.points[-1]
@@ -116,27 +129,31 @@ def _check_fit(tilt_deg: float, r_cap: float, z_cap: float, t: float) -> None:
 
 
 def _cone_chamber(outer_radius: float, cap_radius: float, height: float, t: float,
-                  tilt_deg: float, name: str) -> Profile:
+                  tilt_deg: float, name: str, t_membrane: float | None = None) -> Profile:
     """Clamped cylindrical wall, the re-entrant conical membrane, the flat cap.
 
     Mid-surface: the wall at radius outer_radius - t/2 from z = 0 (bonded to the fixture:
-    clamped) to z = height + t/2 (the cavity is ``height`` high at the wall); from the
+    clamped) to z = height + t_m/2 (the cavity is ``height`` high at the wall); from the
     wall's top the membrane runs inward and down into the cavity at ``tilt_deg`` below the
     horizontal to the cap's edge at ``cap_radius``; the cap closes it to the axis. Inflation
-    pushes the cap out through the wall's top plane: the snap-through.
+    pushes the cap out through the wall's top plane: the snap-through. ``t_membrane`` (t_m,
+    default t) is the membrane's and the cap's thickness, for a membrane thinner than its
+    side wall (a design variant).
     """
     beta = math.radians(_tilt(tilt_deg))
+    t_m = t if t_membrane is None else t_membrane
     r_wall = outer_radius - 0.5 * t
-    z_top = height + 0.5 * t
+    z_top = height + 0.5 * t_m
     span = r_wall - cap_radius
     depth = span * math.tan(beta)
     z_cap = z_top - depth
-    _check_fit(tilt_deg, cap_radius, z_cap, t)
+    _check_fit(tilt_deg, cap_radius, z_cap, t_m)
     pts = ((r_wall, 0.0), (r_wall, z_top), (cap_radius, z_cap), (0.0, z_cap))
     return Profile(name, pts, t, "clamped",
                    {"depth_m": depth, "radial_span_m": span, "slant_m": span / math.cos(beta),
                     "cap_radius_m": cap_radius, "outer_radius_m": outer_radius,
-                    "tilt_deg": float(tilt_deg)})
+                    "tilt_deg": float(tilt_deg), "membrane_m": t_m},
+                   None if t_membrane is None else (t, t_m, t_m))
 
 
 def _tilt(tilt_deg: float) -> float:
@@ -149,14 +166,15 @@ def _tilt(tilt_deg: float) -> float:
 GRIPPING_READINGS = ("diameter", "slant")
 
 
-def _wall(thickness_m: float | None) -> float:
+def _wall(thickness_m: float | None, name: str = "thickness_m") -> float:
     if thickness_m is None:
         return params.WALL_THICKNESS
-    return check_finite("thickness_m", thickness_m, positive=True, unit="m")
+    return check_finite(name, thickness_m, positive=True, unit="m")
 
 
 def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
-                     reading: str = "diameter", thickness_m: float | None = None) -> Profile:
+                     reading: str = "diameter", thickness_m: float | None = None,
+                     membrane_m: float | None = None) -> Profile:
     """The gripping chamber's wall from the paper's dimensions (README "Derived chamber law").
 
     ``diameter`` (the default): R = 30 mm and r = 13 mm are the outer and cap diameters, so
@@ -169,14 +187,18 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
     h = w sin beta, k = w cos beta (kept for comparison; see the README).
 
     ``thickness_m`` replaces the paper's 2 mm wall (membrane, wall and cap) for design
-    studies; the outer dimensions stay the paper's.
+    studies; ``membrane_m`` then gives the membrane and the cap their own thickness under
+    that side wall (the diameter reading only); the outer dimensions stay the paper's.
     """
     t = _wall(thickness_m)
+    t_m = None if membrane_m is None else _wall(membrane_m, "membrane_m")
     if reading == "diameter":
         return _cone_chamber(0.5 * params.GRIPPING_R, 0.5 * params.GRIPPING_r,
-                             params.GRIPPING_m, t, tilt_deg, "gripping")
+                             params.GRIPPING_m, t, tilt_deg, "gripping", t_m)
     if reading != "slant":
         raise InvalidNameError("gripping-chamber reading", reading, GRIPPING_READINGS)
+    if t_m is not None:
+        raise ConfigError("membrane_m goes with the diameter reading only")
     beta = math.radians(_tilt(tilt_deg))
     r_in = params.GRIPPING_r
     w = params.GRIPPING_w
@@ -195,16 +217,18 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
 
 
 def contact_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
-                    thickness_m: float | None = None) -> Profile:
+                    thickness_m: float | None = None,
+                    membrane_m: float | None = None) -> Profile:
     """The contact chamber's wall, the gripping chamber's construction (``diameter``).
 
     a = 35 mm and b = 20 mm are the outer and cap diameters, c = 12 mm the cavity height; the
     depth d = (a/2 - t/2 - b/2) tan alpha is the one dimension that varies with the tilt, as
     the paper says. (The real contact chamber is a x b in plan; this is its axisymmetric
-    reading.) ``thickness_m`` as for `gripping_profile`.
+    reading.) ``thickness_m`` and ``membrane_m`` as for `gripping_profile`.
     """
     return _cone_chamber(0.5 * params.CONTACT_a, 0.5 * params.CONTACT_b, params.CONTACT_c,
-                         _wall(thickness_m), tilt_deg, "contact")
+                         _wall(thickness_m), tilt_deg, "contact",
+                         None if membrane_m is None else _wall(membrane_m, "membrane_m"))
 
 
 #: Edge conditions of a chamber's membrane: ``wall`` (it hangs from the cylindrical wall,
@@ -217,8 +241,9 @@ def held_edge(profile: Profile) -> Profile:
     """The profile without its wall: the membrane clamped where it meets the wall's top."""
     if profile.support != "clamped" or len(profile.points) < 4:
         raise ConfigError(f"{profile.name}: only a clamped chamber wall has an edge to hold")
-    return Profile(f"{profile.name}-rim", profile.points[1:], profile.thickness, "clamped",
-                   profile.meta)
+    seg = None if profile.segment_thickness is None else profile.segment_thickness[1:]
+    return Profile(f"{profile.name}-rim", profile.points[1:],
+                   profile.thickness if seg is None else seg[0], "clamped", profile.meta, seg)
 
 
 def sphere_profile(radius: float, thickness: float, segments: int = 48) -> Profile:
@@ -263,19 +288,29 @@ def band_mesh(profile: Profile, n_thick: int = 4, h: float | None = None) -> Axi
     """
     if n_thick < 1:
         raise ConfigError(f"n_thick={n_thick} must be >= 1")
-    t = profile.thickness
-    h = t / n_thick if h is None else check_finite("h", h, positive=True, unit="m")
     P = np.asarray(profile.points, dtype=float)
     seg = np.diff(P, axis=0)
+    ts = np.asarray(profile.segment_thickness if profile.segment_thickness is not None
+                    else [profile.thickness] * len(seg), dtype=float)
+    h = float(ts.min()) / n_thick if h is None else check_finite("h", h, positive=True, unit="m")
     tang = seg / np.linalg.norm(seg, axis=1)[:, None]
     nleft = np.stack([-tang[:, 1], tang[:, 0]], axis=1)
-    # Mitre: at a corner the offset direction bisects the two normals with length
-    # 1/cos(half-turn), so the offset lines of both pieces meet on it.
-    miter = np.empty_like(P)
-    miter[0] = nleft[0]
-    miter[-1] = nleft[-1]
-    miter[1:-1] = (nleft[:-1] + nleft[1:]) / (1.0 + np.sum(nleft[:-1] * nleft[1:], axis=1))[:, None]
-    xi = np.linspace(-0.5 * t, 0.5 * t, n_thick + 1)  # outer (-) to cavity side (+)
+    # Mitre: a corner's node at through-thickness fraction f lies on both pieces' offset
+    # lines, f t_k off each mid-line: n_k . o = f t_k for the two pieces k. With one
+    # thickness this is the bisector of the normals with length t / (1 + n1 . n2), so the
+    # corners are the exact sharp solid corners either way.
+    miter = np.empty_like(P)  # the offset at f = 1 [m]
+    miter[0] = nleft[0] * ts[0]
+    miter[-1] = nleft[-1] * ts[-1]
+    for k in range(1, len(P) - 1):
+        a_mat = np.stack([nleft[k - 1], nleft[k]])
+        if abs(np.linalg.det(a_mat)) < 1e-9:
+            if abs(ts[k - 1] - ts[k]) > 1e-12:
+                raise ConfigError("a change of thickness needs a corner between the segments")
+            miter[k] = nleft[k] * ts[k]
+        else:
+            miter[k] = np.linalg.solve(a_mat, ts[k - 1:k + 1])
+    xi = np.linspace(-0.5, 0.5, n_thick + 1)  # outer (-) to cavity side (+)
     rows = [P[0][None, :] + xi[:, None] * miter[0][None, :]]
     for k in range(len(seg)):
         a = P[k][None, :] + xi[:, None] * miter[k][None, :]

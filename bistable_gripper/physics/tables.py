@@ -26,7 +26,7 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -110,7 +110,7 @@ def cache_dir() -> Path:
 
 
 def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = None,
-                    edge: str = "wall") -> Profile:
+                    edge: str = "wall", membrane_m: float | None = None) -> Profile:
     """The axisymmetric wall of a named chamber at a tilt.
 
     Args:
@@ -118,30 +118,36 @@ def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = Non
         tilt_deg: Tilt [deg].
         wall_m: Wall thickness [m] (default the paper's 2 mm).
         edge: ``wall`` (the paper's) or ``rim`` (`axisym.EDGES`).
+        membrane_m: The membrane's and cap's thickness [m] under the side wall (default:
+            the wall's).
     """
     if edge not in EDGES:
         raise InvalidNameError("edge", edge, EDGES)
     if chamber == "gripping":
-        prof = gripping_profile(tilt_deg, thickness_m=wall_m)
+        prof = gripping_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m)
     elif chamber == "contact":
-        prof = contact_profile(tilt_deg, thickness_m=wall_m)
+        prof = contact_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m)
     else:
         raise InvalidNameError("chamber", chamber, CHAMBER_NAMES)
     return held_edge(prof) if edge == "rim" else prof
 
 
 def _key(profile: Profile, c10: float, n_thick: int) -> str:
-    blob = json.dumps({"points": [[round(v, 15) for v in p] for p in profile.points],
-                       "thickness": profile.thickness, "support": profile.support,
-                       "c10": c10, "n_thick": n_thick, "bulk_ratio": _BULK_RATIO,
-                       "stop": params.PV_STOP_FACTOR,
-                       "versions": [AXISYM_CODE_VERSION, TABLE_VERSION]}, sort_keys=True)
+    key: dict[str, Any] = {"points": [[round(v, 15) for v in p] for p in profile.points],
+                           "thickness": profile.thickness, "support": profile.support,
+                           "c10": c10, "n_thick": n_thick, "bulk_ratio": _BULK_RATIO,
+                           "stop": params.PV_STOP_FACTOR,
+                           "versions": [AXISYM_CODE_VERSION, TABLE_VERSION]}
+    if profile.segment_thickness is not None:  # absent for one thickness: old keys hold
+        key["segment_thickness"] = list(profile.segment_thickness)
+    blob = json.dumps(key, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
 def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
                  n_thick: int = DEFAULT_N_THICK, cache: bool = True,
-                 wall_m: float | None = None, edge: str = "wall") -> DerivedPath:
+                 wall_m: float | None = None, edge: str = "wall",
+                 membrane_m: float | None = None) -> DerivedPath:
     """The solver's equilibrium path of a chamber, from the disk cache when present.
 
     Args:
@@ -151,12 +157,13 @@ def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
         n_thick: Elements through the wall.
         cache: Read the cache (``False`` recomputes); the result is always written.
         wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
     """
     import time
 
     mat = get_material(material) if isinstance(material, str) else material
-    prof = chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge)
+    prof = chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge, membrane_m=membrane_m)
     path_file = cache_dir() / f"{chamber}-{_key(prof, mat.c10_pa, n_thick)}.npz"
     if cache and path_file.is_file():
         try:
@@ -255,7 +262,7 @@ def _travel(table: HermiteTable, p: np.ndarray, depth: float) -> float:
 def derived_law(chamber: str = "gripping", material: str | Material = "dragon-skin-30",
                 tilt_deg: float = params.DESIGN_TILT_DEG, *, n_thick: int = DEFAULT_N_THICK,
                 cache: bool = True, wall_m: float | None = None,
-                edge: str = "wall") -> TabulatedChamberLaw:
+                edge: str = "wall", membrane_m: float | None = None) -> TabulatedChamberLaw:
     """The chamber law derived from the paper's geometry and the material (cached solver).
 
     Args:
@@ -265,16 +272,17 @@ def derived_law(chamber: str = "gripping", material: str | Material = "dragon-sk
         n_thick: Elements through the wall.
         cache: Use the disk cache.
         wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
     """
     if not isinstance(n_thick, int) or n_thick < 1:
         raise ConfigError(f"n_thick={n_thick!r} must be an integer >= 1")
     mat = get_material(material) if isinstance(material, str) else material
     path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache, wall_m=wall_m,
-                        edge=edge)
+                        edge=edge, membrane_m=membrane_m)
     table, p, dp = build_table(path)
-    travel = _travel(table, p, chamber_profile(chamber, tilt_deg, wall_m=wall_m,
-                                               edge=edge).meta["depth_m"])
+    travel = _travel(table, p, chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
+                                               membrane_m=membrane_m).meta["depth_m"])
     if not math.isfinite(travel) or travel <= 0.0:
         raise ModelError(f"{chamber} chamber: no positive snapped position on the path")
     return TabulatedChamberLaw(table, chamber_geometry(chamber), mat.c10_pa, tilt_deg, travel,
@@ -293,7 +301,7 @@ class DerivedCurve(NamedTuple):
 def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
                   n_thick: int = DEFAULT_N_THICK, cache: bool = True,
                   wall_m: float | None = None, edge: str = "wall",
-                  samples: int = 4001) -> DerivedCurve:
+                  membrane_m: float | None = None, samples: int = 4001) -> DerivedCurve:
     """The design curve of a derived chamber: from its law where one exists, else its path.
 
     Where the apex advances along the whole path the reduced law is built
@@ -306,10 +314,10 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     pressure: the snapped one), else at the first valley.
     """
     path = derived_path(chamber, material, tilt_deg, n_thick=n_thick, cache=cache,
-                        wall_m=wall_m, edge=edge)
+                        wall_m=wall_m, edge=edge, membrane_m=membrane_m)
     if np.all(np.diff(path.apex_m) > 0.0) and _swept_volume_advances(path):
         law = derived_law(chamber, material, tilt_deg, n_thick=n_thick, cache=True,
-                          wall_m=wall_m, edge=edge)
+                          wall_m=wall_m, edge=edge, membrane_m=membrane_m)
         return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
     curve = path_pv_curve(path.apex_m, path.volume_m3, path.pressure_pa, path.energy_j)
     p, x = path.pressure_pa, path.apex_m
