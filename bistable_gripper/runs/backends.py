@@ -465,7 +465,11 @@ def _stderr_kept_on_success() -> Iterator[None]:
     joining: a local instance's processes would inherit the descriptor.
     """
     sys.stderr.flush()
-    saved = os.dup(2)
+    try:
+        saved = os.dup(2)
+    except OSError:  # no descriptor 2 (a daemon): nothing to hold back
+        yield
+        return
     ok = False
     with tempfile.TemporaryFile() as held:
         os.dup2(held.fileno(), 2)
