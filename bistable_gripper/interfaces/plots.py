@@ -39,6 +39,17 @@ def _save(fig: plt.Figure, path: Path) -> None:
             tmp.unlink()
 
 
+def _wrap(title: str, width: int = 80) -> str:
+    """A long title (a design variant's) broken between its comma-separated parts."""
+    lines: list[str] = []
+    for part in title.split(", "):
+        if lines and len(lines[-1]) + 2 + len(part) <= width:
+            lines[-1] += ", " + part
+        else:
+            lines.append(part)
+    return ",\n".join(lines)
+
+
 def plot_pv_curve(curve: PVCurve, title: str, path: Path) -> None:
     """Pressure–volume figure: equilibrium path, snap path, enclosed area, limit points."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
@@ -63,7 +74,7 @@ def plot_pv_curve(curve: PVCurve, title: str, path: Path) -> None:
     crit = (f"negative pressure: {'yes' if curve.negative_pressure else 'no'}; "
             f"enclosed area: {'yes' if curve.enclosed_area_j > 0 else 'no'}; "
             f"limit points: {curve.limit_points}")
-    ax.set_title(f"{title}\n{crit}", fontsize=9)
+    ax.set_title(f"{_wrap(title)}\n{crit}", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
