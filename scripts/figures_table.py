@@ -20,6 +20,7 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
+from plateau import window_sizes
 
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
@@ -87,9 +88,7 @@ def measure(workers: int) -> dict[str, Any]:
     with ProcessPoolExecutor(workers) as pool:
         out["bench"] = dict(zip(BLOCK_NAMES, pool.map(_bench, BLOCK_NAMES), strict=True))
         out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
-        fractions = np.linspace(0.1, 0.9, 9)
-        jobs = [(gap, round(gap - 0.020 * (1.0 - f), 6), 0.030) for gap in (0.040, 0.100)
-                for f in fractions]
+        jobs = [(gap, size, 0.030) for gap, size in window_sizes()]
         out["plateau"] = list(zip(jobs, pool.map(_cylinder, jobs), strict=True))
         out["payload"] = _payload_limit(pool)
     out["suite"] = run_suite(SuiteConfig(workers=workers))

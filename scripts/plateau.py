@@ -35,13 +35,17 @@ def _hold(args: tuple[float, float]) -> tuple[float, float, str, float | None]:
     return gap, size, r.outcome, r.hold_pressure_pa
 
 
+def window_sizes(points: int = 9) -> list[tuple[float, float]]:
+    """(gap, size) [m] of rigid cylinders spread over the inner 80 % of both windows."""
+    return [(gap, round(gap - 0.020 * (1.0 - f), 6)) for gap in (0.040, 0.100)
+            for f in np.linspace(0.1, 0.9, points)]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=9, help="sizes per window (inner 80 %%)")
     args = ap.parse_args()
-    fractions = np.linspace(0.1, 0.9, args.points)
-    jobs = [(gap, round(gap - 0.020 * (1.0 - f), 6)) for gap in (0.040, 0.100)
-            for f in fractions]
+    jobs = window_sizes(args.points)
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(_hold, jobs))
     print(f"{'gap [mm]':>8s} {'size [mm]':>9s} {'window %':>8s} {'outcome':>10s} "

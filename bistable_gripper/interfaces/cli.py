@@ -314,19 +314,10 @@ def _k_text(k: float) -> str:
     return f"{k:7.0f}" if k >= 10.0 else f"{k:7.2f}"
 
 
-def _object_material(name: str | None) -> str | None:
-    """A trial's ``--material``: a silicone's name, or ``rigid`` (as in ``suite``) for none."""
-    if name is None or name == "rigid":
-        return None
-    if name not in MATERIALS:
-        raise InvalidNameError("material", name, ("rigid", *MATERIALS))
-    return name
-
-
 def _file_trial_object(args: argparse.Namespace) -> Any:
     """The object of ``trial --object-file FILE`` (with its material, mass, orientation)."""
     from bistable_gripper.task.object_files import load_object_file
-    from bistable_gripper.task.objects import file_object
+    from bistable_gripper.task.objects import file_object, object_material
 
     for flag, v in (("--object", args.object), ("--shape", args.shape),
                     ("--size-mm", args.size_mm)):
@@ -334,14 +325,19 @@ def _file_trial_object(args: argparse.Namespace) -> Any:
             raise ConfigError(f"{flag} goes without --object-file (the file gives the shape)")
     _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
     _positive("--mass-g", args.mass_g, " [g]")
-    material = _object_material(args.material)
+    material = object_material(args.material)
     src = load_object_file(args.object_file, args.object_quat)
     return file_object(src, material=material, stiffness_n_per_m=args.stiffness_n_per_m,
                        mass_kg=None if args.mass_g is None else args.mass_g * 1e-3)
 
 
 def _trial_object(args: argparse.Namespace) -> Any:
-    from bistable_gripper.task.objects import SHAPES, get_object, parametric_object
+    from bistable_gripper.task.objects import (
+        SHAPES,
+        get_object,
+        object_material,
+        parametric_object,
+    )
 
     if args.object_file is not None:
         return _file_trial_object(args)
@@ -367,7 +363,7 @@ def _trial_object(args: argparse.Namespace) -> Any:
     _positive("--size-mm", args.size_mm, " [mm]")
     _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
     _positive("--mass-g", args.mass_g, " [g]")
-    material = _object_material(args.material)
+    material = object_material(args.material)
     return parametric_object(args.shape, args.size_mm * 1e-3, material=material,
                              stiffness_n_per_m=args.stiffness_n_per_m,
                              mass_kg=None if args.mass_g is None else args.mass_g * 1e-3)
@@ -402,14 +398,16 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
         from dataclasses import replace
 
         from bistable_gripper.sim.flex import FLEX_INTEGRATORS
+        from bistable_gripper.task.objects import FLEX_SHAPES
 
-        if args.object is not None or args.object_file is not None or obj.core_size_m:
+        if args.object is not None or args.object_file is not None:  # catalogue or file
             given = (f"--object {args.object}" if args.object is not None
                      else f"--object-file {args.object_file}")
-            raise ConfigError(f"--soft-model flex takes --shape sphere|box with --material "
-                              f"(a silicone), not {given}")
-        if obj.shape not in ("sphere", "box"):
-            raise ConfigError(f"--soft-model flex takes --shape sphere|box, not {obj.shape}")
+            raise ConfigError(f"--soft-model flex takes --shape {'|'.join(FLEX_SHAPES)} with "
+                              f"--material (a silicone), not {given}")
+        if obj.shape not in FLEX_SHAPES:
+            raise ConfigError(f"--soft-model flex takes --shape {'|'.join(FLEX_SHAPES)}, not "
+                              f"{obj.shape}")
         if obj.material is None:
             raise ConfigError(f"--soft-model flex needs --material (a silicone: "
                               f"{', '.join(MATERIALS)}); the {obj.shape} is rigid")
@@ -788,7 +786,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--object", help="a catalogue object (see `objects`)")
     tr.add_argument("--shape", help="parametric shape: cylinder, box or sphere")
     tr.add_argument("--size-mm", type=_number, help="parametric object width [mm]")
-    tr.add_argument("--material", help=f"parametric object silicone: {', '.join(MATERIALS)}")
+    tr.add_argument("--material",
+                    help=f"object silicone: rigid (default), {', '.join(MATERIALS)}")
     tr.add_argument("--stiffness-n-per-m", type=_number,
                     help="parametric object contact stiffness [N/m]")
     tr.add_argument("--mass-g", type=_number,

@@ -206,11 +206,15 @@ def law_wall_compliance(path: DerivedPath) -> float:
     return float(min(path.wall_compliance, 0.5 * max(least, 0.0)))
 
 
-def _swept_volume_advances(path: DerivedPath) -> bool:
-    """Whether the law's swept volume V_path - C_w p increases along the whole path (what
-    `build_table` requires)."""
-    dvol = path.dvolume_dapex - law_wall_compliance(path) * path.dpressure_dapex
-    return bool(np.all(dvol > 0.0))
+def _swept_rate(path: DerivedPath) -> np.ndarray:
+    """dV/dx of the law's swept volume V_path - C_w p at every path point [m^2]."""
+    return path.dvolume_dapex - law_wall_compliance(path) * path.dpressure_dapex
+
+
+def _has_apex_law(path: DerivedPath) -> bool:
+    """Whether a reduced law in the apex exists: the apex and the law's swept volume both
+    advance along the whole path (what `build_table` requires)."""
+    return bool(np.all(np.diff(path.apex_m) > 0.0) and np.all(_swept_rate(path) > 0.0))
 
 
 def build_table(path: DerivedPath, knots: np.ndarray | None = None
@@ -229,7 +233,7 @@ def build_table(path: DerivedPath, knots: np.ndarray | None = None
     p = path.pressure_pa[idx]
     dp = path.dpressure_dapex[idx]
     vol = path.volume_m3[idx] - cw * p
-    dvol = path.dvolume_dapex[idx] - cw * dp
+    dvol = _swept_rate(path)[idx]
     if np.any(dvol <= 0.0):
         raise ModelError("the swept volume V(x) = V_path - C_w p is not increasing along the "
                          "path: the reduced law cannot represent this chamber")
@@ -280,9 +284,16 @@ def derived_law(chamber: str = "gripping", material: str | Material = "dragon-sk
     mat = get_material(material) if isinstance(material, str) else material
     path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache, wall_m=wall_m,
                         edge=edge, membrane_m=membrane_m)
+    return _law_of_path(path, chamber, mat, tilt_deg,
+                        chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
+                                        membrane_m=membrane_m))
+
+
+def _law_of_path(path: DerivedPath, chamber: str, mat: Material, tilt_deg: float,
+                 profile: Profile) -> TabulatedChamberLaw:
+    """The reduced law of a solver path (`derived_law` once the path is at hand)."""
     table, p, dp = build_table(path)
-    travel = _travel(table, p, chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
-                                               membrane_m=membrane_m).meta["depth_m"])
+    travel = _travel(table, p, profile.meta["depth_m"])
     if not math.isfinite(travel) or travel <= 0.0:
         raise ModelError(f"{chamber} chamber: no positive snapped position on the path")
     return TabulatedChamberLaw(table, chamber_geometry(chamber), mat.c10_pa, tilt_deg, travel,
@@ -313,11 +324,13 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     where the pressure comes back up through zero after the onset (a stable state at zero
     pressure: the snapped one), else at the first valley.
     """
-    path = derived_path(chamber, material, tilt_deg, n_thick=n_thick, cache=cache,
+    mat = get_material(material) if isinstance(material, str) else material
+    path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache,
                         wall_m=wall_m, edge=edge, membrane_m=membrane_m)
-    if np.all(np.diff(path.apex_m) > 0.0) and _swept_volume_advances(path):
-        law = derived_law(chamber, material, tilt_deg, n_thick=n_thick, cache=True,
-                          wall_m=wall_m, edge=edge, membrane_m=membrane_m)
+    if _has_apex_law(path):
+        law = _law_of_path(path, chamber, mat, tilt_deg,
+                           chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
+                                           membrane_m=membrane_m))
         return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
     curve = path_pv_curve(path.apex_m, path.volume_m3, path.pressure_pa, path.energy_j)
     p, x = path.pressure_pa, path.apex_m

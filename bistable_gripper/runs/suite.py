@@ -31,12 +31,17 @@ from typing import Any, NamedTuple
 import mujoco
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
-from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.runs.backends import BACKENDS, Backend, make_backend
 from bistable_gripper.runs.runner import ERROR, run_trials
 from bistable_gripper.runs.store import HASH_FIELD, Column
 from bistable_gripper.sim.scene import gripper_layout
-from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object
+from bistable_gripper.task.objects import (
+    RIGID,
+    SHAPES,
+    GraspObject,
+    object_material,
+    parametric_object,
+)
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
 __all__ = [
@@ -51,7 +56,6 @@ __all__ = [
     "run_suite",
 ]
 
-RIGID = "rigid"
 #: Default sizes relative to each gap [m]: 15 sizes that bracket both nominal edges
 #: (gap - 20 mm and gap) at 0.5-1.5 mm and sample the window and beyond.
 DEFAULT_SIZE_OFFSETS = tuple(v * 1e-3 for v in (-26.0, -23.0, -21.5, -20.5, -19.5, -18.5,
@@ -122,8 +126,7 @@ class SuiteConfig:
         if not self.materials:
             raise ConfigError("a suite needs at least one material")
         for mat in self.materials:
-            if mat != RIGID and mat not in MATERIALS:
-                raise InvalidNameError("material", mat, (RIGID, *MATERIALS))
+            object_material(mat)
         check_workers(self.workers)
         if self.backend not in BACKENDS:
             raise InvalidNameError("backend", self.backend, BACKENDS)
@@ -145,7 +148,7 @@ class SuiteConfig:
         for gap in self.gaps_m:
             for shape, mat, size in itertools.product(self.shapes, self.materials,
                                                       self.sizes_for(gap)):
-                obj = parametric_object(shape, size, material=None if mat == RIGID else mat)
+                obj = parametric_object(shape, size, material=object_material(mat))
                 out.append(replace(self.base, obj=obj, gap_m=gap))
         return out
 

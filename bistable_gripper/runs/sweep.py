@@ -51,6 +51,7 @@ from bistable_gripper.runs.store import HASH_FIELD, Column
 from bistable_gripper.task.objects import (
     DEFAULT_FRICTION,
     DEFAULT_MASS,
+    RIGID,
     RIGID_STIFFNESS,
     SHAPES,
     parametric_object,
@@ -65,7 +66,6 @@ except ModuleNotFoundError:  # Python 3.10
 __all__ = ["AXES", "SETTINGS", "SWEEP_COLUMNS", "SweepResult", "SweepSpec", "load_spec",
            "plot_sweep", "run_sweep", "sweep_table"]
 
-RIGID = "rigid"
 #: Sweepable axes: kind and default (contract units).
 AXES: dict[str, tuple[str, Any]] = {
     "gap_mm": ("float", 40.0),

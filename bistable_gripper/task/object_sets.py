@@ -36,20 +36,20 @@ from pathlib import Path
 from typing import Any
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
-from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.task.objects import (
     DEFAULT_FRICTION,
+    RIGID,
     RIGID_STIFFNESS,
     SHAPES,
     GraspObject,
     axial_stiffness,
     file_object,
     material_stiffness,
+    object_material,
 )
 
 __all__ = ["ENTRY_KEYS", "RIGID", "ObjectSet", "load_object_set"]
 
-RIGID = "rigid"
 #: Keys an entry may have.
 ENTRY_KEYS = ("name", "shape", "file", "quat", "width_mm", "depth_mm", "height_mm",
               "mass_g", "material", "friction", "source")
@@ -135,10 +135,7 @@ def _entry(where: str, entry: Any, base: Path) -> tuple[GraspObject, str]:
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}: name must be a non-empty string")
     where = f"{where} ({name!r})"
-    mat = entry.get("material", RIGID)
-    if mat != RIGID and mat not in MATERIALS:
-        raise InvalidNameError(f"material in {where}", mat, (RIGID, *MATERIALS))
-    material = None if mat == RIGID else mat
+    material = object_material(entry.get("material", RIGID), f"material in {where}")
     mass_g = _num(where, entry, "mass_g", required="file" not in entry)
     friction = _num(where, entry, "friction", required=False)
     source = entry.get("source", "")

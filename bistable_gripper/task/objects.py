@@ -44,6 +44,7 @@ __all__ = [
     "PAPER_GAPS",
     "PAPER_OBJECTS",
     "PAPER_STIFF",
+    "RIGID",
     "RIGID_STIFFNESS",
     "SHAPES",
     "GraspObject",
@@ -53,10 +54,28 @@ __all__ = [
     "flex_object",
     "get_object",
     "material_stiffness",
+    "object_material",
     "parametric_object",
 ]
 
 SHAPES = ("cylinder", "box", "sphere")
+#: The material name that means no silicone: an object the pad's own silicone meets
+#: (`RIGID_STIFFNESS`), as suites, sweeps, object sets and ``trial --material`` spell it.
+RIGID = "rigid"
+
+
+def object_material(name: str | None, what: str = "material") -> str | None:
+    """An object's material from its name: a silicone's, or None for `RIGID` (or None).
+
+    Raises:
+        InvalidNameError: For any other name; the message lists ``rigid`` and the silicones.
+    """
+    if name is None or name == RIGID:
+        return None
+    if name not in MATERIALS:
+        raise InvalidNameError(what, name, (RIGID, *MATERIALS))
+    return name
+
 #: How an object's softness is modelled: ``contact`` (a soft contact on a rigid body) or
 #: ``flex`` (a MuJoCo deformable, `bistable_gripper.sim.flex`).
 SOFT_MODELS = ("contact", "flex")
