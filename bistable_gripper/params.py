@@ -68,11 +68,15 @@ CONTACT_CAVITY_VOLUME = CONTACT_a * CONTACT_b * CONTACT_c  # [m^3]
 # dominated, shallow cone) template, with weight lam(beta) = (sin beta / sin 45°)^n.
 # Knots are (xi, f, df/dxi). chosen: shapes read qualitatively off the paper's Fig. 3
 # (peak, sharp drop, shallow negative valley, stiffening after inversion) and Fig. 4a.
-# The peak value (0.06 C10 = 6 kPa in Dragon Skin 30) is fitted to FACTS.md's ~6 kPa
-# critical pressure.
+# The peak value is TEMPLATE_PEAK.
+# The bistable template's peak, p / C10 at the snap-through onset [-]. fitted by hand when
+# the template was built (no script): 6 kPa / C10(Dragon Skin 30), FACTS.md's ~6 kPa
+# critical pressure. The strict calibration (STRICT_CALIBRATION below) takes it from the
+# axisymmetric solver instead (predicted).
+TEMPLATE_PEAK = 0.060  # [-] fitted by hand (above): 6 kPa / C10(Dragon Skin 30).
 TEMPLATE_BISTABLE = (
     (0.00, 0.000, 0.55),
-    (0.16, 0.060, 0.00),  # snap-through onset (peak), fitted: 6 kPa / C10(DS30).
+    (0.16, TEMPLATE_PEAK, 0.00),  # snap-through onset (peak).
     (0.27, -0.018, 0.00),  # negative valley: the bistability criterion (2).
     (0.70, -0.010, 0.02),
     (1.00, 0.000, 0.05),  # second stable state (snapped): p = 0 at x = travel.
@@ -195,6 +199,20 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # volume sets it), so the figure is missed and no air is left to fit.
 TRIAL_AIR_FRACTION = 0.0
 
+# --- The strict calibration (issue 13: at most two fitted parameters) ----------------------
+# The default above carries four values set to paper figures: BEAM_THICKNESS and
+# TRIAL_AIR_FRACTION by scripts, TEMPLATE_PEAK and GRIPPING_SWEPT_AREA by hand. The strict
+# calibration has two: TEMPLATE_PEAK predicted (the axisymmetric solver's onset of the
+# paper's gripping chamber, 5.364 kPa in Dragon Skin 30, over C10), GRIPPING_SWEPT_AREA and
+# BEAM_THICKNESS fitted together on the bench's Dragon Skin 30 curve (its phase II ends at
+# 3500 mm^3 and it reads 14 kPa there); no air. scripts/strict_calibration.py --fit prints
+# this string; tests/test_strict_calibration.py checks it against the solver and the bench.
+# Select it in a fresh process with BISTABLE_GRIPPER_PARAMS=strict (see CALIBRATIONS).
+STRICT_CALIBRATION = ("TEMPLATE_PEAK=0.053641,GRIPPING_SWEPT_AREA=0.00026757,"
+                      "BEAM_THICKNESS=0.0019403")
+#: Named calibrations an override string may name instead of NAME=VALUE items.
+CALIBRATIONS = {"strict": STRICT_CALIBRATION}
+
 # --- Overrides (sensitivity studies) ------------------------------------------------------
 # Not a constant: a hook. If the environment variable below is set when this module is
 # imported, it holds ``NAME=VALUE[,NAME=VALUE...]`` (a float constant set to VALUE) or
@@ -226,13 +244,18 @@ def parse_overrides(text: str) -> list[tuple[str, str, float]]:
 
     valid = overridable_names()
     out: list[tuple[str, str, float]] = []
-    for item in (s.strip() for s in text.split(",")):
+    # A calibration's name stands for its items, in its place (later items win).
+    items = [s.strip() for s in text.split(",")]
+    items = [e for it in items
+             for e in (CALIBRATIONS[it].split(",") if it in CALIBRATIONS else [it])]
+    for item in items:
         if not item:
             continue
         op = "*=" if "*=" in item else "="
         name, sep, value = (s.strip() for s in item.partition(op))
         if not sep or not name:
-            raise ConfigError(f"{PARAMS_ENV}: {item!r} is not NAME=VALUE or NAME*=FACTOR")
+            raise ConfigError(f"{PARAMS_ENV}: {item!r} is not NAME=VALUE, NAME*=FACTOR or a "
+                              f"calibration ({', '.join(CALIBRATIONS)})")
         if name not in valid:
             close = difflib.get_close_matches(name, valid, n=5, cutoff=0.5)
             names = close + sorted(n for n in valid if n not in close)
@@ -299,5 +322,27 @@ def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
 
 #: The overrides applied at import (empty without `PARAMS_ENV`).
 OVERRIDES: dict[str, float | tuple[float, ...]] = {}
+
+
+def _started_as_cli() -> bool:
+    """Whether this process is the command line (``bistable-gripper``, ``python -m
+    bistable_gripper``), which is importing the package before it can parse anything."""
+    import sys
+    from pathlib import Path
+
+    argv = list(getattr(sys, "orig_argv", []))
+    if "-m" in argv[:-1] and argv[argv.index("-m") + 1] == "bistable_gripper":
+        return True
+    return Path(sys.argv[0]).stem == "bistable-gripper"
+
+
 if _env_overrides := os.environ.get(PARAMS_ENV, "").strip():
-    OVERRIDES = apply_overrides(_env_overrides)
+    try:
+        OVERRIDES = apply_overrides(_env_overrides)
+    except ValueError as _exc:  # ConfigError: a bad override string
+        if not _started_as_cli():
+            raise
+        # The command line's contract for bad input: one line, exit code 2, no traceback.
+        import sys
+        print(f"bistable-gripper: error: {_exc}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -8,7 +8,13 @@ bisection of tests/test_trial.py. The labels (fitted, by construction, predicted
 README's and params.py's; the met/missed verdicts are computed against the paper's figures
 (FACTS.md) with the tolerances the tests use.
 
-Usage: python scripts/figures_table.py [--workers 2]   (about 2 min on 2 cores)
+The model is the one this process imported: the default, or with
+``BISTABLE_GRIPPER_PARAMS=strict`` the strict calibration (params.STRICT_CALIBRATION: the
+template's peak from the solver, the swept area and the beam fitted on the bench), whose
+labels differ where its fits do; other overrides are refused (their labels are unknown).
+
+Usage: [BISTABLE_GRIPPER_PARAMS=strict] python scripts/figures_table.py [--workers 2]
+       (about 1 min on 2 cores)
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from typing import Any
 import numpy as np
 from plateau import window_sizes
 
+from bistable_gripper import params
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
@@ -32,6 +39,9 @@ from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
+STRICT = params.OVERRIDES == {name: number for name, _, number
+                             in params.parse_overrides(params.STRICT_CALIBRATION)}
+STRICT_FIT = "`scripts/strict_calibration.py`, with the beam and the swept area together"
 
 
 def _paper(name: str) -> TrialResult:
@@ -109,6 +119,8 @@ def table(m: dict[str, Any]) -> str:
                  f"{c40.enclosed_area_j * 1e3:.3f} mJ; "
                  f"{'none' if neither else 'some'}", "*by construction* (template shape)"))
     rows.append(("snap-through onset, DS30, 45°: ~6 kPa", f"{m['onset_kpa']:.2f} kPa",
+                 "predicted (the template's peak from the axisymmetric solver's onset), "
+                 + _verdict(abs(m["onset_kpa"] - 6.0) <= 1.0) if STRICT else
                  "**fitted** by hand (the template's peak, 0.06 C10, set to it)"))
     bench: dict[str, BenchResult] = m["bench"]
     ends = [b.phase_end_volume_m3[1] * 1e9 for b in bench.values()
@@ -117,11 +129,14 @@ def table(m: dict[str, Any]) -> str:
     rows.append(("bench: three phases, phase II ends near 3500 mm³",
                  f"{'three phases' if three else 'not three phases'}; "
                  f"{min(ends):.0f}–{max(ends):.0f} mm³",
+                 "three phases predicted; the end **fitted** on DS30 (`GRIPPING_SWEPT_AREA`, "
+                 f"{STRICT_FIT})" if STRICT else
                  "three phases predicted; the end **fitted** by hand (`GRIPPING_SWEPT_AREA` "
                  "set to it)"))
     ds30 = bench["dragon-skin-30"]
     rows.append(("bench DS30 block at 3500 mm³: 14 ± 2 kPa",
                  f"{ds30.pressure_at_reading_pa / KPA:.2f} kPa",
+                 f"**fitted** (beam thickness, {STRICT_FIT})" if STRICT else
                  "**fitted** (beam thickness, `scripts/calibrate.py`)"))
     beam, block = ds30.beam_deflection_at_reading_m, ds30.block_indentation_at_reading_m or 0.0
     rows.append(("bench: the beam takes most of the travel on DS30",
@@ -147,7 +162,8 @@ def table(m: dict[str, Any]) -> str:
     mean = sum(stiff) / len(stiff)
     rows.append(("stiff objects hold ~6 kPa",
                  f"{min(stiff):.2f}–{max(stiff):.2f}, mean {mean:.2f} kPa (no air)",
-                 "**fitted** (air fraction, `scripts/calibrate_grasp.py`), at its bound: "
+                 ("predicted (no air, chosen): " if STRICT else
+                  "**fitted** (air fraction, `scripts/calibrate_grasp.py`), at its bound: ")
                  + _verdict(abs(mean - 6.0) <= 1.0)))
     biscuit, cup = hold["biscuit-pack"], hold["paper-cup"]
     rows.append(("biscuit pack ~4 kPa, below the stiff objects",
@@ -225,6 +241,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
+    if params.OVERRIDES and not STRICT:
+        print(f"figures_table.py: error: {params.PARAMS_ENV} sets {sorted(params.OVERRIDES)}; "
+              "the table's labels are known for the default model and for 'strict' only",
+              file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
     print(table(measure(args.workers)))
     print(f"({time.perf_counter() - t0:.0f} s)", file=sys.stderr)

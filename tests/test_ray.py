@@ -201,3 +201,36 @@ def test_the_cli_joins_a_running_cluster_by_address(backend: RayBackend,
     rows = json.loads(r.stdout)["rows"]
     same = {r["config_hash"]: r for r in _strip(local_rows)}
     assert len(rows) == 2 and [same[r["config_hash"]] for r in _strip(rows)] == _strip(rows)
+
+
+def test_a_calibration_reaches_the_actors_of_an_instance_started_without_it(
+        backend: RayBackend, local_rows: list[dict[str, Any]]) -> None:
+    """The test's instance was started without ``BISTABLE_GRIPPER_PARAMS``; a driver that
+    sets it (the strict calibration) joins, and its actors import the strict model (the
+    actors' runtime env carries it): the row equals the strict model's on the local pool
+    and differs from the default model's."""
+    import json
+    import subprocess
+    import sys
+
+    from bistable_gripper import params
+
+    address = ray.get_runtime_context().gcs_address
+    root = Path(__file__).resolve().parent.parent
+    env = dict(os.environ, PYTHONPATH=str(root), **{params.PARAMS_ENV: "strict"})
+    assert "BISTABLE_GRIPPER_PARAMS" not in os.environ
+    cmd = [sys.executable, "-m", "bistable_gripper", "suite", "--gap-mm", "40", "--sizes-mm",
+           "30", "--shapes", "box", "--materials", "rigid", "--workers", "1", "--quiet",
+           "--json"]
+    rows = {}
+    for name, extra in (("ray", ["--backend", "ray", "--ray-address", address]),
+                        ("local", ["--backend", "local"])):
+        r = subprocess.run([*cmd, *extra], env=env, capture_output=True, text=True,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr
+        (rows[name],) = _strip(json.loads(r.stdout)["rows"])
+    assert rows["ray"] == rows["local"]
+    (default,) = [r for r in local_rows if (r["shape"], r["material"], r["size_mm"])
+                  == ("box", "rigid", 30.0)]
+    assert rows["ray"]["config_hash"] != default["config_hash"]
+    assert rows["ray"]["hold_pressure_kpa"] < 0.98 * default["hold_pressure_kpa"]

@@ -361,7 +361,14 @@ class RayBackend:
         self.depth = depth
         self.chunk = auto_chunk(self.workers) if chunk is None else chunk
         self.actor_start_s = 0.0  # Time of the last run to create and warm its actors [s].
-        self._actor_cls = ray.remote(num_cpus=1, max_restarts=0)(_TrialActor)
+        # The actors import the model with the driver's overrides (a calibration or a
+        # sensitivity's), on this machine or a cluster's, as process pools inherit them.
+        from bistable_gripper import params
+
+        options: dict[str, Any] = {"num_cpus": 1, "max_restarts": 0}
+        if overrides := os.environ.get(params.PARAMS_ENV, "").strip():
+            options["runtime_env"] = {"env_vars": {params.PARAMS_ENV: overrides}}
+        self._actor_cls = ray.remote(**options)(_TrialActor)
         self._actors: list[Any] = []
 
     def _new_actor(self, warm: Callable[[], None] | None) -> Any:

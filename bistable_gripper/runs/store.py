@@ -78,10 +78,17 @@ def config_hash(config: Any) -> str:
 
     Every dataclass field takes part (nested dataclasses too), so a field added to
     `TrialConfig` later changes the key of the configs that set it; Python's ``hash`` is
-    not used (it is salted per process for strings).
+    not used (it is salted per process for strings). The model's constants take part too
+    where an override changed them (``BISTABLE_GRIPPER_PARAMS``, `params.OVERRIDES`), so a
+    resume under another calibration runs its trials again instead of mixing two models'
+    rows; without overrides the key is the config's alone.
     """
-    text = json.dumps(_canonical(config), sort_keys=True, separators=(",", ":"),
-                      allow_nan=False)
+    from bistable_gripper import params
+
+    payload = _canonical(config)
+    if params.OVERRIDES:
+        payload = {"config": payload, "params_overrides": _canonical(params.OVERRIDES)}
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -478,6 +478,10 @@ class TrialResult(NamedTuple):
                                 else round(self.response_time_s, 6)),
             "transitions": [{"time_s": round(t, 6), "state": s} for t, s in self.transitions],
             "warnings": list(self.warnings),
+            # The constants an override changed in this process (BISTABLE_GRIPPER_PARAMS,
+            # e.g. the strict calibration); {} for the default model.
+            "params_overrides": {k: list(v) if isinstance(v, tuple) else v
+                                 for k, v in params.OVERRIDES.items()},
             "mujoco_version": mujoco.__version__,
             "platform": platform.platform(),
         }

@@ -1,0 +1,252 @@
+"""The strict calibration: at most two fitted parameters, and what it costs.
+
+The default model (``params.py``) carries four values set to paper figures: two fitted by
+scripts (the beam's thickness, `calibrate.py`; the air fraction, `calibrate_grasp.py`, at
+its bound 0) and two set by hand when the chamber template was built (its peak,
+``TEMPLATE_PEAK`` = 0.06 C10 for the ~6 kPa onset, and ``GRIPPING_SWEPT_AREA`` = 280 mm^2
+for the end of phase II near 3500 mm^3). Issue 13 asks for at most two. The strict
+calibration (``params.STRICT_CALIBRATION``, selected with
+``BISTABLE_GRIPPER_PARAMS="$(python -c 'from bistable_gripper import params;
+print(params.STRICT_CALIBRATION)')"``) has exactly two:
+
+  - ``TEMPLATE_PEAK`` is **predicted**: the axisymmetric solver's snap-through onset of the
+    paper's gripping chamber (45°, Dragon Skin 30, `tables.derived_path`) over C10;
+  - ``GRIPPING_SWEPT_AREA`` and ``BEAM_THICKNESS`` are **fitted** together on the bench's
+    Dragon Skin 30 curve (Fig. 8): its phase II ends at 3500 mm^3 and it reads 14 kPa there;
+  - the air fraction stays 0, **chosen**: the grasp's air fit sits on its bound in both
+    calibrations (air can only lower a hold that is already below the paper's).
+
+Without ``--fit`` the script checks ``params.STRICT_CALIBRATION`` (the solver's onset, the
+fit's residuals) and prints every headline figure of both calibrations side by side, each
+computed in a fresh process with the calibration's overrides: the onset, the five bench
+blocks, the six paper objects, and the window edges of rigid cylinders at the 40 and 100 mm
+gaps (bisected to --edge-tol-mm, as `sensitivity.py` does).
+
+Usage: python scripts/strict_calibration.py [--fit] [--jobs 2] [--edge-tol-mm 0.25]
+       python scripts/strict_calibration.py --worker default|strict   # internal: one JSON line
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from scipy.optimize import brentq
+
+ENV = "BISTABLE_GRIPPER_PARAMS"  # = params.PARAMS_ENV; set before the package is imported
+SCRIPT = Path(__file__).resolve()
+ROOT = SCRIPT.parent.parent
+READING_M3 = 3500e-9  # [m^3] FACTS.md: phase II ends, phase III begins, about 3500 mm^3
+TARGET_KPA = 14.0  # [kPa] FACTS.md: about 14 kPa for stiff blocks at 3500 mm^3
+FIT_BLOCK = "dragon-skin-30"
+EDGE_GAPS_M = (0.040, 0.100)
+
+
+def _child(args: list[str], overrides: str | None, timeout_s: float = 1800.0) -> dict[str, Any]:
+    """Runs this script's `--worker`/`--inner` mode in a fresh process; its last stdout line
+    is JSON."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+    env.pop(ENV, None)
+    if overrides:
+        env[ENV] = overrides
+    p = subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
+                       env=env, timeout=timeout_s)
+    lines = p.stdout.strip().splitlines()
+    if p.returncode != 0 or not lines:
+        err = (p.stderr.strip().splitlines() or [f"exit code {p.returncode}"])[-1]
+        raise SystemExit(f"worker {' '.join(args)} failed: {err}")
+    out: dict[str, Any] = json.loads(lines[-1])
+    return out
+
+
+# --- Child modes --------------------------------------------------------------------------
+
+
+def solver_onset_c10() -> tuple[float, float]:
+    """The solver's first pressure maximum of the paper's gripping chamber [Pa], and / C10."""
+    from bistable_gripper.physics.axisym import first_peak
+    from bistable_gripper.physics.materials import get_material
+    from bistable_gripper.physics.tables import derived_path
+
+    path = derived_path("gripping", "dragon-skin-30", 45.0)
+    peak = first_peak(path.pressure_pa)
+    if peak is None:
+        raise SystemExit("the solver's path has no snap-through onset")
+    p = float(path.pressure_pa[peak])
+    return p, p / get_material("dragon-skin-30").c10_pa
+
+
+def _bench(thickness_m: float) -> tuple[float, float | None]:
+    from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
+
+    r = run_bench(BenchConfig(block=FIT_BLOCK, beam_thickness_m=thickness_m))
+    end = r.phase_end_volume_m3[1]
+    return r.pressure_at_reading_pa / 1e3, end
+
+
+def inner_fit() -> dict[str, Any]:
+    """In a process with a swept area set: the beam thickness for 14 kPa, and the end of
+    phase II it gives (the stiff block's pressure rises monotonically with k_b ~ t^3)."""
+    t = brentq(lambda t: _bench(t)[0] - TARGET_KPA, 1.0e-3, 4.5e-3, xtol=1e-7)
+    p, end = _bench(t)
+    return {"thickness_m": t, "reading_kpa": p, "end_m3": end}
+
+
+def figures(edge_tol_m: float) -> dict[str, Any]:
+    """Every headline figure of the model this process imported."""
+    sys.path.insert(0, str(SCRIPT.parent))
+    from sensitivity import compute_figures
+
+    from bistable_gripper import params
+    from bistable_gripper.physics.chamber import make_law
+    from bistable_gripper.physics.materials import BLOCK_NAMES
+    from bistable_gripper.physics.pvcurve import pv_curve
+    from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS
+    from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
+    from bistable_gripper.task.trial import TrialConfig, run_trial
+
+    out: dict[str, Any] = {"overrides": {k: v for k, v in params.OVERRIDES.items()}}
+    out["onset_kpa"] = (pv_curve(make_law("gripping", "dragon-skin-30", 45.0))
+                        .peak_pressure_pa or math.nan) / 1e3
+    bench = {}
+    for block in BLOCK_NAMES:
+        r = run_bench(BenchConfig(block=block))
+        end = r.phase_end_volume_m3[1]
+        bench[block] = {"kpa": r.pressure_at_reading_pa / 1e3,
+                        "beam_mm": r.beam_deflection_at_reading_m * 1e3,
+                        "block_mm": (r.block_indentation_at_reading_m or 0.0) * 1e3,
+                        "end_mm3": None if end is None else end * 1e9,
+                        "beam_k": r.beam_stiffness_n_per_m}
+    out["bench"] = bench
+    objs = {}
+    for name, obj in PAPER_OBJECTS.items():
+        t = run_trial(TrialConfig(obj=obj, gap_m=PAPER_GAPS[name], record=False))
+        objs[name] = {"outcome": t.outcome,
+                      "hold_kpa": None if t.hold_pressure_pa is None else t.hold_pressure_pa / 1e3,
+                      "peak_kpa": t.peak_pressure_pa / 1e3, "snap_s": t.snap_duration_s,
+                      "response_s": t.response_time_s}
+    out["objects"] = objs
+    out["edges"] = compute_figures((), (), EDGE_GAPS_M, edge_tol_m)["edges"]
+    return out
+
+
+# --- Parent -------------------------------------------------------------------------------
+
+
+def strict_overrides(peak: float, area_m2: float, thickness_m: float) -> str:
+    return (f"TEMPLATE_PEAK={peak:.5g},GRIPPING_SWEPT_AREA={area_m2:.5g},"
+            f"BEAM_THICKNESS={thickness_m:.5g}")
+
+
+def fit() -> str:
+    p_pa, peak = solver_onset_c10()
+    print(f"TEMPLATE_PEAK = {peak:.5f} (solver onset {p_pa / 1e3:.3f} kPa, gripping 45°, "
+          "Dragon Skin 30; predicted)")
+
+    def end_residual(area: float) -> float:
+        r = _child(["--inner"], f"TEMPLATE_PEAK={peak!r},GRIPPING_SWEPT_AREA={area!r}")
+        end = r["end_m3"]
+        if end is None:
+            raise SystemExit(f"no end of phase II at area {area * 1e6:.1f} mm^2")
+        print(f"  area {area * 1e6:7.2f} mm^2: thickness {r['thickness_m'] * 1e3:.4f} mm for "
+              f"{r['reading_kpa']:.3f} kPa, phase II ends at {end * 1e9:7.1f} mm^3", flush=True)
+        res: float = end - READING_M3
+        return res
+
+    # The end of phase II moves with the swept area (the membrane's 10 mm sweep it).
+    area = brentq(end_residual, 240e-6, 300e-6, xtol=0.05e-6)
+    thickness = _child(["--inner"],
+                       f"TEMPLATE_PEAK={peak!r},GRIPPING_SWEPT_AREA={area!r}")["thickness_m"]
+    text = strict_overrides(peak, area, thickness)
+    print(f"\nfitted GRIPPING_SWEPT_AREA = {area * 1e6:.2f} mm^2, BEAM_THICKNESS = "
+          f"{thickness * 1e3:.4f} mm\nSTRICT_CALIBRATION = {text!r}")
+    return text
+
+
+def _f(v: float | None, fmt: str) -> str:
+    return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
+
+
+def report(results: dict[str, dict[str, Any]]) -> None:
+    d, s = results["default"], results["strict"]
+    print("\n| figure (paper) | default (4 set to figures) | strict (2 fitted) |")
+    print("|---|---|---|")
+    print(f"| snap-through onset, DS30 45° (~6 kPa) | {d['onset_kpa']:.2f} kPa (fitted by hand) "
+          f"| {s['onset_kpa']:.2f} kPa (predicted, solver) |")
+    beam = {k: v["bench"][FIT_BLOCK]["beam_k"] for k, v in results.items()}
+    print(f"| beam k_b [N/m] | {beam['default']:.0f} (fitted) | {beam['strict']:.0f} (fitted) |")
+    for block, bd in d["bench"].items():
+        bs = s["bench"][block]
+        print(f"| bench {block} at 3500 mm³ [kPa] / beam, block [mm] / II end [mm³] | "
+              f"{bd['kpa']:.2f} / {bd['beam_mm']:.2f}, {bd['block_mm']:.2f} / "
+              f"{_f(bd['end_mm3'], '.0f')} | {bs['kpa']:.2f} / {bs['beam_mm']:.2f}, "
+              f"{bs['block_mm']:.2f} / {_f(bs['end_mm3'], '.0f')} |")
+    for name, od in d["objects"].items():
+        os_ = s["objects"][name]
+        print(f"| {name}: hold / peak [kPa], snap / response [s] | {od['outcome']} "
+              f"{_f(od['hold_kpa'], '.2f')} / {od['peak_kpa']:.2f}, {_f(od['snap_s'], '.3f')} / "
+              f"{_f(od['response_s'], '.3f')} | {os_['outcome']} {_f(os_['hold_kpa'], '.2f')} / "
+              f"{os_['peak_kpa']:.2f}, {_f(os_['snap_s'], '.3f')} / "
+              f"{_f(os_['response_s'], '.3f')} |")
+    from bistable_gripper.task.objects import PAPER_STIFF
+
+    for key in ("default", "strict"):
+        o = results[key]["objects"]
+        holds = [o[n]["hold_kpa"] for n in PAPER_STIFF]
+        mean = sum(holds) / len(holds) if None not in holds else math.nan
+        cup = o["paper-cup"]
+        slower = all(cup["snap_s"] > o[n]["snap_s"] for n in o if n != "paper-cup")
+        print(f"{key}: stiff mean {mean:.2f} kPa (~6); paper cup's snap the slowest: {slower}")
+    for gap, e in d["edges"].items():
+        es = s["edges"][gap]
+        print(f"| window, {gap} mm gap: lower / upper edge [mm] | "
+              f"{_f(e['lower']['edge_mm'], '.2f')} / {_f(e['upper']['edge_mm'], '.2f')} | "
+              f"{_f(es['lower']['edge_mm'], '.2f')} / {_f(es['upper']['edge_mm'], '.2f')} |")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--fit", action="store_true", help="refit the strict calibration first")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--edge-tol-mm", type=float, default=0.25)
+    ap.add_argument("--worker", choices=("default", "strict"), help=argparse.SUPPRESS)
+    ap.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.inner:
+        print(json.dumps(inner_fit()))
+        return 0
+    if args.worker:
+        print(json.dumps(figures(args.edge_tol_mm * 1e-3)))
+        return 0
+    t0 = time.perf_counter()
+    from bistable_gripper import params
+
+    strict = fit() if args.fit else params.STRICT_CALIBRATION
+    if not args.fit:
+        p_pa, peak = solver_onset_c10()
+        print(f"solver onset {p_pa / 1e3:.3f} kPa = {peak:.5f} C10; STRICT_CALIBRATION = "
+              f"{strict!r}")
+        r = _child(["--inner"], strict.rsplit(",BEAM_THICKNESS", 1)[0])
+        print(f"the strict area's beam for 14 kPa: {r['thickness_m'] * 1e3:.4f} mm, phase II "
+              f"ends at {r['end_m3'] * 1e9:.1f} mm^3 (target 3500)")
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futs = {k: pool.submit(_child, ["--worker", k, "--edge-tol-mm", repr(args.edge_tol_mm)],
+                               None if k == "default" else strict)
+                for k in ("default", "strict")}
+        results = {k: f.result() for k, f in futs.items()}
+    report(results)
+    print(f"\n{time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
