@@ -6,9 +6,11 @@ Fitted here (one parameter, one figure; every other bench figure is a prediction
 Every block's contact comes from the one contact law (physics/indentation.py: the block
 under the pad's face in series with the pad's silicone), with no factor. Fitted by
 construction of the chamber template (see params.py):
-  - the snap-through onset of 6 kPa (Dragon Skin 30, 45°): the template's peak 0.06 C10.
+  - the snap-through onset of 6 kPa (Dragon Skin 30, 45°): the template's peak
+    (params.TEMPLATE_PEAK, 0.06 C10).
 GRIPPING_SWEPT_AREA (280 mm^2) was set by hand so that the end of phase II falls near
-3500 mm^3; it is checked, not refitted, here.
+3500 mm^3; it is checked, not refitted, here. scripts/strict_calibration.py fits it with
+the beam instead and takes the peak from the solver (the strict calibration).
 
 Then the predictions: the other blocks' pressures (FACTS.md: 2-4 kPa for the soft ones),
 where the membrane's travel went (the beam's deflection against the block's and the

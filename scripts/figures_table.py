@@ -41,7 +41,6 @@ SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
 STRICT = params.OVERRIDES == {name: number for name, _, number
                              in params.parse_overrides(params.STRICT_CALIBRATION)}
-STRICT_FIT = "`scripts/strict_calibration.py`, with the beam and the swept area together"
 
 
 def _paper(name: str) -> TrialResult:
@@ -130,13 +129,14 @@ def table(m: dict[str, Any]) -> str:
                  f"{'three phases' if three else 'not three phases'}; "
                  f"{min(ends):.0f}–{max(ends):.0f} mm³",
                  "three phases predicted; the end **fitted** on DS30 (`GRIPPING_SWEPT_AREA`, "
-                 f"{STRICT_FIT})" if STRICT else
+                 "with the beam, `scripts/strict_calibration.py`)" if STRICT else
                  "three phases predicted; the end **fitted** by hand (`GRIPPING_SWEPT_AREA` "
                  "set to it)"))
     ds30 = bench["dragon-skin-30"]
     rows.append(("bench DS30 block at 3500 mm³: 14 ± 2 kPa",
                  f"{ds30.pressure_at_reading_pa / KPA:.2f} kPa",
-                 f"**fitted** (beam thickness, {STRICT_FIT})" if STRICT else
+                 "**fitted** (beam thickness, with the swept area, "
+                 "`scripts/strict_calibration.py`)" if STRICT else
                  "**fitted** (beam thickness, `scripts/calibrate.py`)"))
     beam, block = ds30.beam_deflection_at_reading_m, ds30.block_indentation_at_reading_m or 0.0
     rows.append(("bench: the beam takes most of the travel on DS30",

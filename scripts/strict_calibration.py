@@ -5,9 +5,8 @@ scripts (the beam's thickness, `calibrate.py`; the air fraction, `calibrate_gras
 its bound 0) and two set by hand when the chamber template was built (its peak,
 ``TEMPLATE_PEAK`` = 0.06 C10 for the ~6 kPa onset, and ``GRIPPING_SWEPT_AREA`` = 280 mm^2
 for the end of phase II near 3500 mm^3). Issue 13 asks for at most two. The strict
-calibration (``params.STRICT_CALIBRATION``, selected with
-``BISTABLE_GRIPPER_PARAMS="$(python -c 'from bistable_gripper import params;
-print(params.STRICT_CALIBRATION)')"``) has exactly two:
+calibration (``params.STRICT_CALIBRATION``, selected with ``BISTABLE_GRIPPER_PARAMS=strict``)
+has exactly two:
 
   - ``TEMPLATE_PEAK`` is **predicted**: the axisymmetric solver's snap-through onset of the
     paper's gripping chamber (45°, Dragon Skin 30, `tables.derived_path`) over C10;
@@ -197,8 +196,14 @@ def report(results: dict[str, dict[str, Any]]) -> None:
               f"{_f(od['response_s'], '.3f')} | {os_['outcome']} {_f(os_['hold_kpa'], '.2f')} / "
               f"{os_['peak_kpa']:.2f}, {_f(os_['snap_s'], '.3f')} / "
               f"{_f(os_['response_s'], '.3f')} |")
+    for gap, e in d["edges"].items():
+        es = s["edges"][gap]
+        print(f"| window, {gap} mm gap: lower / upper edge [mm] | "
+              f"{_f(e['lower']['edge_mm'], '.2f')} / {_f(e['upper']['edge_mm'], '.2f')} | "
+              f"{_f(es['lower']['edge_mm'], '.2f')} / {_f(es['upper']['edge_mm'], '.2f')} |")
     from bistable_gripper.task.objects import PAPER_STIFF
 
+    print()
     for key in ("default", "strict"):
         o = results[key]["objects"]
         holds = [o[n]["hold_kpa"] for n in PAPER_STIFF]
@@ -206,11 +211,6 @@ def report(results: dict[str, dict[str, Any]]) -> None:
         cup = o["paper-cup"]
         slower = all(cup["snap_s"] > o[n]["snap_s"] for n in o if n != "paper-cup")
         print(f"{key}: stiff mean {mean:.2f} kPa (~6); paper cup's snap the slowest: {slower}")
-    for gap, e in d["edges"].items():
-        es = s["edges"][gap]
-        print(f"| window, {gap} mm gap: lower / upper edge [mm] | "
-              f"{_f(e['lower']['edge_mm'], '.2f')} / {_f(e['upper']['edge_mm'], '.2f')} | "
-              f"{_f(es['lower']['edge_mm'], '.2f')} / {_f(es['upper']['edge_mm'], '.2f')} |")
 
 
 def main() -> int:
