@@ -134,3 +134,40 @@ def test_resuming_a_file_of_another_calibration_is_refused(tmp_path: Path) -> No
     (line,) = r.stderr.strip().splitlines()
     assert "not in this run" in line and "another calibration" in line
     assert out.read_bytes() == before
+
+
+# The strict model's grasp predictions, in a fresh process: every paper object's outcome,
+# hold, peak and snap, and the template's onset.
+GRASP_PROBE = """
+import json
+from bistable_gripper.physics.chamber import make_law
+from bistable_gripper.physics.pvcurve import pv_curve
+from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS
+from bistable_gripper.task.trial import TrialConfig, run_trial
+out = {"onset_pa": pv_curve(make_law("gripping", "dragon-skin-30", 45.0)).peak_pressure_pa}
+for name, obj in PAPER_OBJECTS.items():
+    r = run_trial(TrialConfig(obj=obj, gap_m=PAPER_GAPS[name], record=False))
+    out[name] = [r.outcome, r.hold_pressure_pa, r.peak_pressure_pa, r.snap_duration_s]
+print(json.dumps(out))
+"""
+
+
+def test_the_strict_model_predicts_the_grasp_figures_the_default_meets() -> None:
+    """Predictions of the two-fit model (README, "The strict calibration"): the onset inside
+    the paper's 6 +- 1 kPa, all six objects grasped, each with a snap pressure above 6 kPa
+    before a hold below it, the stiff ones within ~1 s, and the biscuit pack at the paper's
+    4/6 of the stiff objects' hold (within 0.1, the default's test)."""
+    from bistable_gripper.task.objects import PAPER_STIFF
+
+    r = subprocess.run([sys.executable, "-c", GRASP_PROBE], capture_output=True, text=True,
+                       env=_env("strict"), timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert abs(out.pop("onset_pa") - 6.0e3) <= 1.0e3
+    for name, (outcome, hold, peak, snap) in out.items():
+        assert outcome == "grasped", name
+        assert peak > 6.0e3 > hold, name
+        if name in PAPER_STIFF:
+            assert snap < 1.0, name
+    stiff = sum(out[n][1] for n in PAPER_STIFF) / len(PAPER_STIFF)
+    assert abs(out["biscuit-pack"][1] / stiff - 4.0 / 6.0) <= 0.1
