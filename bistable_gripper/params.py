@@ -320,8 +320,28 @@ def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
     return {name: g[name] for name in sorted(items)}
 
 
+#: The override string applied at import ("" without `PARAMS_ENV`): what workers get.
+OVERRIDE_TEXT = os.environ.get(PARAMS_ENV, "").strip()
 #: The overrides applied at import (empty without `PARAMS_ENV`).
 OVERRIDES: dict[str, float | tuple[float, ...]] = {}
+
+
+def workers_override_text() -> str:
+    """The override string for this process's workers: the one it applied at import.
+
+    Raises:
+        ConfigError: If `PARAMS_ENV` now says otherwise (set or changed after the package
+            was imported): the workers would import another model than the one this
+            process keys and labels their results with.
+    """
+    now = os.environ.get(PARAMS_ENV, "").strip()
+    if now != OVERRIDE_TEXT:
+        from bistable_gripper.exceptions import ConfigError
+
+        raise ConfigError(f"{PARAMS_ENV} is {now!r} but was {OVERRIDE_TEXT!r} when "
+                          "bistable_gripper was imported; set it before the first import "
+                          "(valid: the imported value, or unset it)")
+    return OVERRIDE_TEXT
 
 
 def _started_as_cli() -> bool:
@@ -336,9 +356,9 @@ def _started_as_cli() -> bool:
     return Path(sys.argv[0]).stem == "bistable-gripper"
 
 
-if _env_overrides := os.environ.get(PARAMS_ENV, "").strip():
+if OVERRIDE_TEXT:
     try:
-        OVERRIDES = apply_overrides(_env_overrides)
+        OVERRIDES = apply_overrides(OVERRIDE_TEXT)
     except ValueError as _exc:  # ConfigError: a bad override string
         if not _started_as_cli():
             raise

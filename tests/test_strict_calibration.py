@@ -171,3 +171,20 @@ def test_the_strict_model_predicts_the_grasp_figures_the_default_meets() -> None
             assert snap < 1.0, name
     stiff = sum(out[n][1] for n in PAPER_STIFF) / len(PAPER_STIFF)
     assert abs(out["biscuit-pack"][1] / stiff - 4.0 / 6.0) <= 0.1
+
+
+def test_an_override_set_after_the_import_is_refused_before_workers_start(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Workers would import the strict model while this process keys and labels results
+    with the one it imported: the pool refuses, naming the variable and both values."""
+    from bistable_gripper.runs.backends import LocalPool
+
+    if os.environ.get(params.PARAMS_ENV):
+        pytest.skip(f"{params.PARAMS_ENV} is set in this process")
+    monkeypatch.setenv(params.PARAMS_ENV, "strict")
+    with pytest.raises(ConfigError, match=r"BISTABLE_GRIPPER_PARAMS is 'strict' but was ''"):
+        LocalPool(2).run(abs, [1, 2], lambda i, v: None)
+    monkeypatch.delenv(params.PARAMS_ENV)
+    got: dict[int, int] = {}
+    LocalPool(2).run(abs, [-1, -2], got.__setitem__)
+    assert got == {0: 1, 1: 2}

@@ -198,6 +198,9 @@ class LocalPool:
                     else:
                         on_done(i, fail)
             return
+        from bistable_gripper import params
+
+        params.workers_override_text()  # the workers inherit the environment
         ctx = multiprocessing.get_context()
         if warm is not None and ctx.get_start_method() == "fork":
             # Forked workers inherit the scenes, the IK model and the compiled code
@@ -318,6 +321,12 @@ class RayBackend:
 
     def __init__(self, workers: int | None = None, address: str | None = None,
                  depth: int = 2, chunk: int | None = None) -> None:
+        from bistable_gripper import params
+
+        # The actors import the model with the driver's overrides (a calibration or a
+        # sensitivity's), on this machine or a cluster's, as process pools inherit them;
+        # always set, so that a cluster started with another value does not leak it in.
+        env_vars = {params.PARAMS_ENV: params.workers_override_text()}
         if address is None and "ray" not in sys.modules:
             # A local instance binds the loopback interface only: Ray reads this at import
             # (it is how Ray keeps a single-machine instance off the network on macOS and
@@ -361,14 +370,8 @@ class RayBackend:
         self.depth = depth
         self.chunk = auto_chunk(self.workers) if chunk is None else chunk
         self.actor_start_s = 0.0  # Time of the last run to create and warm its actors [s].
-        # The actors import the model with the driver's overrides (a calibration or a
-        # sensitivity's), on this machine or a cluster's, as process pools inherit them.
-        from bistable_gripper import params
-
-        options: dict[str, Any] = {"num_cpus": 1, "max_restarts": 0}
-        if overrides := os.environ.get(params.PARAMS_ENV, "").strip():
-            options["runtime_env"] = {"env_vars": {params.PARAMS_ENV: overrides}}
-        self._actor_cls = ray.remote(**options)(_TrialActor)
+        self._actor_cls = ray.remote(num_cpus=1, max_restarts=0,
+                                     runtime_env={"env_vars": env_vars})(_TrialActor)
         self._actors: list[Any] = []
 
     def _new_actor(self, warm: Callable[[], None] | None) -> Any:
