@@ -175,32 +175,42 @@ def _f(v: float | None, fmt: str) -> str:
     return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
 
 
+def _bench_cell(b: dict[str, Any]) -> str:
+    return (f"{b['kpa']:.2f} / {b['beam_mm']:.2f}, {b['block_mm']:.2f} / "
+            f"{_f(b['end_mm3'], '.0f')}")
+
+
+def _object_cell(o: dict[str, Any]) -> str:
+    return (f"{o['outcome']} {_f(o['hold_kpa'], '.2f')} / {o['peak_kpa']:.2f}, "
+            f"{_f(o['snap_s'], '.3f')} / {_f(o['response_s'], '.3f')}")
+
+
+def _edge_cell(e: dict[str, Any]) -> str:
+    return f"{_f(e['lower']['edge_mm'], '.2f')} / {_f(e['upper']['edge_mm'], '.2f')}"
+
+
 def report(results: dict[str, dict[str, Any]]) -> None:
     d, s = results["default"], results["strict"]
+
+    def row(label: str, cell: Any, *keys: str) -> None:
+        def pick(r: dict[str, Any]) -> Any:
+            for k in keys:
+                r = r[k]
+            return r
+        print(f"| {label} | {cell(pick(d))} | {cell(pick(s))} |")
+
     print("\n| figure (paper) | default (4 set to figures) | strict (2 fitted) |")
     print("|---|---|---|")
     print(f"| snap-through onset, DS30 45° (~6 kPa) | {d['onset_kpa']:.2f} kPa (fitted by hand) "
           f"| {s['onset_kpa']:.2f} kPa (predicted, solver) |")
-    beam = {k: v["bench"][FIT_BLOCK]["beam_k"] for k, v in results.items()}
-    print(f"| beam k_b [N/m] | {beam['default']:.0f} (fitted) | {beam['strict']:.0f} (fitted) |")
-    for block, bd in d["bench"].items():
-        bs = s["bench"][block]
-        print(f"| bench {block} at 3500 mm³ [kPa] / beam, block [mm] / II end [mm³] | "
-              f"{bd['kpa']:.2f} / {bd['beam_mm']:.2f}, {bd['block_mm']:.2f} / "
-              f"{_f(bd['end_mm3'], '.0f')} | {bs['kpa']:.2f} / {bs['beam_mm']:.2f}, "
-              f"{bs['block_mm']:.2f} / {_f(bs['end_mm3'], '.0f')} |")
-    for name, od in d["objects"].items():
-        os_ = s["objects"][name]
-        print(f"| {name}: hold / peak [kPa], snap / response [s] | {od['outcome']} "
-              f"{_f(od['hold_kpa'], '.2f')} / {od['peak_kpa']:.2f}, {_f(od['snap_s'], '.3f')} / "
-              f"{_f(od['response_s'], '.3f')} | {os_['outcome']} {_f(os_['hold_kpa'], '.2f')} / "
-              f"{os_['peak_kpa']:.2f}, {_f(os_['snap_s'], '.3f')} / "
-              f"{_f(os_['response_s'], '.3f')} |")
-    for gap, e in d["edges"].items():
-        es = s["edges"][gap]
-        print(f"| window, {gap} mm gap: lower / upper edge [mm] | "
-              f"{_f(e['lower']['edge_mm'], '.2f')} / {_f(e['upper']['edge_mm'], '.2f')} | "
-              f"{_f(es['lower']['edge_mm'], '.2f')} / {_f(es['upper']['edge_mm'], '.2f')} |")
+    row("beam k_b [N/m] (fitted)", lambda b: f"{b:.0f}", "bench", FIT_BLOCK, "beam_k")
+    for block in d["bench"]:
+        row(f"bench {block} at 3500 mm³ [kPa] / beam, block [mm] / II end [mm³]", _bench_cell,
+            "bench", block)
+    for name in d["objects"]:
+        row(f"{name}: hold / peak [kPa], snap / response [s]", _object_cell, "objects", name)
+    for gap in d["edges"]:
+        row(f"window, {gap} mm gap: lower / upper edge [mm]", _edge_cell, "edges", gap)
     from bistable_gripper.task.objects import PAPER_STIFF
 
     print()
