@@ -19,7 +19,8 @@ Without ``--fit`` the script checks ``params.STRICT_CALIBRATION`` (the solver's 
 fit's residuals) and prints every headline figure of both calibrations side by side, each
 computed in a fresh process with the calibration's overrides: the onset, the five bench
 blocks, the six paper objects, and the window edges of rigid cylinders at the 40 and 100 mm
-gaps (bisected to --edge-tol-mm, as `sensitivity.py` does).
+gaps (bisected to --edge-tol-mm, as `sensitivity.py` does), and the default step's worst
+error over the six objects against 1/16 of it (the issue's 1 % / 2 % target).
 
 Usage: python scripts/strict_calibration.py [--fit] [--jobs 2] [--edge-tol-mm 0.25]
        python scripts/strict_calibration.py --worker default|strict   # internal: one JSON line
@@ -28,6 +29,7 @@ Usage: python scripts/strict_calibration.py [--fit] [--jobs 2] [--edge-tol-mm 0.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -127,13 +129,24 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
                         "beam_k": r.beam_stiffness_n_per_m}
     out["bench"] = bench
     objs = {}
+    worst = {"hold": 0.0, "peak": 0.0, "snap": 0.0}
     for name, obj in PAPER_OBJECTS.items():
-        t = run_trial(TrialConfig(obj=obj, gap_m=PAPER_GAPS[name], record=False))
+        cfg = TrialConfig(obj=obj, gap_m=PAPER_GAPS[name], record=False)
+        t = run_trial(cfg)
         objs[name] = {"outcome": t.outcome,
                       "hold_kpa": None if t.hold_pressure_pa is None else t.hold_pressure_pa / 1e3,
                       "peak_kpa": t.peak_pressure_pa / 1e3, "snap_s": t.snap_duration_s,
                       "response_s": t.response_time_s}
+        # The accuracy target: the default step against 1/16 of it (the bench's
+        # work-precision reference), worst over the six objects.
+        ref = run_trial(dataclasses.replace(cfg, timestep_s=cfg.timestep_s / 16))
+        for key, a, b in (("hold", t.hold_pressure_pa, ref.hold_pressure_pa),
+                          ("peak", t.peak_pressure_pa, ref.peak_pressure_pa),
+                          ("snap", t.snap_duration_s, ref.snap_duration_s)):
+            err = math.inf if a is None or b is None else abs(a - b) / abs(b)
+            worst[key] = max(worst[key], err)
     out["objects"] = objs
+    out["accuracy"] = worst
     out["edges"] = compute_figures((), (), EDGE_GAPS_M, edge_tol_m)["edges"]
     return out
 
@@ -211,6 +224,10 @@ def report(results: dict[str, dict[str, Any]]) -> None:
         row(f"{name}: hold / peak [kPa], snap / response [s]", _object_cell, "objects", name)
     for gap in d["edges"]:
         row(f"window, {gap} mm gap: lower / upper edge [mm]", _edge_cell, "edges", gap)
+    row("the 0.25 ms default against 1/16 of it, worst of six: hold / peak / snap "
+        "(target 1 / 1 / 2 %)",
+        lambda a: " / ".join(f"{100 * a[k]:.2f} %" for k in ("hold", "peak", "snap")),
+        "accuracy")
     from bistable_gripper.task.objects import PAPER_STIFF
 
     print()
