@@ -326,6 +326,12 @@ OVERRIDE_TEXT = os.environ.get(PARAMS_ENV, "").strip()
 OVERRIDES: dict[str, float | tuple[float, ...]] = {}
 
 
+def overrides_json() -> dict[str, float | list[float]]:
+    """`OVERRIDES` as JSON (tuples as lists): the ``params_overrides`` field of every
+    command's JSON, ``{}`` for the default model."""
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in OVERRIDES.items()}
+
+
 def workers_override_text() -> str:
     """The override string for this process's workers: the one it applied at import.
 

@@ -228,7 +228,9 @@ def test_a_calibration_reaches_the_actors_of_an_instance_started_without_it(
         r = subprocess.run([*cmd, *extra], env=env, capture_output=True, text=True,
                            timeout=300)
         assert r.returncode == 0, r.stderr
-        (rows[name],) = _strip(json.loads(r.stdout)["rows"])
+        out = json.loads(r.stdout)
+        assert out["params_overrides"] == {n: v for n, _, v in params.parse_overrides("strict")}
+        (rows[name],) = _strip(out["rows"])
     assert rows["ray"] == rows["local"]
     (default,) = [r for r in local_rows if (r["shape"], r["material"], r["size_mm"])
                   == ("box", "rigid", 30.0)]

@@ -36,6 +36,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.runs.suite import SuiteConfig, _run_one, run_suite
 from bistable_gripper.sim import callback
@@ -464,6 +465,7 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
                                        else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0))
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__
+    out["params_overrides"] = params.overrides_json()
     out["bench_wall_s"] = time.perf_counter() - t0
     return {k: (round(v, 6) if isinstance(v, float) and math.isfinite(v) else v)
             for k, v in out.items()}

@@ -39,6 +39,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, DivergenceError, check_finite
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import StateThresholds
@@ -340,6 +341,7 @@ def run_stress(config: StressConfig,
         "seed": config.seed,
         "mujoco_version": mujoco.__version__,
         "platform": platform.platform(),
+        "params_overrides": params.overrides_json(),
         "wall_time_s": round(time.perf_counter() - t0, 3),
     }
     summary.pop("crash", None)

@@ -30,6 +30,7 @@ from typing import Any, NamedTuple
 
 import mujoco
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.runs.backends import BACKENDS, Backend, make_backend
 from bistable_gripper.runs.runner import ERROR, run_trials
@@ -196,6 +197,7 @@ class SuiteResult(NamedTuple):
             "backend_start_s": round(self.start_time_s, 3),
             "mujoco_version": mujoco.__version__,
             "platform": platform.platform(),
+            "params_overrides": params.overrides_json(),
             "wall_time_s": round(self.wall_time_s, 3),
             "outcomes": _count(self.rows),
             "edges": [{"gap_mm": round(e.gap_m * 1e3, 6), "shape": e.shape,

@@ -43,6 +43,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
+from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.runs.backends import make_backend
@@ -364,7 +365,7 @@ class SweepResult(NamedTuple):
                 "outcomes": {o: sum(r["outcome"] == o for r in self.rows)
                              for o in (*OUTCOMES, ERROR)},
                 "mujoco_version": mujoco.__version__, "platform": platform.platform(),
-                "rows": self.rows}
+                "params_overrides": params.overrides_json(), "rows": self.rows}
 
 
 def run_sweep(spec: SweepSpec, backend: str = "local", workers: int | None = None,

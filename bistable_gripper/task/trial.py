@@ -480,8 +480,7 @@ class TrialResult(NamedTuple):
             "warnings": list(self.warnings),
             # The constants an override changed in this process (BISTABLE_GRIPPER_PARAMS,
             # e.g. the strict calibration); {} for the default model.
-            "params_overrides": {k: list(v) if isinstance(v, tuple) else v
-                                 for k, v in params.OVERRIDES.items()},
+            "params_overrides": params.overrides_json(),
             "mujoco_version": mujoco.__version__,
             "platform": platform.platform(),
         }
