@@ -54,6 +54,7 @@ from bistable_gripper.task.objects import (
     get_object,
     parametric_object,
 )
+from bistable_gripper.task.payload import PayloadLimit, payload_limit
 from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
 from bistable_gripper.task.trial import (
     ENGINES,
@@ -107,6 +108,7 @@ __all__ = [
     "ObjectSet",
     "ObjectSource",
     "PVCurve",
+    "PayloadLimit",
     "Phase",
     "Profile",
     "ResultStore",
@@ -150,6 +152,7 @@ __all__ = [
     "make_law",
     "parametric_object",
     "path_pv_curve",
+    "payload_limit",
     "pv_curve",
     "read_rows",
     "rectangular_second_moment",

@@ -4,9 +4,9 @@ Every "simulated" cell is measured here, in this run (nothing is copied from the
 the template's P-V curves, the syringe bench on the five blocks, the six paper objects'
 default trials, rigid cylinders across the inner 80 % of both windows (as
 scripts/plateau.py), the standard 180-trial suite (window edges, slips) and the payload
-bisection of tests/test_trial.py. The labels (fitted, by construction, predicted) are the
-README's and params.py's; the met/missed verdicts are computed against the paper's figures
-(FACTS.md) with the tolerances the tests use.
+bisection (`task.payload.payload_limit`, as tests/test_trial.py). The labels (fitted, by
+construction, predicted) are the README's and params.py's; the met/missed verdicts are
+computed against the paper's figures (FACTS.md) with the tolerances the tests use.
 
 The model is the one this process imported: the default, or with
 ``BISTABLE_GRIPPER_PARAMS=strict`` the strict calibration (params.STRICT_CALIBRATION: the
@@ -34,6 +34,7 @@ from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
 from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF, parametric_object
+from bistable_gripper.task.payload import payload_limit
 from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
@@ -55,21 +56,6 @@ def _cylinder(args: tuple[float, float, float]) -> TrialResult:
 
 def _bench(block: str) -> BenchResult:
     return run_bench(BenchConfig(block=block))
-
-
-def _payload_limit(pool: ProcessPoolExecutor) -> tuple[float, float]:
-    """(bisected limit, friction x grip force / g) [kg]: tests/test_trial.py's bisection."""
-    light = _cylinder((0.040, 0.030, 0.03))
-    assert light.grip_force_n is not None
-    predicted = 2.0 * light.config.obj.friction * light.grip_force_n / 9.81
-    lo, hi = 0.03, 2.0 * predicted
-    for _ in range(5):
-        mid = 0.5 * (lo + hi)
-        if _cylinder((0.040, 0.030, mid)).outcome == "grasped":
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi), predicted
 
 
 def _signed(value: float, digits: int = 2, plus: bool = False) -> str:
@@ -99,8 +85,9 @@ def measure(workers: int) -> dict[str, Any]:
         out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
         jobs = [(gap, size, 0.030) for gap, size in window_sizes()]
         out["plateau"] = list(zip(jobs, pool.map(_cylinder, jobs), strict=True))
-        out["payload"] = _payload_limit(pool)
     out["suite"] = run_suite(SuiteConfig(workers=workers))
+    res = payload_limit()  # tests/test_trial.py's bisection
+    out["payload"] = (res.limit_kg, res.predicted_kg)
     return out
 
 

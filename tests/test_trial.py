@@ -24,6 +24,7 @@ from bistable_gripper.task.objects import (
     get_object,
     parametric_object,
 )
+from bistable_gripper.task.payload import payload_limit
 from bistable_gripper.task.trial import (
     PROTOCOLS,
     SNAP_BAND,
@@ -196,26 +197,15 @@ def test_stiffness_adaptation_comes_from_the_mechanics() -> None:
     assert p[0] - p[2] > 1.0 * KPA
 
 
-def _outcome_for_mass(mass: float) -> TrialResult:
-    obj = parametric_object("cylinder", 0.030, mass_kg=mass)
-    return run_trial(TrialConfig(obj=obj, gap_m=0.040, record=False))
-
-
 def test_payload_limit_matches_friction_times_grip_force() -> None:
-    light = _outcome_for_mass(0.03)
-    assert light.outcome == "grasped" and light.grip_force_n is not None
-    mu = light.config.obj.friction  # the object's geom has priority: its friction applies
-    predicted = 2.0 * mu * light.grip_force_n / 9.81  # [kg], two pads
-    lo, hi = 0.03, 2.0 * predicted
-    assert _outcome_for_mass(hi).outcome == "slipped"
-    for _ in range(5):  # bisect to ~1/32 of the bracket
-        mid = 0.5 * (lo + hi)
-        if _outcome_for_mass(mid).outcome == "grasped":
-            lo = mid
-        else:
-            hi = mid
-    limit = 0.5 * (lo + hi)
-    assert limit == pytest.approx(predicted, rel=0.20), (limit, predicted)
+    """The bisected limit (`payload_limit`: a 30 mm rigid cylinder at the 40 mm gap, to
+    ~1/32 of the bracket) against the closed form 2 mu N / g of the light object's grip
+    force, within 20 %."""
+    res = payload_limit()
+    lo, hi = res.bracket_kg
+    assert lo < res.limit_kg < hi and res.trials == 7
+    assert hi - lo == pytest.approx((2.0 * res.predicted_kg - 0.03) / 32)
+    assert res.limit_kg == pytest.approx(res.predicted_kg, rel=0.20), res
 
 
 def test_snap_end_is_the_later_membranes_90_percent_rise() -> None:

@@ -1,0 +1,69 @@
+"""The payload limit: the heaviest object a grasp lifts, bisected on the trial's outcome.
+
+The closed form it is compared with is friction times grip force: two pads, each
+pressing with the trial's grip force ``N``, hold ``2 mu N / g`` of mass before the object
+slips (the object's geom has contact priority, so its friction ``mu`` applies).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from bistable_gripper.exceptions import ModelError, check_finite
+from bistable_gripper.task.objects import parametric_object
+from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
+
+__all__ = ["PayloadLimit", "payload_limit"]
+
+GRAVITY = 9.81  # [m/s^2] as the scene's gravity
+
+
+class PayloadLimit(NamedTuple):
+    """A bisected payload limit and the closed form it is compared with."""
+
+    limit_kg: float  # Midpoint of the last bracket [kg].
+    bracket_kg: tuple[float, float]  # Heaviest grasped, lightest slipped [kg].
+    predicted_kg: float  # 2 mu N / g from the light object's grip force N [kg].
+    trials: int  # Trials run.
+
+
+def payload_limit(size_m: float = 0.030, gap_m: float = 0.040, *, shape: str = "cylinder",
+                  light_kg: float = 0.03, bisections: int = 5) -> PayloadLimit:
+    """Bisects the mass at which a rigid object of this size stops being lifted.
+
+    The bracket starts at ``light_kg`` (must be grasped) and twice the closed form (must
+    slip), and halves ``bisections`` times (5: about 1/32 of the bracket).
+
+    Args:
+        size_m: The object's size across the gap [m].
+        gap_m: The fixtures' gap [m].
+        shape: ``cylinder``, ``box`` or ``sphere``.
+        light_kg: A mass the grasp holds [kg].
+        bisections: Halvings of the bracket.
+
+    Raises:
+        ModelError: If the light object is not grasped or the heavy one does not slip.
+    """
+    check_finite("light_kg", light_kg, positive=True, unit="kg")
+
+    def trial(mass: float) -> TrialResult:
+        obj = parametric_object(shape, size_m, mass_kg=mass)
+        return run_trial(TrialConfig(obj=obj, gap_m=gap_m, record=False))
+
+    light = trial(light_kg)
+    if light.outcome != "grasped" or light.grip_force_n is None:
+        raise ModelError(f"payload_limit: the {light_kg * 1e3:g} g object is {light.outcome}, "
+                         "not grasped: no bracket")
+    predicted = 2.0 * light.config.obj.friction * light.grip_force_n / GRAVITY
+    lo, hi = light_kg, 2.0 * predicted
+    heavy = trial(hi)
+    if heavy.outcome != "slipped":
+        raise ModelError(f"payload_limit: twice the closed form ({hi * 1e3:.0f} g) is "
+                         f"{heavy.outcome}, not slipped: no bracket")
+    for _ in range(bisections):
+        mid = 0.5 * (lo + hi)
+        if trial(mid).outcome == "grasped":
+            lo = mid
+        else:
+            hi = mid
+    return PayloadLimit(0.5 * (lo + hi), (lo, hi), predicted, 2 + bisections)
