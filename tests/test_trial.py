@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from bistable_gripper.exceptions import InvalidNameError
+from bistable_gripper.exceptions import InvalidNameError, ModelError
 from bistable_gripper.task.objects import (
     PAPER_OBJECTS,
     PAPER_STIFF,
@@ -206,6 +206,11 @@ def test_payload_limit_matches_friction_times_grip_force() -> None:
     assert lo < res.limit_kg < hi and res.trials == 7
     assert hi - lo == pytest.approx((2.0 * res.predicted_kg - 0.03) / 32)
     assert res.limit_kg == pytest.approx(res.predicted_kg, rel=0.20), res
+
+
+def test_payload_limit_without_a_bracket_says_why() -> None:
+    with pytest.raises(ModelError, match=r"the 30 g object is too_large, not grasped"):
+        payload_limit(0.050, 0.040)
 
 
 def test_snap_end_is_the_later_membranes_90_percent_rise() -> None:
