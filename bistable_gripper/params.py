@@ -260,7 +260,8 @@ def parse_overrides(text: str) -> list[tuple[str, str, float]]:
             close = difflib.get_close_matches(name, valid, n=5, cutoff=0.5)
             names = close + sorted(n for n in valid if n not in close)
             raise ConfigError(f"{PARAMS_ENV}: unknown constant {name!r} in {item!r}; valid "
-                              f"names (closest first): {', '.join(names)}")
+                              f"calibrations: {', '.join(CALIBRATIONS)}; valid names "
+                              f"(closest first): {', '.join(names)}")
         try:
             number = float(value)
         except ValueError:
@@ -282,17 +283,29 @@ def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
     followed by its override, so the derived constants are recomputed by the very lines
     that define them (no second copy of any formula).
 
+    Items apply in order: ``NAME=V`` sets, ``NAME*=F`` scales what the items before it
+    left (``strict,BEAM_THICKNESS*=1.2`` is 1.2 times the strict thickness; two factors
+    multiply).
+
     Returns:
         The overridden constants' new values by name.
 
     Raises:
-        ConfigError: See `parse_overrides`.
+        ConfigError: See `parse_overrides`; also if a constant computed from an override
+            cannot be (a negative area under a square root, a zero divisor).
     """
     import ast
     from pathlib import Path
 
+    from bistable_gripper.exceptions import ConfigError
+
     g = globals()
-    items = {name: (op, number) for name, op, number in parse_overrides(text)}
+    items: dict[str, tuple[str, float]] = {}
+    for name, op, number in parse_overrides(text):
+        before = items.get(name)
+        if op == "*=" and before is not None:
+            op, number = before[0], before[1] * number  # a value or a factor, scaled
+        items[name] = (op, number)
 
     def override(name: str, old: float | tuple[float, ...]) -> float | tuple[float, ...]:
         op, number = items[name]
@@ -315,6 +328,9 @@ def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
     g["_override"] = override
     try:
         exec(compile(ast.Module(body=body, type_ignores=[]), __file__, "exec"), g)
+    except (ArithmeticError, ValueError) as exc:
+        raise ConfigError(f"{PARAMS_ENV}={text!r} makes a constant computed from it "
+                          f"invalid ({exc})") from None
     finally:
         del g["_override"]
     return {name: g[name] for name in sorted(items)}
@@ -324,6 +340,20 @@ def apply_overrides(text: str) -> dict[str, float | tuple[float, ...]]:
 OVERRIDE_TEXT = os.environ.get(PARAMS_ENV, "").strip()
 #: The overrides applied at import (empty without `PARAMS_ENV`).
 OVERRIDES: dict[str, float | tuple[float, ...]] = {}
+
+
+def calibration(name: str) -> dict[str, float]:
+    """A named calibration's constants (`CALIBRATIONS`), as `OVERRIDES` holds them once
+    applied.
+
+    Raises:
+        ConfigError: If the name is not a calibration.
+    """
+    if name not in CALIBRATIONS:
+        from bistable_gripper.exceptions import ConfigError
+
+        raise ConfigError(f"unknown calibration {name!r}; valid: {', '.join(CALIBRATIONS)}")
+    return {n: v for n, _, v in parse_overrides(CALIBRATIONS[name])}
 
 
 def overrides_json() -> dict[str, float | list[float]]:
@@ -344,9 +374,10 @@ def workers_override_text() -> str:
     if now != OVERRIDE_TEXT:
         from bistable_gripper.exceptions import ConfigError
 
+        valid = "unset, or ''" if not OVERRIDE_TEXT else repr(OVERRIDE_TEXT)
         raise ConfigError(f"{PARAMS_ENV} is {now!r} but was {OVERRIDE_TEXT!r} when "
                           "bistable_gripper was imported; set it before the first import "
-                          "(valid: the imported value, or unset it)")
+                          f"(valid in this process: {valid})")
     return OVERRIDE_TEXT
 
 
@@ -356,16 +387,27 @@ def _started_as_cli() -> bool:
     import sys
     from pathlib import Path
 
-    argv = list(getattr(sys, "orig_argv", []))
-    if "-m" in argv[:-1] and argv[argv.index("-m") + 1] == "bistable_gripper":
+    if Path(sys.argv[0]).stem == "bistable-gripper":  # the console script
         return True
-    return Path(sys.argv[0]).stem == "bistable-gripper"
+    # ``-m``: while Python locates the module (and imports this package on the way),
+    # sys.argv[0] is "-m"; the original command line says which module it is.
+    argv = list(getattr(sys, "orig_argv", []))
+    if sys.argv[:1] != ["-m"]:
+        return False
+    for i, a in enumerate(argv):
+        target = argv[i + 1] if a == "-m" and i + 1 < len(argv) else (
+            a[2:] if a.startswith("-m") and len(a) > 2 else None)
+        if target is not None:
+            return target in ("bistable_gripper", "bistable_gripper.interfaces.cli")
+    return False
 
 
 if OVERRIDE_TEXT:
+    from bistable_gripper.exceptions import ConfigError as _ConfigError
+
     try:
         OVERRIDES = apply_overrides(OVERRIDE_TEXT)
-    except ValueError as _exc:  # ConfigError: a bad override string
+    except _ConfigError as _exc:
         if not _started_as_cli():
             raise
         # The command line's contract for bad input: one line, exit code 2, no traceback.

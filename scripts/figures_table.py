@@ -40,8 +40,7 @@ from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
-STRICT = params.OVERRIDES == {name: number for name, _, number
-                             in params.parse_overrides(params.STRICT_CALIBRATION)}
+STRICT = params.OVERRIDES == params.calibration("strict")
 
 
 def _paper(name: str) -> TrialResult:
@@ -179,8 +178,8 @@ def table(m: dict[str, Any]) -> str:
                  f"others); response {cup_r.response_time_s:.3f} s against ≤ {max(resp):.3f} s "
                  f"(the stiff objects; biscuit pack "
                  f"{paper['biscuit-pack'].response_time_s:.3f} s)",
-                 f"predicted, {_verdict((cup_r.snap_duration_s or 0.0) > max(others))} "
-                 "(snap: tested)"))
+                 f"predicted, {_verdict((cup_r.snap_duration_s or 0.0) > max(others))}"
+                 + ("" if STRICT else " (snap: tested)")))
     pts = [(job, r) for job, r in m["plateau"] if r.grasped and r.hold_pressure_pa is not None]
     inner = [r.hold_pressure_pa / KPA for _, r in pts]
     x = np.array([job[1] * 1e3 for job, _ in pts])

@@ -24,6 +24,7 @@ error over the six objects against 1/16 of it (the issue's 1 % / 2 % target).
 
 Usage: python scripts/strict_calibration.py [--fit] [--jobs 2] [--edge-tol-mm 0.25]
        python scripts/strict_calibration.py --worker default|strict   # internal: one JSON line
+       python scripts/strict_calibration.py --inner   # internal: the beam fit at one area
 """
 
 from __future__ import annotations
@@ -115,7 +116,7 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
     from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
     from bistable_gripper.task.trial import TrialConfig, run_trial
 
-    out: dict[str, Any] = {"overrides": {k: v for k, v in params.OVERRIDES.items()}}
+    out: dict[str, Any] = {"overrides": params.overrides_json()}
     out["onset_kpa"] = (pv_curve(make_law("gripping", "dragon-skin-30", 45.0))
                         .peak_pressure_pa or math.nan) / 1e3
     bench = {}
@@ -143,6 +144,8 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
         for key, a, b in (("hold", t.hold_pressure_pa, ref.hold_pressure_pa),
                           ("peak", t.peak_pressure_pa, ref.peak_pressure_pa),
                           ("snap", t.snap_duration_s, ref.snap_duration_s)):
+            if a is None and b is None:
+                continue  # no such figure at either step (not grasped): no error
             err = math.inf if a is None or b is None else abs(a - b) / abs(b)
             worst[key] = max(worst[key], err)
     out["objects"] = objs
@@ -155,6 +158,7 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
 
 
 def strict_overrides(peak: float, area_m2: float, thickness_m: float) -> str:
+    """The override string of a strict calibration (five significant digits each)."""
     return (f"TEMPLATE_PEAK={peak:.5g},GRIPPING_SWEPT_AREA={area_m2:.5g},"
             f"BEAM_THICKNESS={thickness_m:.5g}")
 
@@ -257,14 +261,22 @@ def main() -> int:
     t0 = time.perf_counter()
     from bistable_gripper import params
 
+    if params.OVERRIDES:
+        # The solver check and the workers' models must start from the default.
+        print(f"strict_calibration.py: error: run it without {ENV} (set to "
+              f"{params.OVERRIDE_TEXT!r})", file=sys.stderr)
+        return 2
     strict = fit() if args.fit else params.STRICT_CALIBRATION
     if not args.fit:
         p_pa, peak = solver_onset_c10()
         print(f"solver onset {p_pa / 1e3:.3f} kPa = {peak:.5f} C10; STRICT_CALIBRATION = "
               f"{strict!r}")
-        r = _child(["--inner"], strict.rsplit(",BEAM_THICKNESS", 1)[0])
-        print(f"the strict area's beam for 14 kPa: {r['thickness_m'] * 1e3:.4f} mm, phase II "
-              f"ends at {r['end_m3'] * 1e9:.1f} mm^3 (target 3500)")
+        given = params.calibration("strict")
+        r = _child(["--inner"], ",".join(f"{n}={given[n]!r}"
+                                         for n in ("TEMPLATE_PEAK", "GRIPPING_SWEPT_AREA")))
+        end = "none" if r["end_m3"] is None else f"{r['end_m3'] * 1e9:.1f} mm^3"
+        print(f"the strict area's beam for 14 kPa: {r['thickness_m'] * 1e3:.4f} mm (given "
+              f"{given['BEAM_THICKNESS'] * 1e3:.4f}), phase II ends at {end} (target 3500)")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futs = {k: pool.submit(_child, ["--worker", k, "--edge-tol-mm", repr(args.edge_tol_mm)],
                                None if k == "default" else strict)

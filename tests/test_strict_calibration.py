@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +20,7 @@ from bistable_gripper.physics.tables import derived_path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-STRICT = {name: number for name, _, number in params.parse_overrides(params.STRICT_CALIBRATION)}
+STRICT = params.calibration("strict")
 
 # In a fresh process with the strict calibration: the Dragon Skin 30 bench it was fitted
 # on, and a trial config's store key.
@@ -45,9 +46,22 @@ def _env(overrides: str | None) -> dict[str, str]:
     return env
 
 
-def test_strict_names_two_fitted_constants_and_the_predicted_peak() -> None:
-    assert set(STRICT) == {"TEMPLATE_PEAK", "GRIPPING_SWEPT_AREA", "BEAM_THICKNESS"}
-    assert params.CALIBRATIONS["strict"] == params.STRICT_CALIBRATION
+def test_items_apply_in_order_a_factor_scales_what_came_before() -> None:
+    """``strict,NAME*=F`` scales the strict value, two factors multiply, a later ``=`` wins
+    (fresh processes: the module's own lines recompute what follows)."""
+    probe = ("import json; from bistable_gripper import params as p; "
+             "print(json.dumps([p.BEAM_THICKNESS, p.TUBE_LENGTH_CONTACT, p.WALL_THICKNESS]))")
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                       env=_env("strict,BEAM_THICKNESS*=1.2,TUBE_LENGTH_CONTACT*=2,"
+                                "TUBE_LENGTH_CONTACT*=1.5,WALL_THICKNESS*=3,"
+                                "WALL_THICKNESS=0.001"), timeout=120)
+    assert r.returncode == 0, r.stderr
+    beam, tube, wall = json.loads(r.stdout)
+    assert beam == pytest.approx(1.2 * STRICT["BEAM_THICKNESS"], rel=1e-12)
+    assert tube == pytest.approx(3.0 * params.TUBE_LENGTH_CONTACT, rel=1e-12)
+    assert wall == 0.001
+    with pytest.raises(ConfigError, match=r"unknown calibration 'loose'; valid: strict"):
+        params.calibration("loose")
 
 
 def test_strict_peak_is_the_solver_onset() -> None:
@@ -74,12 +88,15 @@ def test_strict_bench_meets_both_fitted_figures_and_keys_its_runs_apart() -> Non
     assert out["end_m3"] * 1e9 == pytest.approx(3500.0, abs=2.0)
     from bistable_gripper.runs.store import config_hash
     from bistable_gripper.task.objects import PAPER_OBJECTS
+    from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
     from bistable_gripper.task.trial import TrialConfig
 
     if os.environ.get(params.PARAMS_ENV):
         pytest.skip(f"{params.PARAMS_ENV} is set in this process")
     assert out["key"] != config_hash(TrialConfig(obj=PAPER_OBJECTS["centrifuge-tube"],
                                                  gap_m=0.04))
+    default_end = run_bench(BenchConfig(block="dragon-skin-30")).phase_end_volume_m3[1]
+    assert default_end is not None and default_end * 1e9 > 3500.0 + 100.0
 
 
 def test_a_calibration_name_expands_in_place_and_later_items_win() -> None:
@@ -90,25 +107,43 @@ def test_a_calibration_name_expands_in_place_and_later_items_win() -> None:
         params.parse_overrides("stric")
 
 
-@pytest.mark.parametrize("argv", [["-m", "bistable_gripper", "objects"]])
-def test_a_bad_override_on_the_command_line_is_one_line_exit_2(argv: list[str]) -> None:
-    r = subprocess.run([sys.executable, *argv], capture_output=True, text=True,
-                       env=_env("stric"), timeout=120)
-    assert r.returncode == 2
+_CONSOLE = shutil.which("bistable-gripper")
+
+
+@pytest.mark.parametrize("argv", [
+    [sys.executable, "-m", "bistable_gripper", "objects"],
+    [sys.executable, "-mbistable_gripper", "objects"],
+    pytest.param([_CONSOLE or "bistable-gripper", "objects"], marks=pytest.mark.skipif(
+        _CONSOLE is None, reason="the console script is not installed"))])
+@pytest.mark.parametrize(("value", "named"), [
+    ("stric", "'stric' is not NAME=VALUE, NAME*=FACTOR or a calibration (strict)"),
+    ("GRIPPING_SWEPT_AREA=-1", "'GRIPPING_SWEPT_AREA=-1' makes a constant computed from it "
+                               "invalid")])
+def test_a_bad_override_on_the_command_line_is_one_line_exit_2(argv: list[str], value: str,
+                                                               named: str) -> None:
+    r = subprocess.run(argv, capture_output=True, text=True, env=_env(value), timeout=120)
+    assert r.returncode == 2, r.stderr
     assert "Traceback" not in r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("bistable-gripper: error: ")
-    assert "'stric'" in lines[0] and "strict" in lines[0]
+    assert named in lines[0]
     assert r.stdout == ""
 
 
-def test_a_library_import_with_a_bad_override_raises() -> None:
-    r = subprocess.run([sys.executable, "-c", "import bistable_gripper"], capture_output=True,
-                       text=True, env=_env("stric"), timeout=120)
-    assert r.returncode == 1 and "ConfigError" in r.stderr
+@pytest.mark.parametrize("argv", [["-c", "import bistable_gripper"],
+                                  ["SCRIPT", "-m", "bistable_gripper"]])
+def test_a_library_import_with_a_bad_override_raises(argv: list[str], tmp_path: Path) -> None:
+    """A program that imports the package (even one given ``-m bistable_gripper`` as its own
+    arguments) gets the ConfigError, not the command line's exit."""
+    script = tmp_path / "uses_it.py"
+    script.write_text("import bistable_gripper\n")
+    argv = [str(script) if a == "SCRIPT" else a for a in argv]
+    r = subprocess.run([sys.executable, *argv], capture_output=True, text=True,
+                       env=_env("stric"), timeout=120)
+    assert r.returncode == 1 and "ConfigError" in r.stderr and "Traceback" in r.stderr
 
 
-def test_the_trial_json_names_the_calibration() -> None:
+def test_the_trial_json_carries_the_strict_values() -> None:
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "trial", "--object",
                         "centrifuge-tube", "--gap-mm", "40", "--json"],
                        capture_output=True, text=True, env=_env("strict"), timeout=300)
@@ -171,6 +206,7 @@ def test_the_strict_model_predicts_the_grasp_figures_the_default_meets() -> None
             assert snap < 1.0, name
     stiff = sum(out[n][1] for n in PAPER_STIFF) / len(PAPER_STIFF)
     assert abs(out["biscuit-pack"][1] / stiff - 4.0 / 6.0) <= 0.1
+    assert out["paper-cup"][1] < out["biscuit-pack"][1] < min(out[n][1] for n in PAPER_STIFF)
 
 
 def test_an_override_set_after_the_import_is_refused_before_workers_start(
@@ -188,3 +224,16 @@ def test_an_override_set_after_the_import_is_refused_before_workers_start(
     got: dict[int, int] = {}
     LocalPool(2).run(abs, [-1, -2], got.__setitem__)
     assert got == {0: 1, 1: 2}
+
+
+def test_every_command_json_names_its_model() -> None:
+    """`pv-curve --json` under the strict calibration: the template's onset is the solver's
+    (5.364 kPa, the predicted peak) and the JSON says which constants made it."""
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "pv-curve", "--json"],
+                       capture_output=True, text=True, env=_env("strict"), timeout=120)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["params_overrides"] == STRICT
+    c10 = get_material("dragon-skin-30").c10_pa
+    assert out["peak_pressure_kpa"] * 1e3 == pytest.approx(STRICT["TEMPLATE_PEAK"] * c10,
+                                                          rel=1e-4)

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from bistable_gripper.exceptions import InvalidNameError, ModelError
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError
 from bistable_gripper.task.objects import (
     PAPER_OBJECTS,
     PAPER_STIFF,
@@ -208,9 +208,20 @@ def test_payload_limit_matches_friction_times_grip_force() -> None:
     assert res.limit_kg == pytest.approx(res.predicted_kg, rel=0.20), res
 
 
-def test_payload_limit_without_a_bracket_says_why() -> None:
+def test_payload_limit_without_a_bracket_says_why(monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(ModelError, match=r"the 30 g object is too_large, not grasped"):
         payload_limit(0.050, 0.040)
+    # A heavy object that is still held: no bracket either (the trial's outcome faked).
+    from bistable_gripper.task import payload
+
+    light = run_trial(TrialConfig(obj=parametric_object("cylinder", 0.030, mass_kg=0.03),
+                                  gap_m=0.040, record=False))
+    monkeypatch.setattr(payload, "run_trial", lambda cfg: light)
+    with pytest.raises(ModelError, match=r"twice the closed form \(\d+ g\) is grasped, not "
+                                         r"slipped"):
+        payload.payload_limit()
+    with pytest.raises(ConfigError, match=r"bisections=-1 must be an integer >= 0"):
+        payload.payload_limit(bisections=-1)
 
 
 def test_snap_end_is_the_later_membranes_90_percent_rise() -> None:

@@ -942,6 +942,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _print(args: argparse.Namespace, out: dict[str, Any]) -> None:
     if args.json:
+        # Every command's JSON says which model made it (the runs' objects already do).
+        out.setdefault("params_overrides", params.overrides_json())
         print(json.dumps(out, allow_nan=False))
     elif args.func is cmd_design:
         print(f"design: {len(out['rows'])} designs in {out['wall_time_s']:.2f} s",

@@ -200,7 +200,9 @@ class LocalPool:
             return
         from bistable_gripper import params
 
-        params.workers_override_text()  # the workers inherit the environment
+        # The workers inherit the environment: a spawned one would import it afresh, so
+        # it must still say what this process imported (a forked one keeps the import).
+        params.workers_override_text()
         ctx = multiprocessing.get_context()
         if warm is not None and ctx.get_start_method() == "fork":
             # Forked workers inherit the scenes, the IK model and the compiled code
@@ -324,8 +326,9 @@ class RayBackend:
         from bistable_gripper import params
 
         # The actors import the model with the driver's overrides (a calibration or a
-        # sensitivity's), on this machine or a cluster's, as process pools inherit them;
-        # always set, so that a cluster started with another value does not leak it in.
+        # sensitivity's). An instance this process starts inherits its (checked)
+        # environment; one it joins, here or on a cluster, gets it as the actors' runtime
+        # env, also when empty, so that the instance's own value does not leak in.
         env_vars = {params.PARAMS_ENV: params.workers_override_text()}
         if address is None and "ray" not in sys.modules:
             # A local instance binds the loopback interface only: Ray reads this at import
@@ -345,6 +348,8 @@ class RayBackend:
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         t0 = time.perf_counter()
         self._owns = False
+        # Whether this process starts the instance (its workers inherit this environment).
+        starts_instance = address is None and not ray.is_initialized()
         if not ray.is_initialized():
             # ray.init installs its own SIGTERM handler (it logs and exits 15); the
             # caller's (the CLI's: stop the workers, keep the rows, say how to resume)
@@ -370,8 +375,10 @@ class RayBackend:
         self.depth = depth
         self.chunk = auto_chunk(self.workers) if chunk is None else chunk
         self.actor_start_s = 0.0  # Time of the last run to create and warm its actors [s].
-        self._actor_cls = ray.remote(num_cpus=1, max_restarts=0,
-                                     runtime_env={"env_vars": env_vars})(_TrialActor)
+        options: dict[str, Any] = {"num_cpus": 1, "max_restarts": 0}
+        if not starts_instance:
+            options["runtime_env"] = {"env_vars": env_vars}
+        self._actor_cls = ray.remote(**options)(_TrialActor)
         self._actors: list[Any] = []
 
     def _new_actor(self, warm: Callable[[], None] | None) -> Any:

@@ -2,7 +2,8 @@
 
 A row is a flat dict of the file's `Column` set plus a ``config_hash``, the key by which
 ``--resume`` recognises a finished trial (`config_hash`: SHA-256 of a canonical JSON of
-every field of the `TrialConfig`, the same in every process and on every machine).
+every field of the `TrialConfig`, and of the model's overridden constants if any, the same
+in every process and on every machine that runs the same model).
 
 Formats, chosen by suffix:
 
@@ -80,8 +81,9 @@ def config_hash(config: Any) -> str:
     `TrialConfig` later changes the key of the configs that set it; Python's ``hash`` is
     not used (it is salted per process for strings). The model's constants take part too
     where an override changed them (``BISTABLE_GRIPPER_PARAMS``, `params.OVERRIDES`), so a
-    resume under another calibration runs its trials again instead of mixing two models'
-    rows; without overrides the key is the config's alone.
+    file written under another calibration holds other trials (the runner refuses to
+    resume it) instead of mixing two models' rows; without overrides the key is the
+    config's alone, as before overrides existed.
     """
     from bistable_gripper import params
 

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from bistable_gripper.exceptions import ModelError, check_finite
+from bistable_gripper.exceptions import ConfigError, ModelError, check_finite
 from bistable_gripper.task.objects import parametric_object
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
 __all__ = ["PayloadLimit", "payload_limit"]
 
-GRAVITY = 9.81  # [m/s^2] as the scene's gravity
+GRAVITY = 9.81  # [m/s^2] the scene's gravity (MuJoCo's default, scenes/grasp_scene.xml)
 
 
 class PayloadLimit(NamedTuple):
@@ -41,10 +41,18 @@ def payload_limit(size_m: float = 0.030, gap_m: float = 0.040, *, shape: str = "
         light_kg: A mass the grasp holds [kg].
         bisections: Halvings of the bracket.
 
+    Returns:
+        The limit, its final bracket, the closed form and the trials run.
+
     Raises:
+        ConfigError: If an argument is out of range.
         ModelError: If the light object is not grasped or the heavy one does not slip.
     """
+    check_finite("size_m", size_m, positive=True, unit="m")
+    check_finite("gap_m", gap_m, positive=True, unit="m")
     check_finite("light_kg", light_kg, positive=True, unit="kg")
+    if isinstance(bisections, bool) or not isinstance(bisections, int) or bisections < 0:
+        raise ConfigError(f"bisections={bisections!r} must be an integer >= 0")
 
     def trial(mass: float) -> TrialResult:
         obj = parametric_object(shape, size_m, mass_kg=mass)
