@@ -229,7 +229,7 @@ def test_a_calibration_reaches_the_actors_of_an_instance_started_without_it(
                            timeout=300)
         assert r.returncode == 0, r.stderr
         out = json.loads(r.stdout)
-        assert out["params_overrides"] == {n: v for n, _, v in params.parse_overrides("strict")}
+        assert out["params_overrides"] == params.calibration("strict")
         (rows[name],) = _strip(out["rows"])
     assert rows["ray"] == rows["local"]
     (default,) = [r for r in local_rows if (r["shape"], r["material"], r["size_mm"])
