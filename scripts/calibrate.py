@@ -40,16 +40,22 @@ def bench_kpa(block: str, thickness: float) -> float:
                      ).pressure_at_reading_pa / 1e3
 
 
+def fit_beam_thickness(xtol: float = 1e-6) -> float:
+    """The beam thickness [m] at which the `TARGET` block reads its pressure, for the model
+    this process imported (scripts/strict_calibration.py fits it at each swept area). The
+    stiff block's pressure rises monotonically with the beam's stiffness (t^3)."""
+    block, target = TARGET
+    return float(brentq(lambda t: bench_kpa(block, t) - target, 1.0e-3, 4.5e-3, xtol=xtol))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fit", action="store_true", help="refit instead of reporting params.py")
     args = ap.parse_args()
-    block, target = TARGET
+    target = TARGET[1]
     thickness = params.BEAM_THICKNESS
     if args.fit:
-        # The stiff block's pressure rises monotonically with the beam's stiffness (t^3).
-        thickness = brentq(lambda t: bench_kpa(block, t) - target, 1.0e-3, 4.5e-3,
-                           xtol=1e-6)
+        thickness = fit_beam_thickness()
     print(f"BEAM_THICKNESS = {thickness * 1e3:.3f} mm (params: "
           f"{params.BEAM_THICKNESS * 1e3:g} mm)")
     print("\nbench at 3500 mm^3 injected:")

@@ -41,14 +41,14 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from calibrate import TARGET, fit_beam_thickness
 from scipy.optimize import brentq
 
 ENV = "BISTABLE_GRIPPER_PARAMS"  # = params.PARAMS_ENV; set before the package is imported
 SCRIPT = Path(__file__).resolve()
 ROOT = SCRIPT.parent.parent
 READING_M3 = 3500e-9  # [m^3] FACTS.md: phase II ends, phase III begins, about 3500 mm^3
-TARGET_KPA = 14.0  # [kPa] FACTS.md: about 14 kPa for stiff blocks at 3500 mm^3
-FIT_BLOCK = "dragon-skin-30"
+FIT_BLOCK = TARGET[0]  # the block both fits use (calibrate.TARGET: its 14 kPa)
 EDGE_GAPS_M = (0.040, 0.100)
 
 
@@ -87,20 +87,15 @@ def solver_onset_c10() -> tuple[float, float]:
     return p, p / get_material("dragon-skin-30").c10_pa
 
 
-def _bench(thickness_m: float) -> tuple[float, float | None]:
+def inner_fit() -> dict[str, Any]:
+    """In a process with a swept area set: the beam thickness for 14 kPa
+    (`calibrate.fit_beam_thickness`), and the end of phase II it gives."""
     from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
-    r = run_bench(BenchConfig(block=FIT_BLOCK, beam_thickness_m=thickness_m))
-    end = r.phase_end_volume_m3[1]
-    return r.pressure_at_reading_pa / 1e3, end
-
-
-def inner_fit() -> dict[str, Any]:
-    """In a process with a swept area set: the beam thickness for 14 kPa, and the end of
-    phase II it gives (the stiff block's pressure rises monotonically with k_b ~ t^3)."""
-    t = brentq(lambda t: _bench(t)[0] - TARGET_KPA, 1.0e-3, 4.5e-3, xtol=1e-7)
-    p, end = _bench(t)
-    return {"thickness_m": t, "reading_kpa": p, "end_m3": end}
+    t = fit_beam_thickness(xtol=1e-7)
+    r = run_bench(BenchConfig(block=FIT_BLOCK, beam_thickness_m=t))
+    return {"thickness_m": t, "reading_kpa": r.pressure_at_reading_pa / 1e3,
+            "end_m3": r.phase_end_volume_m3[1]}
 
 
 def figures(edge_tol_m: float) -> dict[str, Any]:

@@ -18,6 +18,7 @@ import pytest
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError
 from bistable_gripper.task.objects import (
+    PAPER_GAPS,
     PAPER_OBJECTS,
     PAPER_STIFF,
     RIGID_STIFFNESS,
@@ -36,13 +37,11 @@ from bistable_gripper.task.trial import (
     snap_end_time,
 )
 
-GAP = {"centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
-       "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
 KPA = 1e3
 
 
 def _paper(name: str) -> TrialResult:
-    return run_trial(TrialConfig(obj=get_object(name), gap_m=GAP[name]))
+    return run_trial(TrialConfig(obj=get_object(name), gap_m=PAPER_GAPS[name]))
 
 
 @pytest.fixture(scope="module")
