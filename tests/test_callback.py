@@ -245,22 +245,3 @@ def test_a_paused_trial_restored_continues_bitwise() -> None:
         assert getattr(first, f) == getattr(second, f), f
     assert first.series is not None and second.series is not None
     assert np.array_equal(first.series.circuit_pressure_pa, second.series.circuit_pressure_pa)
-
-
-def test_a_stray_copy_of_a_pointer_past_the_struct_is_not_taken() -> None:
-    """The pointer scan reads past the struct's end: a stray copy of the address there in
-    one probe (but not in the other) must not be taken for the field."""
-    import ctypes
-
-    from bistable_gripper.sim import native
-
-    bufs = [np.zeros(64, dtype=np.uint64) for _ in range(2)]
-    targets = [0x7F0000001000, 0x7F0000002000]
-    for b, t in zip(bufs, targets, strict=True):
-        b[10] = t  # the field, at offset 80 in both
-    bufs[0][50] = targets[0]  # a stray copy past the "struct", in one probe only
-    pairs = [(ctypes.addressof(ctypes.c_char.from_buffer(b)), t)
-             for b, t in zip(bufs, targets, strict=True)]
-    assert native._find_pointer(pairs, 64 * 8, "field") == 80
-    bufs[1][50] = targets[1]  # the same offset in both: indistinguishable from a field
-    assert native._find_pointer(pairs, 64 * 8, "field") == 400

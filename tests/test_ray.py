@@ -77,7 +77,7 @@ def _process_state(job: int) -> tuple[int, tuple[Any, ...], bool]:
     """What a worker holds when it gets a job: its pid, its compiled scenes, its IK."""
     from bistable_gripper.task import trial
 
-    return os.getpid(), tuple(sorted(trial._WORKSPACE.scenes)), trial._WORKSPACE.ik is not None
+    return os.getpid(), tuple(sorted(trial._WORKSPACE.scenes)), bool(trial._WORKSPACE.iks)
 
 
 def test_actors_are_warm_and_keep_their_scene_across_trials(backend: RayBackend) -> None:

@@ -76,28 +76,33 @@ class _Pool:
     """
 
     def __init__(self) -> None:
-        self._free: dict[tuple[float, float, str, bool], list[GraspScene]] = {}
-        self._ik: ArmIK | None = None
+        self._free: dict[tuple[float, float, str, bool, str], list[GraspScene]] = {}
+        self._iks: dict[str, ArmIK] = {}
         self._lock = threading.Lock()
 
     def take(self, gap_m: float, settings: EnvSettings) -> GraspScene:
-        key = (gap_m, settings.timestep_s, settings.integrator, settings.visual)
+        key = (gap_m, settings.timestep_s, settings.integrator, settings.visual, settings.arm)
         with self._lock:
             free = self._free.get(key)
             if free:
                 return free.pop()
         return GraspScene(gap_m, visual=settings.visual, timestep_s=settings.timestep_s,
-                          integrator=settings.integrator)
+                          integrator=settings.integrator, arm=settings.arm)
 
     def give(self, scene: GraspScene, settings: EnvSettings) -> None:
-        key = (scene.layout.gap_m, settings.timestep_s, settings.integrator, settings.visual)
+        key = (scene.layout.gap_m, settings.timestep_s, settings.integrator, settings.visual,
+               settings.arm)
         with self._lock:
             self._free.setdefault(key, []).append(scene)
 
-    def arm_ik(self) -> ArmIK:
-        if self._ik is None:
-            self._ik = ArmIK(panda_spec(visual=False), PANDA_HOME)
-        return self._ik
+    def arm_ik(self, arm: str = "builtin") -> ArmIK:
+        with self._lock:
+            ik = self._iks.get(arm)
+        if ik is None:
+            ik = ArmIK(panda_spec(visual=False, arm=arm), PANDA_HOME)
+            with self._lock:
+                ik = self._iks.setdefault(arm, ik)
+        return ik
 
 
 _POOL = _Pool()
@@ -176,7 +181,7 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
                           f"number of physics steps ({st.timestep_s * 1e3:g} ms)")
     limit = check_finite("time_limit_s", time_limit_s, positive=True, unit="s")
     fixed = _object(object)
-    arm_ik = _POOL.arm_ik()
+    arm_ik = _POOL.arm_ik(st.arm)
     scene = _POOL.take(gap, st)
     try:
         m = scene.model

@@ -30,7 +30,7 @@ from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import GripperState
-from bistable_gripper.sim.scene import OBJECT_XY
+from bistable_gripper.sim.scene import OBJECT_XY, check_arm
 from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object
 from bistable_gripper.task.trial import check_physics_settings
 
@@ -91,7 +91,8 @@ class EnvSettings:
         air_fraction: Trapped air per chamber cavity [-].
         chamber_material: Silicone of the chambers.
         tilt_deg: Chamber tilt [deg].
-        visual: Build the Panda's visual meshes (for recordings and rendering).
+        visual: Build the Panda's visual geoms (for recordings and rendering).
+        arm: Which Panda (``builtin``, the default, no download; or ``menagerie``).
     """
 
     reward: str = "dense"
@@ -115,8 +116,10 @@ class EnvSettings:
     chamber_material: str = "dragon-skin-30"
     tilt_deg: float = params.DESIGN_TILT_DEG
     visual: bool = False
+    arm: str = "builtin"
 
     def __post_init__(self) -> None:
+        check_arm(self.arm)
         if self.reward not in REWARDS:
             raise InvalidNameError("reward", self.reward, REWARDS)
         if self.ik not in IK_METHODS:

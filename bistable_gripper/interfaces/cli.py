@@ -385,6 +385,7 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
         kw["protocol"] = args.protocol
     if args.law is not None:
         kw["law"] = _law_name(args.law)
+    kw["arm"] = args.arm
     return kw
 
 
@@ -603,7 +604,7 @@ def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
               f"{out['rss_growth_mb']:.1f} MB", file=sys.stderr)
         return out
     cfg = StressConfig(trials=args.trials, seed=args.seed, workers=workers, backend=backend,
-                       ray_address=address)
+                       ray_address=address, arm=args.arm)
     res = run_stress(cfg, progress=None if args.quiet else progress_bar(label="stress trials"))
     s = res.summary
     print("stress: " + ", ".join(f"{k} {s[k]}" for k in (
@@ -669,7 +670,8 @@ def cmd_env_demo(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper import env as bg_env
 
     env = bg_env.load(gap_mm=args.gap_mm, object=obj, randomize=args.randomize_pose,
-                      seed=args.seed, hold_time_s=args.hold_s, visual=record is not None)
+                      seed=args.seed, hold_time_s=args.hold_s, visual=record is not None,
+                      arm=args.arm)
     try:
         if record is not None:
             from bistable_gripper.env.recording import EpisodeRecorder
@@ -687,7 +689,8 @@ def cmd_env_demo(args: argparse.Namespace) -> dict[str, Any]:
         env.close()
     if summary.termination is not None and summary.termination.startswith("diverged"):
         raise DivergenceError(summary.termination.removeprefix("diverged: "))
-    out = {"object": obj.name, "gap_mm": args.gap_mm, "seed": args.seed, **summary.to_json()}
+    out = {"object": obj.name, "gap_mm": args.gap_mm, "seed": args.seed, "arm": args.arm,
+           **summary.to_json()}
     if record is not None:
         out["recording"] = str(record)
     return out
@@ -780,6 +783,15 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--engine", choices=[*ENGINES, "python"],
                        help="auto or compiled: the one compiled implementation (kept for "
                             "compatibility; 'python' was removed)")
+        arm_flag(p)
+
+    def arm_flag(p: argparse.ArgumentParser) -> None:
+        from bistable_gripper.sim.scene import ARMS
+
+        p.add_argument("--arm", choices=list(ARMS), default="builtin",
+                       help="the Panda model: builtin (the project's own, simple shapes, no "
+                            "download; the default) or menagerie (Menagerie's, with its "
+                            "meshes: mujoco-menagerie or MENAGERIE_ROOT)")
 
     tr = sub.add_parser("trial", help="one grasp trial on the Panda")
     tr.add_argument("--gap-mm", type=_number, required=True, help="fixture gap [mm]")
@@ -859,6 +871,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--soak", action="store_true",
                     help="20 seeds x 60 s of hold: step time and memory over time")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
+    arm_flag(st)
     st.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     st.set_defaults(func=cmd_stress)
 
@@ -870,6 +883,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="randomise the object's pose on the table (from the seed)")
     ed.add_argument("--hold-s", type=_number, default=2.0, help="hold for success [s]")
     ed.add_argument("--record", metavar="FILE.rrd", help="write a Rerun recording")
+    arm_flag(ed)
     ed.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     ed.set_defaults(func=cmd_env_demo)
     sw = sub.add_parser("sweep", help="a sweep described in a TOML file")

@@ -593,11 +593,11 @@ def blueprint() -> Any:
 
 
 # -- One recorded trial -----------------------------------------------------------------
-_VISUAL_SCENES: dict[tuple[float, str | None], GraspScene] = {}
+_VISUAL_SCENES: dict[tuple[float, str | None, str], GraspScene] = {}
 
 
 def visual_scene(config: TrialConfig) -> GraspScene:
-    """A compiled grasp scene with Menagerie's visual meshes, cached per process.
+    """A compiled grasp scene with the arm's visual geoms, cached per process.
 
     A file object's scene holds its geoms (meshes are drawn from them like the arm's), a
     flex object's its flex (drawn per frame from its vertices).
@@ -606,12 +606,12 @@ def visual_scene(config: TrialConfig) -> GraspScene:
 
     obj = config.obj
     # Per gap and object geometry; a trial sets its own timestep and integrator on it.
-    key = (config.gap_m, scene_key(obj))
+    key = (config.gap_m, scene_key(obj), config.arm)
     scene = _VISUAL_SCENES.get(key)
     if scene is None:
         scene = GraspScene(config.gap_m, visual=True, timestep_s=config.timestep_s,
                            integrator=config.integrator, source=obj.source,
-                           flex=obj if obj.soft_model == "flex" else None)
+                           flex=obj if obj.soft_model == "flex" else None, arm=config.arm)
         _VISUAL_SCENES[key] = scene
     return scene
 

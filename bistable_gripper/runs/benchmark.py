@@ -361,7 +361,8 @@ def work_precision(quick: bool) -> dict[str, Any]:
     ref_outcome: dict[str, str] = {}
     for n in names:
         ref[n], _, ref_outcome[n], _ = _figures(_default(n, timestep_s=h0 / 16))
-    timesteps = (0.5e-3, 1e-3, 2e-3) if quick else (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3)
+    timesteps: tuple[float, ...] = ((0.5e-3, 1e-3, 2e-3) if quick
+                                    else (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3))
     if h0 not in timesteps:
         timesteps = tuple(sorted((*timesteps, h0)))
     integrators = tuple(dict.fromkeys((d0.integrator, "implicitfast", "rk4", "discrete")))

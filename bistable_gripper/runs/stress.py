@@ -44,7 +44,7 @@ from bistable_gripper.exceptions import ConfigError, DivergenceError, check_fini
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import StateThresholds
 from bistable_gripper.runs.backends import BACKENDS, TaskFailure, make_backend
-from bistable_gripper.sim.scene import INTEGRATORS, OBJECT_XY
+from bistable_gripper.sim.scene import INTEGRATORS, OBJECT_XY, check_arm
 from bistable_gripper.sim.stability import StabilityError
 from bistable_gripper.task.objects import SHAPES, parametric_object
 from bistable_gripper.task.trial import (
@@ -73,6 +73,7 @@ class StressConfig:
         hold_time_s: Hold of each trial [s] (shorter than a grasp trial's: throughput).
         backend: ``local`` (process pool) or ``ray`` (`bistable_gripper.runs.backends`).
         ray_address: Ray cluster to join, or None to start a local instance.
+        arm: Which Panda carries the gripper (``builtin`` or ``menagerie``).
     """
 
     trials: int = 100
@@ -81,8 +82,10 @@ class StressConfig:
     hold_time_s: float = 1.0
     backend: str = "local"
     ray_address: str | None = None
+    arm: str = "builtin"
 
     def __post_init__(self) -> None:
+        check_arm(self.arm)
         if self.backend not in BACKENDS:
             raise ConfigError(f"unknown backend {self.backend!r}; valid choices: "
                               f"{', '.join(BACKENDS)}")
@@ -103,7 +106,8 @@ class StressConfig:
         check_finite("hold_time", self.hold_time_s, positive=True, unit="s")
 
 
-def random_trial(seed: int, index: int, hold_time_s: float = 1.0) -> TrialConfig:
+def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
+                 arm: str = "builtin") -> TrialConfig:
     """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
     rng = np.random.default_rng([seed, index])
     gap = float(rng.choice(STRESS_GAPS))
@@ -125,7 +129,7 @@ def random_trial(seed: int, index: int, hold_time_s: float = 1.0) -> TrialConfig
         timestep_s=float(rng.uniform(0.5e-3, 4e-3)),
         integrator=str(rng.choice(list(INTEGRATORS))),
         approach_speed_m_s=float(rng.uniform(0.005, 0.040)), hold_time_s=hold_time_s,
-        record=False)
+        record=False, arm=arm)
 
 
 class _Watch:
@@ -251,9 +255,9 @@ def _base_row(index: int, cfg: TrialConfig) -> dict[str, Any]:
     }
 
 
-def _one(args: tuple[int, int, float]) -> dict[str, Any]:
-    seed, index, hold = args
-    cfg = random_trial(seed, index, hold)
+def _one(args: tuple[int, int, float, str]) -> dict[str, Any]:
+    seed, index, hold, arm = args
+    cfg = random_trial(seed, index, hold, arm)
     row = _base_row(index, cfg)
     watch = _Watch()
     try:
@@ -293,10 +297,10 @@ def _one(args: tuple[int, int, float]) -> dict[str, Any]:
     return row
 
 
-def _failed_row(job: tuple[int, int, float], message: str) -> dict[str, Any]:
+def _failed_row(job: tuple[int, int, float, str], message: str) -> dict[str, Any]:
     """A trial whose worker died twice in it (`bistable_gripper.runs.backends`): a crash."""
-    seed, index, hold = job
-    row = _base_row(index, random_trial(seed, index, hold))
+    seed, index, hold, arm = job
+    row = _base_row(index, random_trial(seed, index, hold, arm))
     row.update(status="crash", reason=message)
     return row
 
@@ -312,7 +316,7 @@ def run_stress(config: StressConfig,
                progress: Callable[[int, int], None] | None = None) -> StressResult:
     """Runs the stress trials; rows come back in index order (worker-count independent)."""
     t0 = time.perf_counter()
-    jobs = [(config.seed, i, config.hold_time_s) for i in range(config.trials)]
+    jobs = [(config.seed, i, config.hold_time_s, config.arm) for i in range(config.trials)]
     got: dict[int, dict[str, Any]] = {}
 
     def on_done(i: int, row: Any) -> None:

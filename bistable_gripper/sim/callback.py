@@ -238,19 +238,18 @@ if K.numba is not None:
         bias = K.numba.carray(_as_f64(_as_i64(m + o_biasprm)[0]), (nact, 10))
         K.control(p, s, _as_f64(d + o_time)[0], qpos, ctrl, bias)
 
-    # The struct offsets of the MuJoCo this was written against (4.0.1), as literals so
-    # that the cached machine code cannot go stale; another layout compiles its own.
-    _BUILTIN = (0, 16, 24, 504, 5240, 5256, 4888, 160648, 160688, 160744, 160808)
+    def _compile_callback(args: tuple[int, ...], key: str) -> Any:
+        """The callback for one layout: ``args`` frozen into the machine code as constants.
 
-    @K.numba.cfunc("void(int64, int64)", cache=True)
-    def _builtin_callback(m: int, d: int) -> None:  # pragma: no cover - runs in C
-        hydraulics_entry(m, d, 0, 16, 24, 504, 5240, 5256, 4888, 160648, 160688, 160744, 160808)
-
-    def _compile_callback(args: tuple[int, ...]) -> Any:
-        @K.numba.cfunc("void(int64, int64)")
+        numba keys a cached closure by a hash of its cell contents, so each layout (its
+        offsets, and ``key``, the layout's digest and the MuJoCo version) has its own
+        cached machine code: another MuJoCo compiles its own, never loads this one's.
+        """
         def cb(m: int, d: int) -> None:  # pragma: no cover - runs in C
-            hydraulics_entry(m, d, *args)
-        return cb
+            if key:  # referenced, so the layout's digest is part of numba's cache key
+                hydraulics_entry(m, d, *args)
+
+        return K.numba.cfunc("void(int64, int64)", cache=True)(cb)
 
 
 def callback_offsets() -> tuple[int, ...]:
@@ -258,6 +257,12 @@ def callback_offsets() -> tuple[int, ...]:
     o = native.offsets()
     return (o.m_nq, o.m_nu, o.m_nactuator, o.m_nnumeric, o.m_numeric_adr, o.m_numeric_data,
             o.m_actuator_biasprm, o.d_time, o.d_qpos, o.d_ctrl, o.d_userdata)
+
+
+def callback_key() -> str:
+    """What the compiled callback is keyed by: the MuJoCo version and its layout's digest."""
+    lay = native.layout()
+    return f"mujoco-{lay.version}-{lay.digest()}"
 
 
 _CTYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)
@@ -270,8 +275,7 @@ def callback_pointer() -> Any:
     if _POINTER is None:
         if K.numba is None:  # pragma: no cover
             raise ModelError("numba is not importable: the compiled callback cannot run")
-        args = callback_offsets()
-        cf = _builtin_callback if args == _BUILTIN else _compile_callback(args)
+        cf = _compile_callback(callback_offsets(), callback_key())
         addr = cf.address
         assert isinstance(addr, int)
         _POINTER = (_CTYPE(addr), cf)

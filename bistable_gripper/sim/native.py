@@ -1,11 +1,25 @@
-"""Raw access to ``mjModel`` and ``mjData`` from compiled code.
+"""Raw access to ``mjModel`` and ``mjData`` from compiled code, laid out by MuJoCo itself.
 
-The hydraulic control callback is a C function MuJoCo calls with ``(const mjModel*,
-mjData*)``. To read the fields it needs it must know where they sit in those structs.
-`StructOffsets` finds every offset from the bindings' own views (a field's address
-minus the struct's, or for a count the one word that changes between two probe models),
-and `check` compares them with the live bindings, so a MuJoCo version with another
-layout is refused with a clear error instead of being read wrong.
+The hydraulic control callback and the trial's per-step script are compiled code that
+MuJoCo calls with (or that is handed) ``mjModel*`` and ``mjData*``. To read a field they
+need its byte offset in the struct. Every offset here comes from what the installed
+MuJoCo says about itself:
+
+* **The declarations.** ``mujoco.introspect.structs`` (shipped in the wheel, generated
+  from the very headers the library was built from) lists every field of ``mjModel``,
+  ``mjData`` and ``mjContact`` with its C type and array extent. `Layout` turns those
+  declarations into ``ctypes.Structure`` classes, so the platform's C ABI (ctypes)
+  computes offsets, padding and sizes: no offset is written in this source.
+* **The live bindings.** `verify` then checks the derived layout against what the
+  bindings report for a live model and data: every pointer field the bindings expose as
+  an array must hold that array's address, every inline array (``energy``,
+  ``warning``, ...) must sit at its view's address, every count must read the bindings'
+  count, and ``mjContact``'s size and field offsets must equal the contact views'
+  stride and addresses. A layout that does not verify is refused with one `ModelError`
+  line naming the MuJoCo version and the field: never read wrong, never a crash.
+
+The bindings expose a struct's address only as the private ``_address`` attribute (no
+public pointer accessor in mujoco 4.0-4.2); `struct_address` is the one place that reads it.
 
 The intrinsics turn an address (an int64) into a typed pointer, so that
 ``numba.carray(as_f64_ptr(a), n)`` is an array over MuJoCo's memory.
@@ -14,7 +28,9 @@ The intrinsics turn an address (an int64) into a typed pointer, so that
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import os
+from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 import mujoco
@@ -22,7 +38,16 @@ import numpy as np
 
 from bistable_gripper.exceptions import ModelError
 
-__all__ = ["StructOffsets", "c_address", "offsets"]
+__all__ = [
+    "Layout",
+    "StructOffsets",
+    "c_address",
+    "check",
+    "layout",
+    "offsets",
+    "struct_address",
+    "verify",
+]
 
 try:
     import numba
@@ -33,10 +58,154 @@ except ImportError:  # pragma: no cover - exercised only without numba
     numba = None  # type: ignore[assignment]
 
 
-class StructOffsets(NamedTuple):
-    """Byte offsets of the fields the compiled code reads (mujoco's layout)."""
+def struct_address(obj: mujoco.MjModel | mujoco.MjData) -> int:
+    """Address of the C struct behind a binding [bytes].
 
-    m_nq: int  # mjtSize nq (int64)
+    The one use of the bindings' private ``_address``: mujoco 4.0-4.2 expose no public
+    pointer accessor for ``MjModel``/``MjData`` (every array view points inside the
+    buffers, not at the struct).
+    """
+    return int(obj._address)
+
+
+# -- Layouts from mujoco.introspect ------------------------------------------------------
+
+# C scalar types of MuJoCo's headers as ctypes types (mjtnum.h: mjtNum is double in the
+# wheels; mjtSize int64_t; mjtBool and mjtByte unsigned char; enums are int).
+_SCALARS: dict[str, Any] = {
+    "mjtNum": ctypes.c_double, "mjtSize": ctypes.c_int64, "mjtBool": ctypes.c_ubyte,
+    "mjtByte": ctypes.c_ubyte, "int": ctypes.c_int, "float": ctypes.c_float,
+    "double": ctypes.c_double, "char": ctypes.c_char, "size_t": ctypes.c_size_t,
+    "uintptr_t": ctypes.c_size_t, "uint64_t": ctypes.c_uint64, "int64_t": ctypes.c_int64,
+    "unsigned int": ctypes.c_uint, "uint8_t": ctypes.c_uint8, "unsigned char": ctypes.c_ubyte,
+}
+
+
+class Field(NamedTuple):
+    """Where one field sits in its struct."""
+
+    offset: int  # [bytes] from the struct's start
+    size: int  # [bytes] the whole field (an inline array: all its elements)
+    kind: str  # "value", "array" (inline, fixed extent), "pointer" or "struct"
+
+
+class StructLayout(NamedTuple):
+    """One struct's layout as the C ABI lays out the introspected declaration."""
+
+    name: str
+    size: int  # [bytes] sizeof
+    fields: Mapping[str, Field]
+
+
+def _ctype(t: Any, structs: Mapping[str, Any], cache: dict[str, Any], where: str) -> Any:
+    from mujoco.introspect import ast_nodes as A
+
+    if isinstance(t, A.PointerType):
+        return ctypes.c_void_p
+    if isinstance(t, A.ArrayType):
+        inner = _ctype(t.inner_type, structs, cache, where)
+        for n in reversed(t.extents):
+            inner = inner * int(n)
+        return inner
+    if isinstance(t, A.AnonymousStructDecl):
+        return _structure(f"{where}_anon", t.fields, structs, cache)
+    if isinstance(t, A.AnonymousUnionDecl):  # pragma: no cover - none in mjModel/mjData
+        return _structure(f"{where}_union", t.fields, structs, cache, union=True)
+    if isinstance(t, A.ValueType):
+        if t.name in _SCALARS:
+            return _SCALARS[t.name]
+        if t.name in structs:
+            return _struct_class(t.name, structs, cache)
+        if t.name.startswith("mjt"):
+            return ctypes.c_int  # an enum (mjtIntegrator, ...)
+    raise ModelError(f"mujoco {mujoco.__version__}: cannot lay out {where} of C type {t}")
+
+
+def _structure(name: str, fields: Any, structs: Mapping[str, Any], cache: dict[str, Any],
+               union: bool = False) -> Any:
+    from mujoco.introspect import ast_nodes as A
+
+    members: list[tuple[str, Any]] = []
+    for i, f in enumerate(fields):
+        if isinstance(f, (A.AnonymousStructDecl, A.AnonymousUnionDecl)):
+            members.append((f"_anon{i}", _ctype(f, structs, cache, f"{name}.{i}")))
+        else:
+            members.append((f.name, _ctype(f.type, structs, cache, f"{name}.{f.name}")))
+    base = ctypes.Union if union else ctypes.Structure
+    return type(name, (base,), {"_fields_": members})
+
+
+def _struct_class(name: str, structs: Mapping[str, Any], cache: dict[str, Any]) -> Any:
+    if name not in cache:
+        cache[name] = _structure(name, structs[name].fields, structs, cache)
+    return cache[name]
+
+
+def _kind(t: Any) -> str:
+    from mujoco.introspect import ast_nodes as A
+
+    if isinstance(t, A.PointerType):
+        return "pointer"
+    if isinstance(t, A.ArrayType):
+        return "array"
+    if isinstance(t, A.ValueType) and t.name not in _SCALARS and not t.name.startswith("mjt"):
+        return "struct"
+    return "value"
+
+
+class Layout(NamedTuple):
+    """The layouts of the structs the compiled code reads, for one MuJoCo build."""
+
+    version: str
+    model: StructLayout
+    data: StructLayout
+    contact: StructLayout
+    warning: StructLayout
+
+    def digest(self) -> str:
+        """A hash of every offset and size here (what a compiled callback is keyed by)."""
+        text = repr([(s.name, s.size, sorted(s.fields.items()))
+                     for s in (self.model, self.data, self.contact, self.warning)])
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def derive(structs: Mapping[str, Any] | None = None) -> Layout:
+    """The layouts of mjModel, mjData, mjContact and mjWarningStat.
+
+    Args:
+        structs: Struct declarations by name; default the installed MuJoCo's
+            ``mujoco.introspect.structs.STRUCTS`` (a test passes an altered copy).
+
+    Raises:
+        ModelError: If the declarations are missing or hold a type with no C layout.
+    """
+    if structs is None:
+        try:
+            from mujoco.introspect import structs as _structs
+        except ImportError as exc:
+            raise ModelError(f"mujoco {mujoco.__version__} ships no mujoco.introspect "
+                             f"({exc}): the struct layouts cannot be derived") from None
+        structs = _structs.STRUCTS
+    cache: dict[str, Any] = {}
+    out = []
+    for name in ("mjModel", "mjData", "mjContact", "mjWarningStat"):
+        if name not in structs:
+            raise ModelError(f"mujoco {mujoco.__version__}'s introspection has no {name}")
+        cls = _struct_class(name, structs, cache)
+        fields = {}
+        for f in structs[name].fields:
+            if not hasattr(f, "name"):
+                continue
+            desc = getattr(cls, f.name)
+            fields[f.name] = Field(int(desc.offset), int(desc.size), _kind(f.type))
+        out.append(StructLayout(name, ctypes.sizeof(cls), fields))
+    return Layout(mujoco.__version__, *out)
+
+
+class StructOffsets(NamedTuple):
+    """Byte offsets of the fields the compiled code reads, and the strides it steps by."""
+
+    m_nq: int  # mjtSize nq
     m_nu: int  # mjtSize nu
     m_nactuator: int  # mjtSize nactuator (rows of actuator_biasprm)
     m_nnumeric: int  # mjtSize nnumeric
@@ -51,169 +220,220 @@ class StructOffsets(NamedTuple):
     d_userdata: int  # mjtNum* userdata
     d_ncon: int  # int ncon
     d_energy: int  # mjtNum energy[2]
-    d_warning: int  # mjWarningStat warning[mjNWARNING] (int lastinfo, int number)
-    # The contact array starts the arena, whose pointer is read at d_energy + 24.
+    d_warning: int  # mjWarningStat warning[mjNWARNING]
+    d_contact: int  # mjContact* contact
+    warning_size: int  # sizeof(mjWarningStat)
+    warning_number: int  # offsetof(mjWarningStat, number)
+    contact_size: int  # sizeof(mjContact)
+    contact_dist: int  # offsetof(mjContact, dist)
+    contact_frame: int  # offsetof(mjContact, frame)
+    contact_geom: int  # offsetof(mjContact, geom)
+    contact_flex: int  # offsetof(mjContact, flex)
 
 
-# mjContact (mjdata.h): dist at 0, frame[9] after pos[3], geom[2] after dim, geom1, geom2,
-# flex[2] right after geom[2].
-CONTACT_SIZE = 608
-CONTACT_FRAME = 32
-CONTACT_GEOM = 564
+#: What each `StructOffsets` entry is: (struct, field) for an offset, (struct, None) for
+#: a size. The verification checks every one of them.
+_READS: dict[str, tuple[str, str | None]] = {
+    "m_nq": ("model", "nq"), "m_nu": ("model", "nu"), "m_nactuator": ("model", "nactuator"),
+    "m_nnumeric": ("model", "nnumeric"), "m_numeric_adr": ("model", "numeric_adr"),
+    "m_numeric_data": ("model", "numeric_data"),
+    "m_actuator_biasprm": ("model", "actuator_biasprm"),
+    "d_time": ("data", "time"), "d_qpos": ("data", "qpos"), "d_qvel": ("data", "qvel"),
+    "d_act": ("data", "act"), "d_ctrl": ("data", "ctrl"), "d_userdata": ("data", "userdata"),
+    "d_ncon": ("data", "ncon"), "d_energy": ("data", "energy"),
+    "d_warning": ("data", "warning"), "d_contact": ("data", "contact"),
+    "warning_size": ("warning", None), "warning_number": ("warning", "number"),
+    "contact_size": ("contact", None), "contact_dist": ("contact", "dist"),
+    "contact_frame": ("contact", "frame"), "contact_geom": ("contact", "geom"),
+    "contact_flex": ("contact", "flex"),
+}
 
-_PROBE = """<mujoco><custom>{}</custom><worldbody><body><joint name="j" type="slide"/>
-<geom size="0.1"/></body></worldbody><actuator><general joint="j" dyntype="integrator"/>
-</actuator>
-<size nuserdata="3"/></mujoco>"""
 
+def struct_offsets(lay: Layout) -> StructOffsets:
+    """The offsets the compiled code reads, looked up in ``lay``.
 
-def _words(addr: int, nbytes: int) -> np.ndarray:
-    return np.frombuffer(ctypes.string_at(addr, nbytes), dtype=np.uint64)
-
-
-def _find_pointer(pairs: list[tuple[int, int]], nbytes: int, what: str) -> int:
-    """The offset of a pointer field: where every probe struct holds its own array's address.
-
-    ``pairs`` holds (struct address, that struct's array address) for two or more
-    independently allocated probes. The scan reads past the struct's end (its size is not
-    exported), where a stray copy of an address can sit by chance; requiring the same
-    offset in every probe rules that out (a process once picked such a copy and refused
-    every trial). Zero-size arrays point where the next array starts, so a non-empty array
-    shares its address with the empty ones declared just before it: it is the last of them.
+    Raises:
+        ModelError: If a field the compiled code reads is not declared.
     """
-    common: set[int] | None = None
-    for struct, target in pairs:
-        hits = set(np.flatnonzero(_words(struct, nbytes) == np.uint64(target)).tolist())
-        common = hits if common is None else common & hits
-    if not common:
-        raise ModelError(f"cannot locate {what} in mujoco {mujoco.__version__}'s structs")
-    return max(common) * 8
+    vals = {}
+    for key, (struct, field) in _READS.items():
+        s: StructLayout = getattr(lay, struct)
+        if field is None:
+            vals[key] = s.size
+        elif field not in s.fields:
+            raise ModelError(f"mujoco {lay.version}: {s.name}.{field}, which the compiled "
+                             "callback reads, is not declared in mujoco.introspect")
+        else:
+            vals[key] = s.fields[field].offset
+    return StructOffsets(**vals)
 
 
-_PROBE_BALL = _PROBE.replace('name="j" type="slide"/>', 'name="b" type="ball"/>'
-                             '<joint name="j" type="slide"/>')
-_PROBE_ACT = _PROBE.replace("</actuator>", '<general joint="j"/><general joint="j"/></actuator>')
+# -- Verification against the live bindings ------------------------------------------------
 
 
-def _ints(xml: str) -> np.ndarray:
-    m = mujoco.MjModel.from_xml_string(xml)
-    return np.frombuffer(ctypes.string_at(m._address, 4096), dtype=np.int64).copy()
+def _read(addr: int, ctype: Any) -> Any:
+    return ctype.from_address(addr).value
 
 
-def _count_offsets(a: np.ndarray, b: np.ndarray, va: int, vb: int, what: str,
-                   n: int = 1) -> list[int]:
-    cand = np.flatnonzero((a == va) & (b == vb))[:n]
-    if len(cand) != n:
-        raise ModelError(f"cannot locate {what} in mujoco {mujoco.__version__}'s mjModel")
-    return [int(c) * 8 for c in cand]
+def _refuse(lay: Layout, struct: str, field: str, why: str) -> ModelError:
+    return ModelError(f"mujoco {lay.version}: the layout of {struct}.{field} derived from "
+                      f"mujoco.introspect does not match the live bindings ({why}); the "
+                      "compiled callback cannot read this MuJoCo")
 
 
-def _discover() -> StructOffsets:
-    # Pairs of probe models that differ in one thing (a ball joint added: nq 1 -> 5; two
-    # actuators added: nu and nactuator 1 -> 3; six numerics added: nnumeric 1 -> 7). A
-    # count's offset is the int64 (mjtSize) word that changes just so; nu, then nactuator,
-    # come first of the counts that change alike (`check` confirms every one).
-    one = '<numeric name="a" size="2"/>'
-    base = _ints(_PROBE.format(one))
-    (m_nq,) = _count_offsets(base, _ints(_PROBE_BALL.format(one)), 1, 5, "nq")
-    m_nu, m_nactuator = _count_offsets(base, _ints(_PROBE_ACT.format(one)), 1, 3,
-                                       "nu and nactuator", 2)
-    seven = one + "".join(f'<numeric name="n{i}" size="1"/>' for i in range(6))
-    (m_nnumeric,) = _count_offsets(base, _ints(_PROBE.format(seven)), 1, 7, "nnumeric")
-    m1 = mujoco.MjModel.from_xml_string(_PROBE.format(one))
-    m2 = mujoco.MjModel.from_xml_string(_PROBE.format(one))  # a second, separate allocation
-    mbytes = 12288
-    d = mujoco.MjData(m1)
-    d2 = mujoco.MjData(m2)
-    dbytes = (d.energy.ctypes.data - d._address) + 64
-    energy = d.energy.ctypes.data - d._address
-    timers = d.timer.duration
-    if timers.strides[0] != 16 or d.warning.number.strides[0] != 8 or energy % 8:
-        raise ModelError("unexpected mjData layout (timer or warning stride, alignment)")
+def _verify_struct(lay: Layout, s: StructLayout, obj: Any, full: bool,
+                   reads: set[str]) -> int:
+    base = struct_address(obj)
+    checked = 0
+    for name, f in s.fields.items():
+        if not full and name not in reads:
+            continue
+        try:
+            view = getattr(obj, name)
+        except Exception:  # a field the bindings do not expose (internal buffers)
+            view = None
+        if f.kind == "pointer":
+            if not isinstance(view, np.ndarray) or view.size == 0:
+                continue  # an empty array may point anywhere (or nowhere)
+            got = _read(base + f.offset, ctypes.c_void_p) or 0
+            if got == 0 and name not in reads:
+                # An arena array this step did not allocate (islands, say): the bindings
+                # still size its view. Every field the compiled code reads is checked.
+                continue
+            if got != view.ctypes.data:
+                raise _refuse(lay, s.name, name, f"pointer at byte {f.offset} reads "
+                              f"{got:#x}, the array view starts at {view.ctypes.data:#x}")
+            checked += 1
+        elif f.kind == "array":
+            if isinstance(view, np.ndarray) and view.size:
+                at = view.ctypes.data - base
+                if at != f.offset:
+                    raise _refuse(lay, s.name, name,
+                                  f"derived at byte {f.offset}, the view sits at byte {at}")
+                checked += 1
+            elif view is not None and hasattr(view, "__len__") and len(view):
+                # a struct array (mjWarningStat[8] ...): its first member's view
+                first = getattr(view, "number", None) if name == "warning" else None
+                if isinstance(first, np.ndarray) and first.size:
+                    at = first.ctypes.data - base - lay.warning.fields["number"].offset
+                    if at != f.offset:
+                        raise _refuse(lay, s.name, name,
+                                      f"derived at byte {f.offset}, the view sits at {at}")
+                    if first.strides[0] != lay.warning.size:
+                        raise _refuse(lay, "mjWarningStat", "number",
+                                      f"derived size {lay.warning.size}, view stride "
+                                      f"{first.strides[0]}")
+                    checked += 1
+        elif f.kind == "value" and isinstance(view, (int, float)) and not isinstance(
+                view, bool):
+            ctype: Any = {8: ctypes.c_int64, 4: ctypes.c_int32, 1: ctypes.c_uint8}.get(f.size)
+            if isinstance(view, float):
+                ctype = ctypes.c_double if f.size == 8 else ctypes.c_float
+            if ctype is None:
+                continue
+            got = _read(base + f.offset, ctype)
+            # Integers compared modulo 2^bits: unsigned fields (uint64_t signature) read
+            # through a signed ctype.
+            same = ((got - view) % (1 << (8 * f.size)) == 0) if isinstance(view, int) else (
+                got == view or (got != got and view != view))
+            if not same:
+                raise _refuse(lay, s.name, name, f"byte {f.offset} reads {got}, the bindings "
+                              f"report {view}")
+            checked += 1
+    return checked
 
-    def in_model(field: str) -> int:
-        return _find_pointer([(m._address, getattr(m, field).ctypes.data) for m in (m1, m2)],
-                             mbytes, field)
 
-    def in_data(field: str) -> int:
-        return _find_pointer([(x._address, getattr(x, field).ctypes.data) for x in (d, d2)],
-                             dbytes + 4096, field)
-
-    return StructOffsets(
-        m_nq=m_nq, m_nu=m_nu, m_nactuator=m_nactuator, m_nnumeric=m_nnumeric,
-        m_numeric_adr=in_model("numeric_adr"),
-        m_numeric_data=in_model("numeric_data"),
-        m_actuator_biasprm=in_model("actuator_biasprm"),
-        d_time=energy - 8,
-        d_qpos=in_data("qpos"),
-        d_qvel=in_data("qvel"),
-        d_act=in_data("act") if d.act.size else -1,
-        d_ctrl=in_data("ctrl"),
-        d_userdata=in_data("userdata"),
-        d_ncon=timers.ctypes.data - d._address + 16 * timers.shape[0],
-        d_energy=energy,
-        d_warning=d.warning.number.ctypes.data - d._address - 4,
-    )
+_CONTACT_PROBE = """<mujoco><worldbody><geom name="a" size="0.1"/>
+<body pos="0 0 0.15"><freejoint/><geom name="b" size="0.1"/></body></worldbody></mujoco>"""
 
 
+def _verify_contact(lay: Layout, data: mujoco.MjData) -> int:
+    """mjContact's size and fields against the contact views of ``data`` (ncon > 0)."""
+    c = data.contact
+    head = c.dist.ctypes.data
+    checked = 1
+    if c.dist.strides[0] != lay.contact.size:
+        raise _refuse(lay, "mjContact", "(size)", f"derived {lay.contact.size} bytes, the "
+                      f"views' stride is {c.dist.strides[0]}")
+    for name, f in lay.contact.fields.items():
+        view = getattr(c, name, None)
+        if not isinstance(view, np.ndarray) or view.size == 0:
+            continue
+        at = view.ctypes.data - head + lay.contact.fields["dist"].offset
+        if at != f.offset:
+            raise _refuse(lay, "mjContact", name,
+                          f"derived at byte {f.offset}, the view sits at byte {at}")
+        checked += 1
+    got = _read(struct_address(data) + lay.data.fields["contact"].offset,
+                ctypes.c_void_p) or 0
+    if got != head - lay.contact.fields["dist"].offset:
+        raise _refuse(lay, "mjData", "contact", f"pointer reads {got:#x}, the contact views "
+                      f"start at {head:#x}")
+    return checked + 1
+
+
+def verify(lay: Layout, model: mujoco.MjModel, data: mujoco.MjData, *,
+           full: bool = True) -> int:
+    """Checks a layout against a live model and data; raises ModelError where it differs.
+
+    Args:
+        lay: The derived layout.
+        model, data: Live bindings.
+        full: Check every declared field the bindings expose (hundreds of pointers and
+            counts, so a wrong derivation anywhere is caught); else only the fields the
+            compiled code reads.
+
+    Returns:
+        How many fields were checked.
+    """
+    reads = {f for s, f in _READS.values() if f is not None}
+    n = _verify_struct(lay, lay.model, model, full, reads)
+    n += _verify_struct(lay, lay.data, data, full, reads)
+    if data.ncon:
+        n += _verify_contact(lay, data)
+    elif full:
+        m = mujoco.MjModel.from_xml_string(_CONTACT_PROBE)
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        if d.ncon == 0:  # pragma: no cover - the probe's spheres overlap by construction
+            raise _refuse(lay, "mjContact", "(probe)", "the probe scene made no contact")
+        n += _verify_contact(lay, d)
+    return n
+
+
+_LAYOUT: Layout | None = None
 _OFFSETS: StructOffsets | None = None
+#: A model with one of everything the compiled code reads (a numeric, an actuator with
+#: activation, userdata), for the full verification.
+_PROBE = """<mujoco><custom><numeric name="a" size="2"/></custom><worldbody><body>
+<joint name="j" type="slide"/><geom size="0.1"/></body></worldbody><actuator><general
+joint="j" dyntype="integrator"/></actuator><size nuserdata="3"/></mujoco>"""
+
+
+def layout() -> Layout:
+    """This process's derived and fully verified layout (once per process)."""
+    global _LAYOUT
+    if _LAYOUT is None:
+        lay = derive()
+        m = mujoco.MjModel.from_xml_string(_PROBE)
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        verify(lay, m, d, full=True)
+        _LAYOUT = lay
+    return _LAYOUT
 
 
 def offsets() -> StructOffsets:
-    """This process's MuJoCo struct offsets (found once)."""
+    """The offsets the compiled code reads in this process's MuJoCo (derived once)."""
     global _OFFSETS
     if _OFFSETS is None:
-        _OFFSETS = _discover()
+        _OFFSETS = struct_offsets(layout())
     return _OFFSETS
 
 
-def _read_i64(addr: int) -> int:
-    return int(ctypes.c_int64.from_address(addr).value)
-
-
-def _read_i32(addr: int) -> int:
-    return int(ctypes.c_int32.from_address(addr).value)
-
-
-def _read_u64(addr: int) -> int:
-    return int(ctypes.c_uint64.from_address(addr).value)
-
-
 def check(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Raises ModelError unless every offset reads what the bindings report."""
-    o = offsets()
-    ma, da = model._address, data._address
-    checks = {
-        "nq": _read_i64(ma + o.m_nq) == model.nq,
-        "nu": _read_i64(ma + o.m_nu) == model.nu,
-        "nactuator": _read_i64(ma + o.m_nactuator) == model.actuator_biasprm.shape[0],
-        "nnumeric": _read_i64(ma + o.m_nnumeric) == model.nnumeric,
-        "numeric_data": _read_u64(ma + o.m_numeric_data) == model.numeric_data.ctypes.data,
-        "numeric_adr": _read_u64(ma + o.m_numeric_adr) == model.numeric_adr.ctypes.data,
-        "actuator_biasprm": (_read_u64(ma + o.m_actuator_biasprm)
-                             == model.actuator_biasprm.ctypes.data),
-        "time": ctypes.c_double.from_address(da + o.d_time).value == data.time,
-        "qpos": _read_u64(da + o.d_qpos) == data.qpos.ctypes.data,
-        "qvel": _read_u64(da + o.d_qvel) == data.qvel.ctypes.data,
-        "ctrl": _read_u64(da + o.d_ctrl) == data.ctrl.ctypes.data,
-        "userdata": _read_u64(da + o.d_userdata) == data.userdata.ctypes.data,
-        "ncon": _read_i32(da + o.d_ncon) == data.ncon,
-        "warning": all(_read_i32(da + o.d_warning + 8 * i + 4) == int(data.warning.number[i])
-                       for i in range(len(data.warning.number))),
-    }
-    if data.act.size:
-        checks["act"] = _read_u64(da + o.d_act) == data.act.ctypes.data
-    if data.ncon:
-        c = data.contact
-        arena = _read_u64(da + o.d_energy + 24)
-        checks["contact"] = (c.dist.ctypes.data == arena and c.dist.strides[0] == CONTACT_SIZE
-                             and c.geom.ctypes.data - arena == CONTACT_GEOM
-                             and c.flex.ctypes.data - arena == CONTACT_GEOM + 8
-                             and c.frame.ctypes.data - arena == CONTACT_FRAME)
-    bad = [k for k, ok in checks.items() if not ok]
-    if bad:
-        raise ModelError(f"the mjModel/mjData layout of mujoco {mujoco.__version__} is not "
-                         f"the one the compiled callback reads ({', '.join(bad)})")
+    """Raises ModelError unless every field the compiled code reads verifies on these."""
+    verify(layout(), model, data, full=False)
 
 
 _LIB: ctypes.CDLL | None = None

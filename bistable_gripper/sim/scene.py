@@ -1,8 +1,11 @@
-"""Scene assembly with MjSpec: Menagerie's Panda, the gripper, a table and one object.
+"""Scene assembly with MjSpec: a Panda arm, the gripper, a table and one object.
 
-`assemble` loads ``panda_nohand`` through the ``mujoco-menagerie`` package (a local copy
-when ``MENAGERIE_ROOT`` is set, otherwise a download cached on first use), strips its
-visual meshes for a headless run, turns its self-collisions off (collision bits, see
+`assemble` loads the arm `ARMS` names: ``builtin`` (the default), the project's own
+``models/panda_arm.xml`` (the Panda's published kinematics, limits, inertias and servo
+gains, simple shapes, no meshes, nothing to download), or ``menagerie``, Menagerie's
+``panda_nohand`` through the ``mujoco-menagerie`` package (a local copy when
+``MENAGERIE_ROOT`` is set, otherwise a download cached on first use) with its meshes. It
+strips the visual geoms for a headless run, turns the arm's self-collisions off (collision bits, see
 ``scenes/grasp_scene.xml``), lets the Franka controller's gravity compensation carry the
 links (``gravcomp``), attaches ``models/bistable_gripper.xml`` at ``attachment_site`` with
 the requested gap, and rebuilds the ``home`` keyframe for the combined model.
@@ -40,6 +43,7 @@ if TYPE_CHECKING:
     from bistable_gripper.task.object_files import ObjectSource
 
 __all__ = [
+    "ARMS",
     "GAP_RANGE",
     "INTEGRATORS",
     "OBJECT_XY",
@@ -53,6 +57,9 @@ __all__ = [
 
 _ROOT = Path(__file__).resolve().parents[2]
 GRIPPER_XML = _ROOT / "models" / "bistable_gripper.xml"
+ARM_XML = _ROOT / "models" / "panda_arm.xml"
+#: The arms a scene can carry: the project's own Panda (no download) and Menagerie's.
+ARMS = ("builtin", "menagerie")
 SCENE_XML = _ROOT / "scenes" / "grasp_scene.xml"
 
 #: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
@@ -127,24 +134,29 @@ def gripper_layout(gap_m: float) -> GripperLayout:
                          0.5 * gap + FIXTURE_THICKNESS + 0.010)
 
 
-def panda_spec(visual: bool = False) -> mujoco.MjSpec:
-    """Menagerie's ``panda_nohand`` as an editable spec.
+def check_arm(arm: str) -> str:
+    """``arm`` if it names one of `ARMS`; else InvalidNameError listing them."""
+    if arm not in ARMS:
+        raise InvalidNameError("arm", arm, ARMS)
+    return arm
+
+
+def panda_spec(visual: bool = False, arm: str = "builtin") -> mujoco.MjSpec:
+    """The Panda arm (no hand) as an editable spec.
 
     Args:
-        visual: Keep the visual meshes (needed only to render or record).
+        visual: Keep the visual geoms (needed only to render or record).
+        arm: ``builtin`` (``models/panda_arm.xml``) or ``menagerie`` (Menagerie's
+            ``panda_nohand`` with its meshes).
 
     Raises:
+        InvalidNameError: On an arm not in `ARMS`.
         ModelError: If the Menagerie model cannot be loaded (no local copy, no network).
     """
-    try:
-        import mujoco_menagerie
-
-        spec = mujoco_menagerie.get("franka_emika_panda").spec("panda_nohand")
-    except Exception as exc:  # download, checksum and file errors alike
-        raise ModelError(
-            "cannot load Menagerie's franka_emika_panda/panda_nohand "
-            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); set "
-            "MENAGERIE_ROOT to a local mujoco_menagerie copy or allow the download") from None
+    if check_arm(arm) == "builtin":
+        spec = _load_spec(ARM_XML, "built-in arm")
+    else:
+        spec = _menagerie_spec()
     if not visual:
         used: set[str] = set()
         for geom in list(spec.geoms):
@@ -165,6 +177,19 @@ def panda_spec(visual: bool = False) -> mujoco.MjSpec:
     for key in list(spec.keys):
         spec.delete(key)
     return spec
+
+
+def _menagerie_spec() -> mujoco.MjSpec:
+    try:
+        import mujoco_menagerie
+
+        return mujoco_menagerie.get("franka_emika_panda").spec("panda_nohand")
+    except Exception as exc:  # download, checksum and file errors alike
+        raise ModelError(
+            "cannot load Menagerie's franka_emika_panda/panda_nohand "
+            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); set "
+            "MENAGERIE_ROOT to a local mujoco_menagerie copy, allow the download, or use "
+            "the built-in arm (arm='builtin', --arm builtin)") from None
 
 
 def _load_spec(path: Path, what: str) -> mujoco.MjSpec:
@@ -266,10 +291,11 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
              integrator: str = "implicitfast",
              beam_stiffness_n_per_m: float | None = None,
              source: ObjectSource | None = None,
-             flex: GraspObject | None = None) -> mujoco.MjSpec:
+             flex: GraspObject | None = None, arm: str = "builtin") -> mujoco.MjSpec:
     """The full grasp scene as a spec (not compiled).
 
     Args:
+        arm: Which Panda (`ARMS`): ``builtin`` or ``menagerie``.
         source: A file object whose geoms the object body gets (`add_file_object`).
         flex: A ``soft_model='flex'`` object, added as a deformable (`sim.flex`).
 
@@ -282,7 +308,7 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
     if integrator not in INTEGRATORS:
         raise InvalidNameError("integrator", integrator, INTEGRATORS)
     gripper = gripper_spec(gap_m, beam_stiffness_n_per_m)
-    arm = panda_spec(visual)
+    arm_spec = panda_spec(visual, arm)
     scene = _load_spec(SCENE_XML, "grasp scene")
     scene.option.timestep = h
     scene.option.integrator = INTEGRATORS[integrator]
@@ -293,13 +319,13 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
             if geom.name == "floor":
                 scene.delete(geom)
     # The scene's options win; copy them into the children so attach has no conflict.
-    for child in (arm, gripper):
+    for child in (arm_spec, gripper):
         child.option.impratio = scene.option.impratio
         child.option.cone = scene.option.cone
         child.option.integrator = scene.option.integrator
         child.option.timestep = scene.option.timestep
     frame = scene.worldbody.add_frame(pos=[0.0, 0.0, 0.0])
-    scene.attach(arm, prefix=ARM_PREFIX, frame=frame)
+    scene.attach(arm_spec, prefix=ARM_PREFIX, frame=frame)
     scene.attach(gripper, prefix=GRIPPER_PREFIX, site=scene.site(ARM_PREFIX + "attachment_site"))
     if flex is not None:
         from bistable_gripper.sim.flex import FLEX_INTEGRATORS, add_flex_object
@@ -348,13 +374,15 @@ class GraspScene:
         integrator: ``implicitfast``, ``implicit``, ``euler`` or ``rk4``.
         source: A file object this scene can place besides the built-in shapes.
         flex: A flex object (``soft_model='flex'``) this scene can place.
+        arm: Which Panda (`ARMS`): ``builtin`` (no download) or ``menagerie``.
     """
 
     def __init__(self, gap_m: float, *, visual: bool = False,
                  timestep_s: float = params.TIMESTEP, integrator: str = "implicitfast",
                  beam_stiffness_n_per_m: float | None = None,
                  source: ObjectSource | None = None,
-                 flex: GraspObject | None = None) -> None:
+                 flex: GraspObject | None = None, arm: str = "builtin") -> None:
+        self.arm = check_arm(arm)
         self.layout = gripper_layout(gap_m)
         self.source = source
         self.flex = flex
@@ -367,7 +395,7 @@ class GraspScene:
                                        else beam_stiffness_n_per_m)
         spec = assemble(gap_m, visual=visual, timestep_s=timestep_s, integrator=integrator,
                         beam_stiffness_n_per_m=beam_stiffness_n_per_m, source=source,
-                        flex=flex)
+                        flex=flex, arm=arm)
         try:
             self.model = spec.compile()
         except ValueError as exc:

@@ -23,7 +23,6 @@ import numpy as np
 
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.sim import native
-from bistable_gripper.sim.native import CONTACT_FRAME, CONTACT_GEOM, CONTACT_SIZE
 
 __all__ = ["COLS", "TRIAL_PARAMS", "TRIAL_STATE", "after_step", "arm_targets", "monitor"]
 
@@ -66,6 +65,11 @@ TRIAL_PARAMS = np.dtype([
     ("m_addr", "i8"), ("d_addr", "i8"),
     ("o_time", "i8"), ("o_qpos", "i8"), ("o_qvel", "i8"), ("o_act", "i8"), ("o_ctrl", "i8"),
     ("o_userdata", "i8"), ("o_ncon", "i8"), ("o_energy", "i8"), ("o_warning", "i8"),
+    ("o_contact", "i8"),  # mjData.contact (mjContact*)
+    # Struct sizes and member offsets (native.StructOffsets, from mujoco.introspect).
+    ("warning_size", "i8"), ("warning_number", "i8"), ("contact_size", "i8"),
+    ("contact_dist", "i8"), ("contact_frame", "i8"), ("contact_geom", "i8"),
+    ("contact_flex", "i8"),
     ("nq", "i8"), ("nv", "i8"), ("na", "i8"), ("nu", "i8"), ("nwarn", "i8"),
     ("hyd_size", "i8"),  # userdata entries before the trial's state
     ("fn_contact_force", "i8"),
@@ -210,21 +214,20 @@ def _contacts(p: Any, ts: Any) -> None:
     touch = 0
     deepest = 0.0
     ncon = _i32(p.d_addr + p.o_ncon)[0]
-    arena = _i64(p.d_addr + p.o_energy + 24)[0]
-    af8 = K.numba.carray(_f64(arena), max(ncon, 1) * (CONTACT_SIZE // 8))
-    ai4 = K.numba.carray(_i32(arena), max(ncon, 1) * (CONTACT_SIZE // 4))
+    head = _i64(p.d_addr + p.o_contact)[0]
     for i in range(ncon):
-        b8 = i * (CONTACT_SIZE // 8)
-        dist = af8[b8]
+        c = head + i * p.contact_size
+        dist = _f64(c + p.contact_dist)[0]
         if dist < deepest:
             deepest = dist
-        b4 = (i * CONTACT_SIZE + CONTACT_GEOM) // 4
-        g1 = ai4[b4]
-        g2 = ai4[b4 + 1]
+        geom = _i32(c + p.contact_geom)
+        flex = _i32(c + p.contact_flex)
+        g1 = geom[0]
+        g2 = geom[1]
         fx = p.object_flex
-        if (g1 >= 0 and role[g1] == -3) or (fx >= 0 and ai4[b4 + 2] == fx):
+        if (g1 >= 0 and role[g1] == -3) or (fx >= 0 and flex[0] == fx):
             other, sgn = g2, -1.0
-        elif (g2 >= 0 and role[g2] == -3) or (fx >= 0 and ai4[b4 + 3] == fx):
+        elif (g2 >= 0 and role[g2] == -3) or (fx >= 0 and flex[1] == fx):
             other, sgn = g1, 1.0
         else:
             continue
@@ -240,8 +243,8 @@ def _contacts(p: Any, ts: Any) -> None:
         if k >= 0:
             ts.pad_force[k] += w[0]
         # Force on the object in world; its -z part is the gripper's push.
-        fr = b8 + CONTACT_FRAME // 8
-        fz = sgn * (af8[fr + 2] * w[0] + af8[fr + 5] * w[1] + af8[fr + 8] * w[2])
+        fr = _f64(c + p.contact_frame)
+        fz = sgn * (fr[2] * w[0] + fr[5] * w[1] + fr[8] * w[2])
         push -= fz
     ts.push_force = push
     ts.fixture_touch = touch
@@ -277,7 +280,7 @@ def _guard(p: Any, ts: Any, qpos: Any, qvel: Any) -> int:
                 return _fail(ts, ERR_NOT_FINITE, 2.0)
     warn0 = K.numba.carray(_i64(p.a_warn0), p.nwarn)
     for k in range(p.nwarn):
-        if _i32(p.d_addr + p.o_warning + 8 * k + 4)[0] != warn0[k]:
+        if _i32(p.d_addr + p.o_warning + k * p.warning_size + p.warning_number)[0] != warn0[k]:
             return _fail(ts, ERR_WARNING, float(k))
     speed = max(abs(qvel[p.vadr[0]]), abs(qvel[p.vadr[1]]), abs(qvel[p.vadr[2]]))
     if speed > p.pad_speed_limit:

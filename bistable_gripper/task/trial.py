@@ -64,6 +64,7 @@ from bistable_gripper.sim.scene import (
     OBJECT_XY,
     PANDA_HOME,
     GraspScene,
+    check_arm,
     gripper_layout,
     panda_spec,
     scene_key,
@@ -308,6 +309,8 @@ class TrialConfig:
         thresholds: The bistable state machine's hysteresis bands.
         law: Chamber law: ``template`` (calibrated, the default) or ``derived`` (the
             axisymmetric solver's table, `bistable_gripper.physics.tables`).
+        arm: Which Panda carries the gripper (`scene.ARMS`): ``builtin`` (the
+            project's own model, no download) or ``menagerie`` (Menagerie's, with meshes).
     """
 
     obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
@@ -343,8 +346,10 @@ class TrialConfig:
     penetration_limit_m: float = PENETRATION_LIMIT
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     law: str = "template"
+    arm: str = "builtin"
 
     def __post_init__(self) -> None:
+        check_arm(self.arm)
         if not isinstance(self.obj, GraspObject):
             raise ConfigError(f"obj={self.obj!r} is not a GraspObject")
         gripper_layout(self.gap_m)
@@ -472,6 +477,7 @@ class TrialResult(NamedTuple):
             "engine": self.engine,
             "protocol": cfg.protocol,
             "law": cfg.law,
+            "arm": cfg.arm,
             "pressure_trigger_time_s": (None if self.pressure_trigger_time_s is None
                                         else round(self.pressure_trigger_time_s, 6)),
             "response_time_s": (None if self.response_time_s is None
@@ -490,25 +496,27 @@ class _Workspace:
     """Compiled scene and IK model that a worker keeps across trials."""
 
     def __init__(self) -> None:
-        self.scenes: dict[tuple[float, str | None], GraspScene] = {}
-        self.ik: ArmIK | None = None
+        self.scenes: dict[tuple[float, str | None, str], GraspScene] = {}
+        self.iks: dict[str, ArmIK] = {}
 
     def scene(self, cfg: TrialConfig) -> GraspScene:
         # One compiled scene per gap (a trial sets its timestep and integrator on it); a
         # file or flex object's scene holds its geometry: one per object and gap.
-        key = (cfg.gap_m, scene_key(cfg.obj))
+        key = (cfg.gap_m, scene_key(cfg.obj), cfg.arm)
         sc = self.scenes.get(key)
         if sc is None:
             sc = GraspScene(cfg.gap_m, timestep_s=cfg.timestep_s, integrator=cfg.integrator,
                             source=cfg.obj.source,
-                            flex=cfg.obj if cfg.obj.soft_model == "flex" else None)
+                            flex=cfg.obj if cfg.obj.soft_model == "flex" else None,
+                            arm=cfg.arm)
             self.scenes[key] = sc
         return sc
 
-    def arm_ik(self) -> ArmIK:
-        if self.ik is None:
-            self.ik = ArmIK(panda_spec(visual=False), PANDA_HOME)
-        return self.ik
+    def arm_ik(self, arm: str = "builtin") -> ArmIK:
+        ik = self.iks.get(arm)
+        if ik is None:
+            ik = self.iks[arm] = ArmIK(panda_spec(visual=False, arm=arm), PANDA_HOME)
+        return ik
 
 
 _WORKSPACE = _Workspace()
@@ -522,7 +530,7 @@ def warm_caches(configs: list[TrialConfig]) -> None:
     """
     for cfg in configs:
         _WORKSPACE.scene(cfg)  # cached by gap: built once each
-    _WORKSPACE.arm_ik()
+        _WORKSPACE.arm_ik(cfg.arm)
     if configs:
         # One short trial runs every code path once (numba loads the cached code on its
         # first call). It may end in any outcome, and a refusal or divergence is the
@@ -536,7 +544,7 @@ def warm_caches(configs: list[TrialConfig]) -> None:
 def clear_caches() -> None:
     """Forgets this process's compiled scenes and IK model (the next trial builds anew)."""
     _WORKSPACE.scenes.clear()
-    _WORKSPACE.ik = None
+    _WORKSPACE.iks.clear()
 
 
 class TrialSnapshot(NamedTuple):
@@ -812,10 +820,15 @@ class GripperBinding:
         o = native.offsets()
         self.params = P = np.zeros(1, S.TRIAL_PARAMS)
         p = P[0]
-        p["m_addr"], p["d_addr"] = m._address, d._address
+        p["m_addr"], p["d_addr"] = native.struct_address(m), native.struct_address(d)
         p["o_time"], p["o_qpos"], p["o_qvel"] = o.d_time, o.d_qpos, o.d_qvel
         p["o_act"], p["o_ctrl"], p["o_userdata"] = o.d_act, o.d_ctrl, o.d_userdata
         p["o_ncon"], p["o_energy"], p["o_warning"] = o.d_ncon, o.d_energy, o.d_warning
+        p["o_contact"] = o.d_contact
+        p["warning_size"], p["warning_number"] = o.warning_size, o.warning_number
+        p["contact_size"], p["contact_dist"] = o.contact_size, o.contact_dist
+        p["contact_frame"], p["contact_geom"] = o.contact_frame, o.contact_geom
+        p["contact_flex"] = o.contact_flex
         p["nq"], p["nv"], p["na"], p["nu"] = m.nq, m.nv, m.na, m.nu
         p["nwarn"] = len(self._warn0)
         p["hyd_size"] = callback.HYD_STATE_SIZE
@@ -978,7 +991,10 @@ class GraspTrial:
                  observer: Callable[[TrialState], None] | None = None) -> None:
         self.config = cfg = config
         self.scene = scene if scene is not None else _WORKSPACE.scene(cfg)
-        self.ik = ik if ik is not None else _WORKSPACE.arm_ik()
+        if self.scene.arm != cfg.arm:
+            raise ConfigError(f"the scene carries the {self.scene.arm!r} arm, the config "
+                              f"asks for arm={cfg.arm!r}")
+        self.ik = ik if ik is not None else _WORKSPACE.arm_ik(cfg.arm)
         self.engine = "compiled"
         sc = self.scene
         m, d = sc.model, sc.data
