@@ -1,7 +1,7 @@
 <!--
   Grasp scene: a table, lights and one object. bistable_gripper.scene assembles it with
-  MjSpec: Menagerie's franka_emika_panda (panda_nohand, through the mujoco-menagerie
-  package) is attached on the table at the origin, the gripper (models/bistable_gripper.xml)
+  MjSpec: the Panda arm (models/panda_arm.xml, or Menagerie's franka_emika_panda/panda_nohand
+  through the mujoco-menagerie package: scene.ARMS) is attached on the table at the origin, the gripper (models/bistable_gripper.xml)
   at the arm's attachment_site, and a "home" keyframe is rebuilt for the combined model.
 
   The object body carries one geom per shape (cylinder, box, sphere) and one core geom per

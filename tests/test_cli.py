@@ -279,11 +279,33 @@ def test_unwritable_output_folder() -> None:
 def test_missing_menagerie_copy(tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONPATH=str(ROOT), MENAGERIE_ROOT=str(tmp_path / "none"))
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "trial", "--gap-mm", "40",
-                        "--object", "paper-cup"], capture_output=True, text=True, env=env,
-                       timeout=120)
+                        "--object", "paper-cup", "--arm", "menagerie"], capture_output=True,
+                       text=True, env=env, timeout=120)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "MENAGERIE_ROOT" in lines[0] and "franka_emika_panda" in lines[0]
+    assert "--arm builtin" in lines[0]
+
+
+def test_the_default_arm_needs_no_menagerie(tmp_path: Path) -> None:
+    """The README's first command works with no Menagerie copy and no network."""
+    env = {k: v for k, v in os.environ.items() if k != "MENAGERIE_ROOT"}
+    env.update(PYTHONPATH=str(ROOT), HOME=str(tmp_path))  # no cached Menagerie download
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "trial", "--gap-mm", "40",
+                        "--object", "centrifuge-tube", "--json"], capture_output=True,
+                       text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["grasped"] and out["arm"] == "builtin"
+
+
+def test_an_unknown_arm_lists_the_choices() -> None:
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "trial", "--gap-mm", "40",
+                        "--object", "paper-cup", "--arm", "ur5"], capture_output=True,
+                       text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "ur5" in lines[0] and "builtin" in lines[0]
 
 
 @pytest.mark.parametrize("content", [None, "<mujoco><worldbody><body></mujoco>"])

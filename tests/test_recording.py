@@ -134,11 +134,9 @@ def test_expected_entity_paths(recorded: Recorded) -> None:
     for e in [*series, "/plots/state/gripper", "/plots/state/phase", "/plots/object/height",
               "/state/gripper", "/state/phase", "/events"]:
         assert e in ents, e
-    # The arm is drawn with Menagerie's visual meshes, the gripper with its own shapes.
+    # The built-in arm (the default) is drawn with its own shapes, as the gripper is.
     link7 = [e for e in ents if e.startswith("/world/panda/link7/")]
-    assert all("Mesh3D:vertex_positions" in b.schema.names
-               for e in link7 for b in recorded.chunks[e] if "Transform3D:translation"
-               not in b.schema.names)
+    assert link7 and all(static(recorded.chunks, e, "Cylinders3D:radii") for e in link7)
     assert static(recorded.chunks, "/world/gripper/left_pad/left_pad", "Capsules3D:radii")
     assert static(recorded.chunks, "/world/object/object_cylinder", "Cylinders3D:radii")[0] \
         == pytest.approx(0.5 * CFG.obj.size_m)
@@ -338,3 +336,25 @@ def test_series_values_are_finite(recorded: Recorded) -> None:
             if "Scalars:scalars" in b.schema.names:
                 flat = pc.list_flatten(b.column("Scalars:scalars")).to_numpy()
                 assert np.isfinite(flat).all(), entity
+
+
+def test_a_menagerie_arm_is_recorded_with_its_meshes(tmp_path: Path) -> None:
+    """Recordings show whichever arm ran: Menagerie's visual meshes for ``arm='menagerie'``."""
+    from dataclasses import replace
+
+    from bistable_gripper.exceptions import ModelError
+    from bistable_gripper.sim.scene import panda_spec
+
+    try:
+        panda_spec(arm="menagerie")
+    except ModelError as exc:
+        pytest.skip(f"Menagerie's Panda is not available here: {exc}")
+    path = tmp_path / "menagerie.rrd"
+    cfg = replace(CFG, arm="menagerie", lift_height_m=0.0, hold_time_s=0.0)
+    record_trial(cfg, path, fps=FPS)
+    chunks = read_chunks(path)
+    link7 = [e for e in chunks if e.startswith("/world/panda/link7/")]
+    assert link7
+    assert all("Mesh3D:vertex_positions" in b.schema.names
+               for e in link7 for b in chunks[e] if "Transform3D:translation"
+               not in b.schema.names)

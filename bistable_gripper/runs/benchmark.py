@@ -17,7 +17,10 @@ process as its baseline (machines here are shared and noisy):
 * ``work_precision``: per timestep, integrator and circuit variant, the wall time and the
   relative errors of hold and peak pressure, snap duration and final object height
   against a reference at 1/16 of the default timestep, on the paper objects;
-* ``hold_scaling``: wall time against simulated hold time, with a linear fit.
+* ``hold_scaling``: wall time against simulated hold time, with a linear fit;
+* ``layout``: the struct layouts' cost (`bistable_gripper.sim.native`): deriving them from
+  ``mujoco.introspect`` and verifying every exposed field, once per process, and the
+  check a scene's bind runs after that (medians, ms).
 """
 
 from __future__ import annotations
@@ -223,6 +226,23 @@ def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
             "bare_physics_s": bare, "steps": res.steps, "engine": res.engine,
             "trial_vs_physics_ratio_cold": cold / bare, "trial_cold_wall_s": cold,
             "realtime_factor": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
+
+
+def layout_cost(repeats: int = 7) -> dict[str, float]:
+    """Milliseconds to derive and fully verify the layouts, and to check one bind."""
+    from bistable_gripper.sim import native
+
+    scene = GraspScene(0.040)
+    scene.place(get_object("centrifuge-tube"))
+    m, d = scene.model, scene.data
+    mujoco.mj_forward(m, d)
+
+    def derive_and_verify() -> None:
+        native.verify(native.derive(), m, d, full=True)
+
+    return {"derive_verify_ms": 1e3 * _median_time(derive_and_verify, repeats),
+            "bind_check_ms": 1e3 * _median_time(lambda: native.check(m, d), repeats),
+            "contacts_at_bind": int(d.ncon)}
 
 
 def _median_time(run: Any, repeats: int) -> float:
@@ -464,6 +484,7 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
     out["skips"] = skips(repeats=2 if quick else 3)
     out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0, 8.0) if quick
                                        else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0))
+    out["layout"] = layout_cost()
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__
     out["params_overrides"] = params.overrides_json()
