@@ -430,6 +430,17 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
         record = check_record_path(args.record, "--record")
     fps = _record_fps(args.record_fps, record is not None)
     plot = _plot_path(args.plot)
+    snapshot = None
+    if args.snapshot is not None:
+        from bistable_gripper.interfaces.snapshot import check_snapshot_path, gl_backend
+
+        if record is not None:
+            raise ConfigError("--snapshot and --record each run the trial on the visual "
+                              "scene: give one of them")
+        snapshot = check_snapshot_path(args.snapshot)
+        gl_backend()  # no renderer: one line, before the trial runs
+    elif args.snapshot_at is not None:
+        raise ConfigError("--snapshot-at goes with --snapshot FILE.png")
     # The per-step series is kept only for the figure.
     cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed,
                       record=plot is not None, force_unstable=args.force_unstable, **base)
@@ -437,6 +448,10 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
         from bistable_gripper.interfaces.recording import record_trial
 
         res = record_trial(cfg, record, fps)
+    elif snapshot is not None:
+        from bistable_gripper.interfaces.snapshot import snapshot_trial
+
+        res = snapshot_trial(cfg, snapshot, args.snapshot_at or "hold")
     else:
         res = run_trial(cfg)
     out = res.to_json()
@@ -447,6 +462,8 @@ def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
         out["plot"] = str(plot)
     if record is not None:
         out["recording"] = str(record)
+    if snapshot is not None:
+        out["snapshot"] = str(snapshot)
     return out
 
 
@@ -823,6 +840,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--record-fps", type=_number,
                     help="pose frames per simulated second in the recording (default 60)")
     tr.add_argument("--plot", metavar="FILE.png", help="write the pressure trace with phases")
+    tr.add_argument("--snapshot", metavar="FILE.png",
+                    help="write a rendered picture of the arm and gripper (EGL or OSMesa)")
+    tr.add_argument("--snapshot-at", choices=["contact", "snap", "hold"],
+                    help="when the snapshot is taken (default hold: halfway through it)")
     tr.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     tr.set_defaults(func=cmd_trial)
 
