@@ -1,7 +1,7 @@
 """Every physical constant of the reduced model, in SI units, with its source.
 
 Sources are written beside each constant: ``paper §...`` (the source paper,
-``../shared/paper``), ``FACTS.md``, ``datasheet`` (Smooth-On or Bambu Lab technical
+cited in ``docs/facts.md``), ``docs/facts.md``, ``datasheet`` (Smooth-On or Bambu Lab technical
 data sheets), ``fitted`` (set by ``scripts/calibrate.py`` from a named paper figure;
 the script prints the fit and its residuals) or ``chosen: <reason>`` where the paper
 is silent.
@@ -22,7 +22,7 @@ TUBE_INNER_DIAMETER = 2.0e-3  # [m] paper §III-A: silicone tube OD 3 mm, ID 2 m
 TUBE_LENGTH_CONTACT = 0.05  # [m] chosen: contact chamber to the T-junction on the palm.
 TUBE_LENGTH_GRIPPING = 0.08  # [m] chosen: T-junction along a fixture to its chamber.
 
-# --- Chamber geometry (paper §II-A; FACTS.md "The device") ------------------------------
+# --- Chamber geometry (paper §II-A; docs/facts.md "The device") ------------------------------
 WALL_THICKNESS = 2.0e-3  # [m] paper §II-A, both chambers.
 GRIPPING_R = 30.0e-3  # [m] paper §II-A, gripping chamber R.
 GRIPPING_r = 13.0e-3  # [m] paper §II-A, gripping chamber r.
@@ -37,11 +37,11 @@ CONTACT_c = 12.0e-3  # [m] paper §II-A, contact chamber c.
 DESIGN_TILT_DEG = 45.0  # [deg] paper §II-C: the chosen tilt of both chambers.
 
 # Snap travel of the gripping membrane: the stable snapped state of the reduced
-# coordinate sits here. FACTS.md: "about 1 cm (max deformation during snap-through)".
+# coordinate sits here. docs/facts.md: "about 1 cm (max deformation during snap-through)".
 GRIPPING_TRAVEL = 10.0e-3  # [m]
 # Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted by hand
 # (part of the template's construction) to the bench's end of phase II at about 3500 mm^3
-# (FACTS.md); scripts/calibrate.py checks it and does not refit it.
+# (docs/facts.md); scripts/calibrate.py checks it and does not refit it.
 GRIPPING_SWEPT_AREA = 280.0e-6  # [m^2]
 # The contact chamber's travel and swept area. chosen: pushed home, its snapped volume
 # closes both gripping chambers through their full travel plus a 5 % margin (the paper's
@@ -70,7 +70,7 @@ CONTACT_CAVITY_VOLUME = CONTACT_a * CONTACT_b * CONTACT_c  # [m^3]
 # (peak, sharp drop, shallow negative valley, stiffening after inversion) and Fig. 4a.
 # The peak value is TEMPLATE_PEAK.
 # The bistable template's peak, p / C10 at the snap-through onset [-]. fitted by hand when
-# the template was built (no script): 6 kPa / C10(Dragon Skin 30), FACTS.md's ~6 kPa
+# the template was built (no script): 6 kPa / C10(Dragon Skin 30), docs/facts.md's ~6 kPa
 # critical pressure. The strict calibration (STRICT_CALIBRATION below) takes it from the
 # axisymmetric solver instead (predicted).
 TEMPLATE_PEAK = 0.060  # [-] fitted by hand (above): 6 kPa / C10(Dragon Skin 30).
@@ -136,7 +136,7 @@ CONTACT_PAD_MASS = (CONTACT_MEMBRANE_MASS + 4.0 / 3.0 * WATER_DENSITY
 PAD_DAMPING = 3.0  # [N s/m] chosen: viscous losses of the snapping membrane, about 0.6 of
 # critical damping against the hydraulic spring A^2 / C_w at Dragon Skin 30.
 
-# --- Clamping-fixture beam (paper §III-C; FACTS.md "Beam") ---------------------------------
+# --- Clamping-fixture beam (paper §III-C; docs/facts.md "Beam") ---------------------------------
 # Three-segment orange beam, FDM-printed PLA. Dimensions chosen (the paper gives none):
 # a Z-shaped flexure 18 / 12 / 18 mm at 0° / 60° / 0°, 8 mm wide; thickness fitted.
 BEAM_YOUNGS_MODULUS = 2.75e9  # [Pa] datasheet: Bambu Lab PLA Basic, tensile modulus 2750 MPa.

@@ -1,4 +1,4 @@
-"""Fits the bench's one free parameter to a named FACTS.md figure and prints the fit.
+"""Fits the bench's one free parameter to a named docs/facts.md figure and prints the fit.
 
 Fitted here (one parameter, one figure; every other bench figure is a prediction):
   - params.BEAM_THICKNESS (sets the fixture beam's k_b through the paper's closed form)
@@ -12,7 +12,7 @@ GRIPPING_SWEPT_AREA (280 mm^2) was set by hand so that the end of phase II falls
 3500 mm^3; it is checked, not refitted, here. scripts/strict_calibration.py fits it with
 the beam instead and takes the peak from the solver (the strict calibration).
 
-Then the predictions: the other blocks' pressures (FACTS.md: 2-4 kPa for the soft ones),
+Then the predictions: the other blocks' pressures (docs/facts.md: 2-4 kPa for the soft ones),
 where the membrane's travel went (the beam's deflection against the block's and the
 pad's indentation) and the ends of the phases.
 
@@ -32,7 +32,7 @@ from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
-TARGET = ("dragon-skin-30", 14.0)  # [kPa] FACTS.md: about 14 kPa for stiff blocks.
+TARGET = ("dragon-skin-30", 14.0)  # [kPa] docs/facts.md: about 14 kPa for stiff blocks.
 
 
 def bench_kpa(block: str, thickness: float) -> float:

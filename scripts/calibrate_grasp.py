@@ -3,7 +3,7 @@
 Fitted (one parameter, one figure):
   - params.TRIAL_AIR_FRACTION, the air left in each chamber of the arm-mounted module
     (paper §III-D: "air could not be fully purged", the reason its grasp pressures sit
-    below the bench's), to FACTS.md's "about 6 kPa for stiff objects": the mean hold
+    below the bench's), to docs/facts.md's "about 6 kPa for stiff objects": the mean hold
     pressure of the four stiff paper objects (centrifuge-tube, effervescent-tube,
     black-box, fish-oil-bottle) is brought to 6.0 kPa by bisection.
 Predicted (not fitted, printed for the README): each stiff object's hold pressure, the

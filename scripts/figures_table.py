@@ -6,7 +6,7 @@ default trials, rigid cylinders across the inner 80 % of both windows (as
 scripts/plateau.py), the standard 180-trial suite (window edges, slips) and the payload
 bisection (`task.payload.payload_limit`, as tests/test_trial.py). The labels (fitted, by
 construction, predicted) are the README's and params.py's; the met/missed verdicts are
-computed against the paper's figures (FACTS.md) with the tolerances the tests use.
+computed against the paper's figures (docs/facts.md) with the tolerances the tests use.
 
 The model is the one this process imported: the default, or with
 ``BISTABLE_GRIPPER_PARAMS=strict`` the strict calibration (params.STRICT_CALIBRATION: the

@@ -1,6 +1,6 @@
 """Hold pressure of rigid objects across each size window, and why it has no plateau.
 
-The paper (§III-C) describes a stable plateau of the reaction pressure and FACTS.md reads
+The paper (§III-C) describes a stable plateau of the reaction pressure and docs/facts.md reads
 about 6 kPa for every stiff object. This script runs rigid cylinders across the inner 80 %
 of both windows (default trials) and prints their hold pressures, then the closed-form
 slope the circuit predicts: each millimetre of object width meets both pads half a

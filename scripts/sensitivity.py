@@ -98,7 +98,7 @@ class UsageError(Exception):
 def source_tags(path: Path) -> dict[str, str]:
     """The source tag of each top-level constant of a params file, by name.
 
-    The tag is the first of ``paper``, ``FACTS.md``, ``datasheet``, ``fitted``, ``chosen``
+    The tag is the first of ``paper``, ``docs/facts.md``, ``datasheet``, ``fitted``, ``chosen``
     in the assignment's own comments, else in the comment block right above it, else
     ``?``.
     """

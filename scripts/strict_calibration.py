@@ -47,7 +47,7 @@ from scipy.optimize import brentq
 ENV = "BISTABLE_GRIPPER_PARAMS"  # = params.PARAMS_ENV; set before the package is imported
 SCRIPT = Path(__file__).resolve()
 ROOT = SCRIPT.parent.parent
-READING_M3 = 3500e-9  # [m^3] FACTS.md: phase II ends, phase III begins, about 3500 mm^3
+READING_M3 = 3500e-9  # [m^3] docs/facts.md: phase II ends, phase III begins, about 3500 mm^3
 FIT_BLOCK = TARGET[0]  # the block both fits use (calibrate.TARGET: its 14 kPa)
 EDGE_GAPS_M = (0.040, 0.100)
 

@@ -1,4 +1,4 @@
-"""Syringe bench (FACTS.md 'Quasi-static bench'), run through the hydraulic callback in MuJoCo."""
+"""Syringe bench (docs/facts.md "Quasi-static bench"), through the hydraulic callback."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Reduced chamber law and the P–V design criteria (FACTS.md, 'Pressure–volume')."""
+"""Reduced chamber law and the P–V design criteria (docs/facts.md, 'Pressure–volume')."""
 
 from __future__ import annotations
 

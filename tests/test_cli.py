@@ -508,3 +508,21 @@ def test_bench_checks_its_plot_path_before_any_work(tmp_path: Path, plot: str) -
     r = run("bench", "--quick", "--plot", str(tmp_path / plot))
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_reference_lists_every_subcommand_and_flag() -> None:
+    """docs/cli.md's generated reference (the docs build fills it in from this)."""
+    import argparse
+
+    from bistable_gripper.interfaces.cli import build_parser, reference_markdown
+
+    text = reference_markdown()
+    sub = next(a for a in build_parser()._actions
+               if isinstance(a, argparse._SubParsersAction))
+    assert len(sub.choices) >= 10
+    for name, p in sub.choices.items():
+        assert f"### `{name}`" in text
+        for a in p._actions:
+            for o in a.option_strings:
+                if o not in ("-h", "--help"):
+                    assert f"`{o}`" in text, (name, o)

@@ -165,7 +165,7 @@ def test_a_knocked_sphere_that_rolls_away_is_no_divergence() -> None:
     faster than anything could have driven it counts as flown off."""
     from bistable_gripper.runs import stress
 
-    row = stress._one((0, 219, stress.StressConfig().hold_time_s))
+    row = stress._one((0, 219, stress.StressConfig().hold_time_s, "builtin"))
     assert row["status"] == "completed", row
     assert "rolled or slid" in row["reason"]
     cfg = stress.random_trial(0, 219)

@@ -90,7 +90,7 @@ def test_actors_are_warm_and_keep_their_scene_across_trials(backend: RayBackend)
                 warm=partial(warm_caches, SUITE.trials()[:1]))
     pids = {pid for pid, _, _ in got.values()}
     assert len(got) == 8 and len(pids) == 2  # one actor per CPU ran them all
-    assert all(scenes == ((0.04, None),) and ik  # per gap (and object geometry)
+    assert all(scenes == ((0.04, None, "builtin"),) and ik  # per gap, object geometry, arm
                for _, scenes, ik in got.values())  # built before the first job, kept
     assert backend.actor_start_s > 0.0
 

@@ -15,7 +15,7 @@ import uuid
 from pathlib import Path
 from typing import Any, NamedTuple
 
-# Before anything imports rerun: its usage analytics try the network (DESIGN.md).
+# Before anything imports rerun: its usage analytics try the network (docs/design.md).
 os.environ.setdefault("RERUN_ANALYTICS", "false")
 
 import numpy as np
@@ -45,7 +45,7 @@ BODIES = ([f"panda/link{i}" for i in range(8)]
 
 @pytest.fixture(scope="session", autouse=True)
 def _rerun_analytics_off() -> None:
-    """The opt-out DESIGN.md asks for in tests: ``rerun analytics disable``."""
+    """The opt-out docs/design.md asks for in tests: ``rerun analytics disable``."""
     exe = Path(sys.executable).with_name("rerun")
     if exe.exists():
         subprocess.run([str(exe), "analytics", "disable"], capture_output=True, timeout=120,

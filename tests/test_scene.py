@@ -67,8 +67,28 @@ def test_headless_scene_builds_no_visual_meshes(scene40: GraspScene) -> None:
     assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
 
-def test_visual_scene_keeps_the_meshes() -> None:
+def _arm_visual_geoms(m: mujoco.MjModel) -> int:
+    """Geoms of the arm's bodies in the visual group (2) that never collide."""
+    return sum(1 for g in range(m.ngeom)
+               if m.geom_group[g] == 2 and m.geom_contype[g] == 0 == m.geom_conaffinity[g]
+               and (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))
+                    or "").startswith("panda/"))
+
+
+def test_visual_scene_keeps_the_visual_geoms() -> None:
     headless, visual = GraspScene(0.04), GraspScene(0.04, visual=True)
+    assert _arm_visual_geoms(headless.model) == 0
+    assert _arm_visual_geoms(visual.model) >= 8  # every link has its shapes
+
+
+def test_visual_menagerie_scene_keeps_the_meshes() -> None:
+    from bistable_gripper.exceptions import ModelError
+
+    try:
+        headless = GraspScene(0.04, arm="menagerie")
+    except ModelError as exc:
+        pytest.skip(f"Menagerie's Panda is not available here: {exc}")
+    visual = GraspScene(0.04, visual=True, arm="menagerie")
     assert visual.model.nmesh > headless.model.nmesh
 
 

@@ -1,4 +1,4 @@
-"""Size selectivity (FACTS.md): window (gap - 2 x 10 mm, gap), for gaps 40 and 100 mm."""
+"""Size selectivity (docs/facts.md): window (gap - 2 x 10 mm, gap), for gaps 40 and 100 mm."""
 
 from __future__ import annotations
 

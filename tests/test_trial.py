@@ -1,6 +1,6 @@
 """Grasp trials on the Panda: the paper's six objects, stiffness adaptation, payload.
 
-Figures from FACTS.md "Grasping experiments": all six objects grasped with their group's
+Figures from docs/facts.md "Grasping experiments": all six objects grasped with their group's
 gap; hold pressure ~6 kPa for stiff objects (mean fitted, scripts/calibrate_grasp.py; each
 one a prediction), ~4 kPa for the biscuit pack and very low for the paper cup
 (predictions); snap within about a second, the paper cup slower.

@@ -1,4 +1,4 @@
-"""Command line: ``bistable-gripper <command>`` (see DESIGN.md, "Command line").
+"""Command line: ``bistable-gripper <command>`` (see docs/design.md, "Command line").
 
 Lengths in mm, pressures in kPa, volumes in mm^3 on the command line and in JSON.
 Exit codes: 0 done; 2 bad input (one line on stderr naming the value and the valid
@@ -918,6 +918,42 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     sw.set_defaults(func=cmd_sweep)
     return ap
+
+
+def reference_markdown() -> str:
+    """Every subcommand and flag of the parser as Markdown (docs/cli.md's reference).
+
+    Generated from `build_parser` itself, so the documentation cannot drift from the
+    command line.
+    """
+    ap = build_parser()
+    sub = next(a for a in ap._actions if isinstance(a, argparse._SubParsersAction))
+    helps = {c.dest: c.help for c in sub._choices_actions}
+    lines = []
+    for name, p in sub.choices.items():
+        lines += [f"### `{name}`", "", f"{helps.get(name) or ''}", "", "```text",
+                  p.format_usage().strip().removeprefix("usage: "), "```", "",
+                  "| flag | value | default | what |", "|---|---|---|---|"]
+        for a in p._actions:
+            if isinstance(a, argparse._HelpAction) or not a.option_strings:
+                continue
+            flags = ", ".join(f"`{o}`" for o in a.option_strings)
+            if a.choices is not None:
+                value = " \\| ".join(f"`{c}`" for c in a.choices)
+            elif a.nargs == 0:
+                value = ""
+            else:
+                value = f"`{a.metavar or a.dest.upper()}`"
+                if a.nargs not in (None, 1):
+                    value += f" ({a.nargs})" if isinstance(a.nargs, int) else " ..."
+            default = ("" if a.default in (None, False, argparse.SUPPRESS)
+                       else f"`{a.default}`")
+            what = (a.help or "").replace("|", "\\|").replace("\n", " ")
+            if a.required:
+                what = "**required.** " + what
+            lines.append(f"| {flags} | {value} | {default} | {what} |")
+        lines.append("")
+    return "\n".join(lines)
 
 
 def _backend_flags(p: argparse.ArgumentParser) -> None:

@@ -95,8 +95,8 @@ def _arm_collision_geoms(model: mujoco.MjModel) -> set[int]:
 
 
 def render(model: mujoco.MjModel, data: mujoco.MjData, width: int = 960, height: int = 720,
-           *, lookat: np.ndarray | None = None, distance: float = 0.6,
-           azimuth: float = 165.0, elevation: float = -10.0) -> np.ndarray:
+           *, lookat: np.ndarray | None = None, distance: float = 0.75,
+           azimuth: float = 165.0, elevation: float = -5.0) -> np.ndarray:
     """One RGB frame of ``data`` seen by a free camera [height, width, 3] (uint8).
 
     Args:
@@ -188,9 +188,11 @@ def snapshot_trial(config: Any, path: str | os.PathLike[str], at: str = "hold",
 
     def shot(state: TrialState) -> None:
         sc = state.scene
-        tcp = state.data.site_xpos[sc.tcp_site].copy()
-        tcp[2] -= sc.layout.fixture_depth_m  # the fixtures' tips: pads, object and table
-        frame.append(render(state.model, state.data, width, height, lookat=tcp))
+        look = state.data.site_xpos[sc.tcp_site].copy()
+        # Halfway between the fixtures' tips and the table: gripper, object and the gap
+        # under a lifted object in one frame.
+        look[2] = 0.5 * (look[2] - sc.layout.fixture_depth_m + sc.table_top_z)
+        frame.append(render(state.model, state.data, width, height, lookat=look))
 
     def observer(state: TrialState) -> None:
         if frame:

@@ -30,7 +30,7 @@ class Material:
     source: str
 
 
-# Incompressible neo-Hookean: E = 6 C10 (FACTS.md "Check"). Where the paper gives C10 it is
+# Incompressible neo-Hookean: E = 6 C10 (docs/facts.md "Check"). Where the paper gives C10 it is
 # used for chambers; blocks use the datasheet 100 % modulus as E.
 MATERIALS: dict[str, Material] = {
     m.name: m

@@ -20,7 +20,7 @@ chamber laws, the closed liquid circuit, the membrane forces and their implicit 
   MuJoCo's own errors come out of ``mujoco.mj_step`` as exceptions, since every caller
   steps through the bindings.
 
-Install the callback only after compiling models (DESIGN.md pitfalls); `installed` is a
+Install the callback only after compiling models (docs/design.md pitfalls); `installed` is a
 context manager that restores the previous callback.
 """
 

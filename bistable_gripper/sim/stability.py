@@ -2,7 +2,7 @@
 
 MuJoCo's soft contacts and the hydraulic callback's membrane forces are stable only up to a
 stiffness that depends on the timestep and the integrator; past it a contact rings or
-gains energy, often with no NaN and no warning (DESIGN.md pitfalls). The limits here are
+gains energy, often with no NaN and no warning (docs/design.md pitfalls). The limits here are
 measured (`scripts/stability_grid.py`, re-checked by tests/test_stability.py) on the
 trials' limiting case, a gripping pad (params.PAD_MASS) on a soft contact, as the
 dimensionless S = K h^2 with K the contact's mass-normalised solref stiffness [1/s^2].

@@ -429,12 +429,12 @@ def _paper_objects() -> dict[str, GraspObject]:
 
 
 PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects()
-#: The gap of each paper object's group [m] (FACTS.md "Grasping experiments": 4 cm for the
+#: The gap of each paper object's group [m] (docs/facts.md "Grasping experiments": 4 cm for the
 #: tubes and the biscuit pack, 10 cm for the box, the cup and the bottle).
 PAPER_GAPS: dict[str, float] = {
     "centrifuge-tube": 0.040, "effervescent-tube": 0.040, "biscuit-pack": 0.040,
     "black-box": 0.100, "paper-cup": 0.100, "fish-oil-bottle": 0.100}
-#: The paper objects it calls stiff (FACTS.md: "about 6 kPa for stiff objects"), the ones
+#: The paper objects it calls stiff (docs/facts.md: "about 6 kPa for stiff objects"), the ones
 #: whose mean hold is that figure.
 PAPER_STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 

@@ -35,7 +35,7 @@ from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 __all__ = ["BenchConfig", "BenchResult", "build_bench", "run_bench"]
 
 SCENE = Path(__file__).resolve().parents[2] / "scenes" / "syringe_bench.xml"
-READING_VOLUME = 3500.0e-9  # [m^3] FACTS.md: pressures read at about 3500 mm^3 injected.
+READING_VOLUME = 3500.0e-9  # [m^3] docs/facts.md: pressures read at about 3500 mm^3 injected.
 
 
 @dataclass(frozen=True)

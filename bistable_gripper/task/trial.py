@@ -447,7 +447,7 @@ class TrialResult(NamedTuple):
         return self.outcome == "grasped"
 
     def to_json(self) -> dict[str, object]:
-        """The ``trial --json`` fields of DESIGN.md (mm, kPa), plus provenance."""
+        """The ``trial --json`` fields of docs/design.md (mm, kPa), plus provenance."""
         def kpa(v: float | None) -> float | None:
             return None if v is None else round(v / 1e3, 6)
         cfg = self.config
