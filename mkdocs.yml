@@ -45,7 +45,10 @@ nav:
   - Derived chamber law and the design study: derived.md
   - Stability and stress: stability.md
   - Benchmarks: benchmarks.md
-  - Figures it reproduces: figures.md
+  - Figures it reproduces:
+      - figures.md
+      - Figures table (default): figures_default.md
+      - Figures table (strict): figures_strict.md
   - Sensitivity: sensitivity.md
   - Architecture: architecture.md
   - Tests: testing.md

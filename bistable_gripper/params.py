@@ -2,7 +2,7 @@
 
 Sources are written beside each constant: ``paper §...`` (the source paper,
 cited in ``docs/facts.md``), ``docs/facts.md``, ``datasheet`` (Smooth-On or Bambu Lab technical
-data sheets), ``fitted`` (set by ``scripts/calibrate.py`` from a named paper figure;
+data sheets), ``fitted`` (set by ``bistable-gripper calibrate`` from a named paper figure;
 the script prints the fit and its residuals) or ``chosen: <reason>`` where the paper
 is silent.
 """
@@ -41,7 +41,7 @@ DESIGN_TILT_DEG = 45.0  # [deg] paper §II-C: the chosen tilt of both chambers.
 GRIPPING_TRAVEL = 10.0e-3  # [m]
 # Swept volume per unit membrane travel (dV/dx) of the gripping chamber. fitted by hand
 # (part of the template's construction) to the bench's end of phase II at about 3500 mm^3
-# (docs/facts.md); scripts/calibrate.py checks it and does not refit it.
+# (docs/facts.md); bistable-gripper calibrate checks it and does not refit it.
 GRIPPING_SWEPT_AREA = 280.0e-6  # [m^2]
 # The contact chamber's travel and swept area. chosen: pushed home, its snapped volume
 # closes both gripping chambers through their full travel plus a 5 % margin (the paper's
@@ -143,7 +143,7 @@ BEAM_YOUNGS_MODULUS = 2.75e9  # [Pa] datasheet: Bambu Lab PLA Basic, tensile mod
 BEAM_SEGMENT_LENGTHS = (18.0e-3, 12.0e-3, 18.0e-3)  # [m] chosen (see above).
 BEAM_SEGMENT_ANGLES_DEG = (0.0, 60.0, 0.0)  # [deg] chosen (see above).
 BEAM_WIDTH = 8.0e-3  # [m] chosen.
-BEAM_THICKNESS = 2.04e-3  # [m] fitted: scripts/calibrate.py, to the 14 kPa of stiff blocks.
+BEAM_THICKNESS = 2.04e-3  # [m] fitted: bistable-gripper calibrate, to the 14 kPa of stiff blocks.
 # [kg] what moves with the beam tip: the gripping chamber's silicone and base plate
 # (~12 g, chosen) and the 28 g of water in its cavity (GRIPPING_CAVITY_VOLUME); on the
 # fitted 569 N/m beam it rings at 19 Hz.
@@ -193,7 +193,7 @@ BENCH_TIMESTEP = 2.5e-4  # [s] chosen: the pad on a stiff block rings at k/m ~ (
 # --- Grasp trials (arm-mounted module) ------------------------------------------------------
 # Trapped air per chamber cavity in the arm-mounted module [-]. The paper (§III-D) reports
 # lower pressures than on the bench because air could not be fully purged. fitted:
-# scripts/calibrate_grasp.py, to ~6 kPa hold pressure on the stiff paper objects; the fit
+# bistable-gripper calibrate-grasp, to ~6 kPa hold pressure on the stiff paper objects; the fit
 # sits on its bound: with the bench-fitted beam and every contact derived, even a purged
 # circuit holds the stiff objects at 4.3 kPa on average (the pushed-home contact chamber's
 # volume sets it), so the figure is missed and no air is left to fit.
@@ -205,7 +205,7 @@ TRIAL_AIR_FRACTION = 0.0
 # calibration has two: TEMPLATE_PEAK predicted (the axisymmetric solver's onset of the
 # paper's gripping chamber, 5.364 kPa in Dragon Skin 30, over C10), GRIPPING_SWEPT_AREA and
 # BEAM_THICKNESS fitted together on the bench's Dragon Skin 30 curve (its phase II ends at
-# 3500 mm^3 and it reads 14 kPa there); no air. scripts/strict_calibration.py --fit prints
+# 3500 mm^3 and it reads 14 kPa there); no air. bistable-gripper strict-calibration --fit prints
 # this string; tests/test_strict_calibration.py checks it against the solver and the bench.
 # Select it in a fresh process with BISTABLE_GRIPPER_PARAMS=strict (see CALIBRATIONS).
 STRICT_CALIBRATION = ("TEMPLATE_PEAK=0.053641,GRIPPING_SWEPT_AREA=0.00026757,"
@@ -217,7 +217,7 @@ CALIBRATIONS = {"strict": STRICT_CALIBRATION}
 # Not a constant: a hook. If the environment variable below is set when this module is
 # imported, it holds ``NAME=VALUE[,NAME=VALUE...]`` (a float constant set to VALUE) or
 # ``NAME*=FACTOR`` (a float constant, or every element of a tuple of floats, times FACTOR),
-# so a fresh process sees the perturbed model everywhere (`scripts/sensitivity.py`).
+# so a fresh process sees the perturbed model everywhere (`bistable-gripper sensitivity`).
 # Module-level ``from bistable_gripper.params import X`` elsewhere still sees the overridden
 # value, because the overrides are applied before any other module reads this one.
 import difflib  # noqa: E402 (this block is appended to keep merges of the file simple)

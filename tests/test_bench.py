@@ -18,7 +18,7 @@ def runs() -> dict[str | None, BenchResult]:
 
 
 def test_stiff_blocks(runs: dict[str | None, BenchResult]) -> None:
-    # Fitted (scripts/calibrate.py, the beam's thickness): 14 kPa at 3500 mm^3.
+    # Fitted (bistable-gripper calibrate, the beam's thickness): 14 kPa at 3500 mm^3.
     assert runs["dragon-skin-30"].pressure_at_reading_pa / KPA == pytest.approx(14.0, abs=0.3)
     assert runs["dragon-skin-20"].pressure_at_reading_pa / KPA >= 8.0
 

@@ -514,15 +514,30 @@ def test_the_reference_lists_every_subcommand_and_flag() -> None:
     """docs/cli.md's generated reference (the docs build fills it in from this)."""
     import argparse
 
-    from bistable_gripper.interfaces.cli import build_parser, reference_markdown
+    from bistable_gripper.interfaces.cli import TOOLS, _tool, build_parser, reference_markdown
 
     text = reference_markdown()
     sub = next(a for a in build_parser()._actions
                if isinstance(a, argparse._SubParsersAction))
-    assert len(sub.choices) >= 10
+    assert len(sub.choices) >= 10 + len(TOOLS)
     for name, p in sub.choices.items():
         assert f"### `{name}`" in text
-        for a in p._actions:
+        parser = _tool(name).build_parser() if name in TOOLS else p
+        for a in parser._actions:
+            if a.help == argparse.SUPPRESS:
+                continue
             for o in a.option_strings:
                 if o not in ("-h", "--help"):
                     assert f"`{o}`" in text, (name, o)
+
+
+@pytest.mark.parametrize("tool", ["calibrate", "figures", "sensitivity", "bench-env"])
+def test_a_tool_refuses_a_bad_flag_in_one_line(tool: str,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    from bistable_gripper.interfaces.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([tool, "--no-such-flag"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"bistable-gripper {tool}" in err[0]

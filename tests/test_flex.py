@@ -3,7 +3,7 @@
 References: a flex block squeezed between frictionless plates strains as a bar in
 uniaxial stress, eps = F / (E A), and widens by the Poisson ratio (linear elasticity,
 exact for the trilinear flex's homogeneous strain); the stability limits of
-scripts/flex_stability.py; Hertz's indentation of a sphere on a rigid flat for a graded
+scripts/studies/flex_stability.py; Hertz's indentation of a sphere on a rigid flat for a graded
 tetrahedral flex ball (sim/flex_check.py), within 10 %.
 """
 

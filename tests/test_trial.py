@@ -1,7 +1,7 @@
 """Grasp trials on the Panda: the paper's six objects, stiffness adaptation, payload.
 
 Figures from docs/facts.md "Grasping experiments": all six objects grasped with their group's
-gap; hold pressure ~6 kPa for stiff objects (mean fitted, scripts/calibrate_grasp.py; each
+gap; hold pressure ~6 kPa for stiff objects (mean fitted, bistable-gripper calibrate-grasp; each
 one a prediction), ~4 kPa for the biscuit pack and very low for the paper cup
 (predictions); snap within about a second, the paper cup slower.
 """
@@ -87,7 +87,7 @@ def test_the_paper_cup_holds_extremely_low(paper: dict[str, TrialResult]) -> Non
                    "width costs the gripping membranes 280 mm^3 that the compliances take, "
                    "0.52 kPa per mm, and nothing regulates the pressure below the contact "
                    "chamber's 9 kPa snap-back (README, 'The plateau: the physics says "
-                   "otherwise', scripts/plateau.py)")
+                   "otherwise', scripts/studies/plateau.py)")
 def test_rigid_objects_across_the_window_hold_on_a_plateau(
         window_ends: list[TrialResult]) -> None:
     """Rigid cylinders at 10 % and 90 % of the 40 mm gap's window (22 and 38 mm) both hold

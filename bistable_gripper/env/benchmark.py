@@ -13,7 +13,7 @@ Prints medians per control step and the ratios, the mapping's cost per call and 
 error, the reset time with a warm scene (the object changes each time, no recompile) and
 the environment's steps per second.
 
-    python scripts/bench_env.py [--episodes N] [--json]   (also in ``bistable-gripper bench``)
+    bistable-gripper bench-env [--episodes N] [--json]   (also in ``bistable-gripper bench``)
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import argparse
 import json
 import statistics
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import mujoco
@@ -171,16 +172,23 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     return out
 
 
-def main() -> None:
-    """``python -m bistable_gripper.env.benchmark`` / ``scripts/bench_env.py``."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper bench-env``'s arguments."""
+    from bistable_gripper.interfaces.parser import Parser
+
+    ap = Parser(prog="bistable-gripper bench-env", description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=3, help="replays of each way (medians)")
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args()
+    ap.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``bistable-gripper bench-env`` / ``python -m bistable_gripper.env.benchmark``."""
+    args = build_parser().parse_args(argv)
     out = measure(args.episodes)
     if args.json:
         print(json.dumps(out))
-        return
+        return 0
     med = out
     n_sub = out["n_sub_steps"]
     print(f"scripted episode: {out['outcome']}, {out['control_steps']} control steps of "
@@ -204,7 +212,8 @@ def main() -> None:
           f"{out['reset_max_ms']:.2f} ms  (target <= 20)")
     print(f"env steps per second: {out['env_steps_per_s']:.0f} "
           f"({out['sim_speed_x_realtime']:.1f}x real time)")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -13,7 +13,7 @@ Two mappings, one interface (`TcpVelocityMapper`):
 Both integrate a *reference*: the commanded TCP pose ``p_ref`` (and yaw) moves with the
 action, and the joint reference ``q_ref`` follows it; the error between the two is
 corrected at the next step, so the TCP stays on the commanded path instead of drifting
-with the linearisation. ``scripts/bench_env.py`` measures the cost and the path error
+with the linearisation. ``bistable-gripper bench-env`` measures the cost and the path error
 of both.
 
 The Panda's position servos lag their target by ``kv/kp`` = 0.1 s; the joint target sent

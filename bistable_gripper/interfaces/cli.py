@@ -16,7 +16,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +27,7 @@ from bistable_gripper.exceptions import (
     DivergenceError,
     InvalidNameError,
 )
+from bistable_gripper.interfaces.parser import Parser
 from bistable_gripper.interfaces.paths import check_output_path
 from bistable_gripper.physics.chamber import CHAMBER_NAMES
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
@@ -34,11 +35,7 @@ from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
 __all__ = ["main"]
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit code 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+_Parser = Parser
 
 
 def _number(text: str) -> float:
@@ -639,7 +636,15 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.runs.benchmark import run_benchmarks
 
     plot = _plot_path(args.plot)
+    doc = _out_path("--doc", args.doc, (".md",))
     out = run_benchmarks(quick=args.quick)
+    if doc is not None:
+        from bistable_gripper.runs.benchmark import benchmark_page
+        from bistable_gripper.tools.pages import write_page
+
+        line = "bistable-gripper bench" + (" --quick" if args.quick else "") + (
+            f" --plot {args.plot}" if args.plot else "") + f" --doc {args.doc}"
+        write_page(doc, "Benchmark figures", line, benchmark_page(out), out["bench_wall_s"])
     d = out["work_precision"]["default"]
     print(f"bench: plugin_step_ratio {out['plugin_step_ratio']:.2f} (rk4 "
           f"{out['plugin_step_ratio_rk4']:.2f}, derived law {out['plugin_step_ratio_derived']:.2f}"
@@ -882,6 +887,9 @@ def build_parser() -> argparse.ArgumentParser:
     be = sub.add_parser("bench", help="benchmarks: run time against error")
     be.add_argument("--quick", action="store_true", help="a smaller, faster set")
     be.add_argument("--plot", metavar="FILE.png", help="write the work-precision diagram")
+    be.add_argument("--doc", metavar="FILE.md",
+                    help="also write the figures as a result page (docs/benchmarks_results.md "
+                         "is the documentation's)")
     be.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     be.set_defaults(func=cmd_bench)
 
@@ -917,6 +925,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     sw.set_defaults(func=cmd_sweep)
+    for name, (module, what) in TOOLS.items():
+        # Listed for --help; `main` hands the line to the tool before parsing it here.
+        sub.add_parser(name, help=f"{what} (python -m {module})", add_help=False)
     return ap
 
 
@@ -931,11 +942,15 @@ def reference_markdown() -> str:
     helps = {c.dest: c.help for c in sub._choices_actions}
     lines = []
     for name, p in sub.choices.items():
-        lines += [f"### `{name}`", "", f"{helps.get(name) or ''}", "", "```text",
+        if name in TOOLS:
+            p = _tool(name).build_parser()
+        what_cmd = (helps.get(name) or "").replace("%%", "%")
+        lines += [f"### `{name}`", "", what_cmd, "", "```text",
                   p.format_usage().strip().removeprefix("usage: "), "```", "",
                   "| flag | value | default | what |", "|---|---|---|---|"]
         for a in p._actions:
-            if isinstance(a, argparse._HelpAction) or not a.option_strings:
+            if (isinstance(a, argparse._HelpAction) or not a.option_strings
+                    or a.help == argparse.SUPPRESS):
                 continue
             flags = ", ".join(f"`{o}`" for o in a.option_strings)
             if a.choices is not None:
@@ -980,8 +995,43 @@ def _on_sigterm(signum: int, frame: Any) -> None:
     raise _Terminated()
 
 
+#: Tools with their own arguments: ``bistable-gripper NAME ...`` runs the module's
+#: ``main`` with the rest of the line (each is also ``python -m MODULE``).
+TOOLS = {
+    "calibrate": ("bistable_gripper.tools.calibrate",
+                  "fit the fixture beam to the bench's 14 kPa and print the bench's figures"),
+    "calibrate-grasp": ("bistable_gripper.tools.calibrate_grasp",
+                        "fit the trapped air to the stiff objects' ~6 kPa hold"),
+    "strict-calibration": ("bistable_gripper.tools.strict_calibration",
+                           "fit and compare the strict calibration (two fitted parameters)"),
+    "figures": ("bistable_gripper.tools.figures",
+                "measure the figures table (docs/figures.md) and print or write it"),
+    "sensitivity": ("bistable_gripper.tools.sensitivity",
+                    "sensitivity of the headline figures to each chosen constant (±20 %%)"),
+    "make-object-set": ("bistable_gripper.tools.make_object_set",
+                        "build the example object set data/objects/everyday.toml"),
+    "draw-profiles": ("bistable_gripper.tools.draw_profiles",
+                      "draw the derived chamber profiles (docs/derived_profiles.png)"),
+    "bench-env": ("bistable_gripper.env.benchmark", "benchmark the dm_env environment"),
+}
+
+
+def _tool(name: str) -> Any:
+    import importlib
+
+    return importlib.import_module(TOOLS[name][0])
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
+    line = list(sys.argv[1:] if argv is None else argv)
+    if line and line[0] in TOOLS:
+        try:
+            code: int = _tool(line[0]).main(line[1:])
+        except (ConfigError, BistableGripperError) as exc:
+            print(f"bistable-gripper: error: {exc}", file=sys.stderr)
+            return 2
+        return code
     args = build_parser().parse_args(argv)
     # SIGTERM ends a run as Ctrl-C does: the rows written so far stay, workers stop.
     try:

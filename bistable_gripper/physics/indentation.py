@@ -16,7 +16,7 @@ and a finite layer is stiffer by a factor ``f(a/h) ≥ 1``:
 The correction ``f`` used by `punch_stiffness` is interpolated (monotone cubic, PCHIP, in
 ``a/h``) in a table computed once with `punch_stiffness_fe` (``ν = 0.5``) and stored in
 this module as a literal (`BONDED_CORRECTION`, `ROLLER_CORRECTION`); ``python
-scripts/contact_law_check.py --table`` regenerates both. Two bases:
+scripts/studies/contact_law_check.py --table`` regenerates both. Two bases:
 
 * ``bottom="bonded"`` (layer glued to the base). The published closed form is the one
   quoted by Shull (2002), K. R. Shull, "Contact mechanics and the adhesion of soft
@@ -27,7 +27,7 @@ scripts/contact_law_check.py --table`` regenerates both. Two bases:
 
   These coefficients are quoted from memory of the review and could not be checked
   against the paper here, so the FE is the authority. Measured against it (FE converged
-  to ~0.1 %, scripts/contact_law_check.py): the linear term is right (agreement within
+  to ~0.1 %, scripts/studies/contact_law_check.py): the linear term is right (agreement within
   1 % for a/h <= 0.2, 2.3 % at 0.3), but the form is 4–8 % *low* for 0.4 <= a/h <= 1
   (−6.2 % at 0.5, −6.9 % at 1.0) and too high beyond (+14 % at a/h = 2; its cubic
   coefficient is 2.3 × the exact thin-layer squeeze-flow limit f → (3π/16)(a/h)³, which
@@ -121,7 +121,7 @@ HALF_SPACE_DEPTH_FACTOR = 200.0
 _NU_MIN_LAYER = 0.49
 
 # f(a/h) = P / (2 E* a δ), nu = 0.5, from punch_stiffness_fe (elements=24, width_factor=8).
-# Regenerate with: python scripts/contact_law_check.py --table
+# Regenerate with: python scripts/studies/contact_law_check.py --table
 BONDED_CORRECTION: tuple[tuple[float, float], ...] = (
     (0.05, 1.05973), (0.1, 1.12615), (0.15, 1.19983), (0.2, 1.28120), (0.3, 1.46862),
     (0.4, 1.69149), (0.5, 1.95263), (0.6, 2.25483), (0.75, 2.79118), (0.9, 3.43562),

@@ -74,7 +74,7 @@ __all__ = [
 
 TABLE_VERSION = "tables-1"
 # Elements through the wall: the paper asks for at least four; six keeps the onset within
-# 0.5 % of eight (scripts/axisym_convergence.py, tests/test_axisym.py).
+# 0.5 % of eight (scripts/studies/axisym_convergence.py, tests/test_axisym.py).
 DEFAULT_N_THICK = 6
 _BULK_RATIO = 1000.0
 

@@ -5,7 +5,7 @@ comes (``on_done(index, value)``), in completion order; the caller orders them. 
 worker keeps its warm scenes, IK model and compiled code across jobs: the local pool's
 workers are forked from a parent that warmed them (`bistable_gripper.task.trial.warm_caches`),
 Ray's are actors, one per CPU, that warm themselves once and then run job after job
-(measured in ``scripts/ray_scaling.py``; a Ray task per trial on a fresh worker would
+(measured in ``scripts/studies/ray_scaling.py``; a Ray task per trial on a fresh worker would
 build its scene each time).
 
 Failures: a job whose function raises, or whose worker dies in the middle of it (a
@@ -269,7 +269,7 @@ class LocalPool:
 def auto_chunk(actors: int) -> int:
     """Jobs per Ray task: 1 up to 16 actors, then one more per 16 actors.
 
-    Measured here (scripts/ray_scaling.py): the driver spends ~1.5 ms per task, a trial
+    Measured here (scripts/studies/ray_scaling.py): the driver spends ~1.5 ms per task, a trial
     ~50-130 ms on a core, so one driver keeps up with ~16-40 actors handing out single
     trials; past that, chunks divide its cost per trial. A chunk costs load balance at the
     end (at most ``chunk`` slowest trials) and reports its trials together.
@@ -312,7 +312,7 @@ class RayBackend:
         depth: Tasks queued per actor (2: the next one waits on the actor, hiding the
             scheduling round trip).
         chunk: Jobs per task, or None for `auto_chunk` of the actor count: one driver
-            hands out at most ~700 tasks/s (scripts/ray_scaling.py), fewer than 64
+            hands out at most ~700 tasks/s (scripts/studies/ray_scaling.py), fewer than 64
             cores finish trials.
 
     Raises:

@@ -3,7 +3,7 @@
 MuJoCo's soft contacts and the hydraulic callback's membrane forces are stable only up to a
 stiffness that depends on the timestep and the integrator; past it a contact rings or
 gains energy, often with no NaN and no warning (docs/design.md pitfalls). The limits here are
-measured (`scripts/stability_grid.py`, re-checked by tests/test_stability.py) on the
+measured (`scripts/studies/stability_grid.py`, re-checked by tests/test_stability.py) on the
 trials' limiting case, a gripping pad (params.PAD_MASS) on a soft contact, as the
 dimensionless S = K h^2 with K the contact's mass-normalised solref stiffness [1/s^2].
 
@@ -38,7 +38,7 @@ __all__ = [
     "probe",
 ]
 
-#: Largest S = K h^2 accepted per integrator. Measured (scripts/stability_grid.py, on the
+#: Largest S = K h^2 accepted per integrator. Measured (scripts/studies/stability_grid.py, on the
 #: 3.1 g pad of params.PAD_MASS): the implicit family is stable up to S = 0.78 and
 #: unstable from 1.0 (the pad's damping is explicit in the contact's reference
 #: acceleration, so a lighter pad lowers the limit: it was 1.9 on a 5 g pad); RK4 stable
@@ -65,7 +65,7 @@ SPRING_LIMITS = {"implicitfast": 3.0, "implicit": 3.0, "euler": 3.0, "rk4": 5.0,
 RK4_DAMPING_LIMIT = 2.0
 
 #: Largest S = h^2 E / (rho L^2) of a flex object (E its modulus, rho its density, L its
-#: vertex spacing) per integrator. Measured (scripts/flex_stability.py: the trials' flex
+#: vertex spacing) per integrator. Measured (scripts/studies/flex_stability.py: the trials' flex
 #: ball of four silicones and three sizes, squeezed by a 2 N plate, 0.25-8 ms):
 #: ``discrete`` stable at every point (up to S = 5450); explicit ``euler`` stable up to
 #: S = 0.68 and unstable from 0.31 (the contact's own mass matters too), taken at 0.25.

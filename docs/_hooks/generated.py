@@ -2,19 +2,32 @@
 
 * ``index.md``: the README (the handbook), its ``docs/`` links made relative to the site.
 * ``cli.md``: the reference of every subcommand and flag, from the parser itself.
+* ``<!-- include: PAGE.md -->`` anywhere: that page's body (its title dropped), so a
+  result page a tool writes appears where the prose discusses it.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
 CLI_MARK = "<!-- cli-reference -->"
 README_MARK = "<!-- readme -->"
 ROOT = Path(__file__).resolve().parents[2]
+INCLUDE = re.compile(r"<!-- include: ([\w.-]+\.md) -->")
+
+
+def _include(match: re.Match[str]) -> str:
+    text = (ROOT / "docs" / match.group(1)).read_text(encoding="utf-8")
+    lines = text.splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    return "\n".join(lines).strip() + "\n"
 
 
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
+    markdown = INCLUDE.sub(_include, markdown)
     uri = page.file.src_uri
     if uri == "cli.md":
         from bistable_gripper.interfaces.cli import reference_markdown

@@ -1,4 +1,12 @@
-"""Stable timesteps of the flex objects, measured as scripts/stability_grid.py measures contacts.
+"""Which timesteps keep the flex objects stable, measured as stability_grid.py does?
+
+Answer: `discrete` is stable at every point (four silicones, three sizes, 0.25–8 ms), up to
+S = h²E/(ρL²) = 5450; `euler` is stable up to S = 0.68 and unstable from 0.31 (the boundary
+also depends on the contact). So the pre-check refuses `euler` past S = 0.25 and names the
+largest safe timestep (sil-950 30 mm ball at 1 ms: S = 36.5, safe 0.083 ms).
+(docs/objects.md)
+
+Reproduce: python scripts/studies/flex_stability.py
 
 The probe is the trials' own flex (`bistable_gripper.sim.flex.flex_xml`: a trilinear
 ball of 5 x 5 x 5 vertices) resting on a rigid table and squeezed from above by a 5 g
@@ -6,9 +14,7 @@ plate pushed with 2 N (a gripping pad's force), for 0.3 s. A run is stable when 
 finite, MuJoCo raises no warning and the ball is at rest at the end (node speeds below
 5 mm/s). The dimensionless number is MuJoCo's explicit limit for an elastic element,
 S = h^2 E / (rho L^2), L the vertex spacing (`sim.stability.flex_number`);
-`sim.stability.FLEX_LIMITS` takes the measured boundary with margin. Prints a table per integrator::
-
-    python scripts/flex_stability.py
+`sim.stability.FLEX_LIMITS` takes the measured boundary with margin. Prints a table per integrator.
 """
 
 from __future__ import annotations

@@ -22,9 +22,9 @@ blocks, the six paper objects, and the window edges of rigid cylinders at the 40
 gaps (bisected to --edge-tol-mm, as `sensitivity.py` does), and the default step's worst
 error over the six objects against 1/16 of it (the issue's 1 % / 2 % target).
 
-Usage: python scripts/strict_calibration.py [--fit] [--jobs 2] [--edge-tol-mm 0.25]
-       python scripts/strict_calibration.py --worker default|strict   # internal: one JSON line
-       python scripts/strict_calibration.py --inner   # internal: the beam fit at one area
+Usage: bistable-gripper strict-calibration [--fit] [--jobs 2] [--edge-tol-mm 0.25]
+       bistable-gripper strict-calibration --worker default|strict   # internal: one JSON line
+       bistable-gripper strict-calibration --inner   # internal: the beam fit at one area
 """
 
 from __future__ import annotations
@@ -37,16 +37,19 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from calibrate import TARGET, fit_beam_thickness
 from scipy.optimize import brentq
 
+from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.tools.calibrate import TARGET, fit_beam_thickness
+
 ENV = "BISTABLE_GRIPPER_PARAMS"  # = params.PARAMS_ENV; set before the package is imported
-SCRIPT = Path(__file__).resolve()
-ROOT = SCRIPT.parent.parent
+MODULE = "bistable_gripper.tools.strict_calibration"
+ROOT = Path(__file__).resolve().parents[2]  # the repository
 READING_M3 = 3500e-9  # [m^3] docs/facts.md: phase II ends, phase III begins, about 3500 mm^3
 FIT_BLOCK = TARGET[0]  # the block both fits use (calibrate.TARGET: its 14 kPa)
 EDGE_GAPS_M = (0.040, 0.100)
@@ -60,7 +63,7 @@ def _child(args: list[str], overrides: str | None, timeout_s: float = 1800.0) ->
     env.pop(ENV, None)
     if overrides:
         env[ENV] = overrides
-    p = subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, "-m", MODULE, *args], capture_output=True, text=True,
                        env=env, timeout=timeout_s)
     lines = p.stdout.strip().splitlines()
     if p.returncode != 0 or not lines:
@@ -100,9 +103,6 @@ def inner_fit() -> dict[str, Any]:
 
 def figures(edge_tol_m: float) -> dict[str, Any]:
     """Every headline figure of the model this process imported."""
-    sys.path.insert(0, str(SCRIPT.parent))
-    from sensitivity import compute_figures
-
     from bistable_gripper import params
     from bistable_gripper.physics.chamber import make_law
     from bistable_gripper.physics.materials import BLOCK_NAMES
@@ -110,6 +110,7 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
     from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS
     from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
     from bistable_gripper.task.trial import TrialConfig, run_trial
+    from bistable_gripper.tools.sensitivity import compute_figures
 
     out: dict[str, Any] = {"overrides": params.overrides_json()}
     out["onset_kpa"] = (pv_curve(make_law("gripping", "dragon-skin-30", 45.0))
@@ -239,14 +240,19 @@ def report(results: dict[str, dict[str, Any]]) -> None:
         print(f"{key}: stiff mean {mean:.2f} kPa (~6); paper cup's snap the slowest: {slower}")
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper strict-calibration``'s arguments."""
+    ap = Parser(prog="bistable-gripper strict-calibration", description=__doc__.splitlines()[0])
     ap.add_argument("--fit", action="store_true", help="refit the strict calibration first")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--edge-tol-mm", type=float, default=0.25)
     ap.add_argument("--worker", choices=("default", "strict"), help=argparse.SUPPRESS)
     ap.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
-    args = ap.parse_args()
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     if args.inner:
         print(json.dumps(inner_fit()))
         return 0

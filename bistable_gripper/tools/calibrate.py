@@ -9,24 +9,26 @@ construction of the chamber template (see params.py):
   - the snap-through onset of 6 kPa (Dragon Skin 30, 45°): the template's peak
     (params.TEMPLATE_PEAK, 0.06 C10).
 GRIPPING_SWEPT_AREA (280 mm^2) was set by hand so that the end of phase II falls near
-3500 mm^3; it is checked, not refitted, here. scripts/strict_calibration.py fits it with
+3500 mm^3; it is checked, not refitted, here. bistable-gripper strict-calibration fits it with
 the beam instead and takes the peak from the solver (the strict calibration).
 
 Then the predictions: the other blocks' pressures (docs/facts.md: 2-4 kPa for the soft ones),
 where the membrane's travel went (the beam's deflection against the block's and the
 pad's indentation) and the ends of the phases.
 
-Usage: python scripts/calibrate.py [--fit]
+Usage: bistable-gripper calibrate [--fit]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 
 from scipy.optimize import brentq
 
 from bistable_gripper import params
+from bistable_gripper.interfaces.parser import Parser
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
@@ -42,16 +44,21 @@ def bench_kpa(block: str, thickness: float) -> float:
 
 def fit_beam_thickness(xtol: float = 1e-6) -> float:
     """The beam thickness [m] at which the `TARGET` block reads its pressure, for the model
-    this process imported (scripts/strict_calibration.py fits it at each swept area). The
+    this process imported (bistable-gripper strict-calibration fits it at each swept area). The
     stiff block's pressure rises monotonically with the beam's stiffness (t^3)."""
     block, target = TARGET
     return float(brentq(lambda t: bench_kpa(block, t) - target, 1.0e-3, 4.5e-3, xtol=xtol))
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper calibrate``'s arguments."""
+    ap = Parser(prog="bistable-gripper calibrate", description=__doc__.splitlines()[0])
     ap.add_argument("--fit", action="store_true", help="refit instead of reporting params.py")
-    args = ap.parse_args()
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     target = TARGET[1]
     thickness = params.BEAM_THICKNESS
     if args.fit:

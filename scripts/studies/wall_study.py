@@ -1,5 +1,17 @@
 """How thin must the wall (or the membrane alone) be for a derived chamber to be bistable?
 
+Answer: thinning the whole wall (45°, Dragon Skin 30), the gripping chamber is bistable by
+both of the paper's criteria for walls up to 1.2 mm and encloses an area up to 1.4 mm, and
+is monostable from 1.5 mm; its onset grows about as t² (1.34 kPa at 1 mm, 5.36 at 2 mm), so
+a bistable wall snaps at ≤ 2.1 kPa, and the contact chamber never reaches negative pressure
+or an area. Thinning only the membrane under the 2 mm side wall (1.0, 1.2, 1.5, 2.0 mm:
+onset 2.56, 2.99, 3.76, 5.36 kPa) gives no negative pressure down to 1 mm and an area only
+at 1.0–1.1 mm (0.17 and 0.02 mJ). These thresholds are the n = 6 tables'; on a converged
+mesh the valley's zero moves to about 1.5 mm (uniform wall) and about 1.2 mm (membrane under
+the 2 mm wall). (docs/derived.md)
+
+Reproduce: python scripts/studies/wall_study.py (then again with --vary membrane)
+
 The derived chambers (the paper's outer dimensions, its 2 mm wall hanging from the
 cylindrical side wall, Dragon Skin 30) are monostable at 45° (README, "Derived chamber
 law"). This script keeps every outer dimension and the tilt and thins the whole wall
@@ -17,7 +29,7 @@ one thickness, though it gives only the 2 mm one.
 A sensitivity of the model, not a fit: nothing in the package uses it. Paths are cached
 as every derived path is (`--no-cache` recomputes).
 
-Usage: python scripts/wall_study.py [--chamber gripping contact] [--vary {wall,membrane}]
+Usage: python scripts/studies/wall_study.py [--chamber gripping contact] [--vary {wall,membrane}]
                                     [--values-mm 1.0 1.1 ... 2.0] [--side-wall-mm 2]
 """
 

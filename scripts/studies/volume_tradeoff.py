@@ -1,4 +1,14 @@
-"""The contact chamber's delivered volume: the stiff objects' hold against the window's edge.
+"""What does a larger contact-chamber volume buy in hold pressure, and cost at the window's edge?
+
+Answer: raising the margin from 0.05 (chosen) to 0.25 lifts the stiff objects' mean hold
+from 4.26 to 6.16 kPa but lowers the window's lower edge from 20.62 / 80.62 to 17.88 / 77.62
+mm (40 / 100 mm gap). The paper's ~6 kPa needs about 3450 mm³ per gripping chamber (margin
+0.23, interpolated), where the lower edge falls to about 18.1 mm, 2 mm below the paper's gap
+− 20 mm; the edge at 20 mm needs a margin near 0.09, where the stiff objects hold 4.7 kPa.
+One volume cannot place both, so the margin stays chosen and the stiff objects' level is
+reported as missed. (docs/model.md)
+
+Reproduce: python scripts/studies/volume_tradeoff.py
 
 The contact chamber's swept volume is the one quantity the paper's text does not give
 (params.CONTACT_VOLUME_MARGIN, chosen at 5 %: pushed home, it closes both gripping chambers
@@ -6,7 +16,7 @@ through their full travel plus the margin). It is also the one input that moves 
 objects' hold level substantially without touching the bench (the beam is fitted there):
 each extra millimetre cubed it pushes into a blocked circuit raises the pressure. This
 script shows what that costs. For each margin it prints, from fresh processes with
-``CONTACT_VOLUME_MARGIN*=FACTOR`` (scripts/sensitivity.py's workers):
+``CONTACT_VOLUME_MARGIN*=FACTOR`` (bistable-gripper sensitivity's workers):
 
   - the hold pressure of the four stiff paper objects (and their mean: paper ~6 kPa), the
     biscuit pack's (~4 kPa) and the paper cup's (very low);
@@ -16,7 +26,7 @@ script shows what that costs. For each margin it prints, from fresh processes wi
 
 A sensitivity, not a fit: nothing in the package changes.
 
-Usage: python scripts/volume_tradeoff.py [--margins 0.05 0.10 0.15 0.20 0.25] [--jobs 2]
+Usage: python scripts/studies/volume_tradeoff.py [--margins 0.05 0.10 0.15 0.20 0.25] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -27,10 +37,9 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from sensitivity import BASELINE, EDGE_GAPS_M, run_worker
-
 from bistable_gripper import params
 from bistable_gripper.task.objects import PAPER_STIFF
+from bistable_gripper.tools.sensitivity import BASELINE, EDGE_GAPS_M, run_worker
 
 OBJECTS = (*PAPER_STIFF, "biscuit-pack", "paper-cup")
 

@@ -1,4 +1,14 @@
-"""Work-precision of the axisymmetric chamber solver: mesh level against onset error and time.
+"""How fine must the axisymmetric solver's mesh be, and what does each mesh level cost?
+
+Answer: the onset converges (below 1 % per level from n = 4): the gripping onset is 5.549
+kPa at n = 2, 5.367 kPa at n = 6 (the tables' level, 3.50 s) and 5.340 kPa at n = 8 (6.31
+s), the contact chamber's pressure at an apex of 10 mm 3.994 and 3.718 kPa at n = 6 and 8.
+The valley and the stiffened part converge only about first order (gripping valley 4.06,
+3.57, 3.32, 3.08, 2.97 kPa at n = 4, 6, 8, 12, 16; extrapolated ≈ 2.7 kPa), so the tables'
+valley is about 30 % above the converged one, still positive; no criterion changes with the
+mesh. (docs/derived.md)
+
+Reproduce: python scripts/studies/axisym_convergence.py
 
 For the gripping chamber (45°, Dragon Skin 30) and the contact chamber (45°: no onset, so
 its pressure at an apex of 10 mm is compared), each mesh level n (n elements through the
@@ -6,7 +16,7 @@ its pressure at an apex of 10 mm is compared), each mesh level n (n elements thr
 against the finest level, the time is the median of ``--repeats`` runs in this process.
 Then the thin-sphere closed form at three meshes.
 
-    python scripts/axisym_convergence.py [--levels 2 3 4 6 8] [--repeats 1]
+    python scripts/studies/axisym_convergence.py [--levels 2 3 4 6 8] [--repeats 1]
 """
 
 from __future__ import annotations

@@ -1,6 +1,14 @@
-"""Ray against the local pool on the standard suite, and what a cluster sweep would cost.
+"""Is Ray as fast as the local pool on the standard suite, and what would a cluster sweep cost?
 
-Usage: ``python scripts/ray_scaling.py [--repeats 2] [--workers 2] [--json]``
+Answer: at the 0.25 ms default the standard suite took 31.7 s on the local pool and 34.5 s
+on 2 Ray actors (actor start and warm-up included), Ray / local 1.088 (target ≤ 1.15), rows
+identical. A no-op job costs 0.100 ms local and 1.46 ms on Ray (0.28 ms per job in chunks of
+4), and 100 000 trials on 64 cores are projected at 574 s (9.6 min), compute-bound (compute
+569 s, driver 28 s). (docs/sweeps.md)
+
+Reproduce: python scripts/studies/ray_scaling.py --repeats 3
+
+Usage: ``python scripts/studies/ray_scaling.py [--repeats 2] [--workers 2] [--json]``
 
 In one process, ``--repeats`` rounds of: the standard 180-trial suite on the local pool,
 then a local Ray instance started (its start time reported, not counted), the same suite

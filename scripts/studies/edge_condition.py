@@ -1,6 +1,16 @@
-"""Does holding the membrane's edge make the derived chamber bistable? (a test of a guess)
+"""Does holding the membrane's edge make the derived chamber bistable?
 
-    python scripts/edge_condition.py [--n-thick 6] [--tilts-deg 20 30 40 45]
+Answer: only the gripping chamber at 45°: clamped at a rigid rim it snaps at 14.98 kPa and
+reaches −1.96 kPa after the onset with one isochoric jump, where hanging from the wall it
+snaps at 5.37 kPa and stays at 3.57 kPa or above; at 20–40° and in the contact chamber at
+45° neither edge gives negative pressure or an isochoric jump (n = 6, Dragon Skin 30). The
+negative pressure comes through a second instability after a first snap that stays above
+zero, with its onset at 15 kPa, 2.5× the paper's 6 kPa; so the edge decides bistability, and
+the package keeps the wall as the paper's text describes it. (docs/derived.md)
+
+Reproduce: python scripts/studies/edge_condition.py
+
+    python scripts/studies/edge_condition.py [--n-thick 6] [--tilts-deg 20 30 40 45]
 
 The derived law (paper geometry read as in the README) is not bistable: the valley after
 the onset stays positive. The README's guess was that the 2 mm cylindrical wall the

@@ -1,4 +1,13 @@
-"""Soft objects side by side: today's soft contact against the MuJoCo flex, and their cost.
+"""How do soft objects grasp as MuJoCo flexes against soft contacts, and at what cost?
+
+Answer: every flex object holds below the rigid object of its size: spheres 1.85 < 2.96 and
+6.34 < 8.08 kPa, boxes 2.74 < 3.00 and 6.82 < 8.21 kPa (trilinear; quadratic lower still). A
+trilinear flex trial costs 8.5–11.0× a rigid one (three of the four within the 10× target,
+the 25 mm box just past it), a quadratic one 24–40×. The paper cup (2.05 kPa, the lowest)
+and the biscuit pack (2.78 kPa) have no flex model and run as soft contacts only.
+(docs/objects.md)
+
+Reproduce: python scripts/studies/flex_compare.py --repeats 1
 
 For the Ecoflex 00-30 sphere and box at two sizes (and the paper cup and the biscuit
 pack, which have no flex model yet: their contact rows only), one trial each as a soft
@@ -7,7 +16,7 @@ implementation, with the hold pressure, the snap time and the outcome, and the w
 per trial against a rigid object of the same size (same process; medians of
 ``--repeats``, scenes compiled beforehand)::
 
-    python scripts/flex_compare.py [--repeats 3]
+    python scripts/studies/flex_compare.py [--repeats 3]
 """
 
 from __future__ import annotations

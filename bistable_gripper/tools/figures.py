@@ -3,7 +3,7 @@
 Every "simulated" cell is measured here, in this run (nothing is copied from the README):
 the template's P-V curves, the syringe bench on the five blocks, the six paper objects'
 default trials, rigid cylinders across the inner 80 % of both windows (as
-scripts/plateau.py), the standard 180-trial suite (window edges, slips) and the payload
+scripts/studies/plateau.py), the standard 180-trial suite (window edges, slips) and the payload
 bisection (`task.payload.payload_limit`, as tests/test_trial.py). The labels (fitted, by
 construction, predicted) are the README's and params.py's; the met/missed verdicts are
 computed against the paper's figures (docs/facts.md) with the tolerances the tests use.
@@ -13,7 +13,7 @@ The model is the one this process imported: the default, or with
 template's peak from the solver, the swept area and the beam fitted on the bench), whose
 labels differ where its fits do; other overrides are refused (their labels are unknown).
 
-Usage: [BISTABLE_GRIPPER_PARAMS=strict] python scripts/figures_table.py [--workers 2]
+Usage: [BISTABLE_GRIPPER_PARAMS=strict] bistable-gripper figures [--workers 2]
        (about 1 min on 2 cores)
 """
 
@@ -22,13 +22,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
-from plateau import window_sizes
 
 from bistable_gripper import params
+from bistable_gripper.interfaces.parser import Parser
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
@@ -41,6 +42,12 @@ from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
 STRICT = params.OVERRIDES == params.calibration("strict")
+
+
+def window_sizes(points: int = 9) -> list[tuple[float, float]]:
+    """(gap, size) [m] of rigid cylinders spread over the inner 80 % of both windows."""
+    return [(gap, round(gap - 0.020 * (1.0 - f), 6)) for gap in (0.040, 0.100)
+            for f in np.linspace(0.1, 0.9, points)]
 
 
 def _paper(name: str) -> TrialResult:
@@ -78,7 +85,7 @@ def measure(workers: int) -> dict[str, Any]:
     law = make_law("gripping", "dragon-skin-30", 45.0)
     out["pv"] = {t: pv_curve(make_law("gripping", "dragon-skin-30", t))
                  for t in (25.0, 30.0, 35.0, 40.0, 45.0)}
-    out["onset_kpa"] = pv_curve(law).peak_pressure_pa / KPA
+    out["onset_kpa"] = (pv_curve(law).peak_pressure_pa or float("nan")) / KPA
     with ProcessPoolExecutor(workers) as pool:
         out["bench"] = dict(zip(BLOCK_NAMES, pool.map(_bench, BLOCK_NAMES), strict=True))
         out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
@@ -115,15 +122,15 @@ def table(m: dict[str, Any]) -> str:
                  f"{'three phases' if three else 'not three phases'}; "
                  f"{min(ends):.0f}–{max(ends):.0f} mm³",
                  "three phases predicted; the end **fitted** on DS30 (`GRIPPING_SWEPT_AREA`, "
-                 "with the beam, `scripts/strict_calibration.py`)" if STRICT else
+                 "with the beam, `bistable-gripper strict-calibration`)" if STRICT else
                  "three phases predicted; the end **fitted** by hand (`GRIPPING_SWEPT_AREA` "
                  "set to it)"))
     ds30 = bench["dragon-skin-30"]
     rows.append(("bench DS30 block at 3500 mm³: 14 ± 2 kPa",
                  f"{ds30.pressure_at_reading_pa / KPA:.2f} kPa",
                  "**fitted** (beam thickness, with the swept area, "
-                 "`scripts/strict_calibration.py`)" if STRICT else
-                 "**fitted** (beam thickness, `scripts/calibrate.py`)"))
+                 "`bistable-gripper strict-calibration`)" if STRICT else
+                 "**fitted** (beam thickness, `bistable-gripper calibrate`)"))
     beam, block = ds30.beam_deflection_at_reading_m, ds30.block_indentation_at_reading_m or 0.0
     rows.append(("bench: the beam takes most of the travel on DS30",
                  f"beam {beam * 1e3:.2f} mm, block {block * 1e3:.2f} mm",
@@ -149,7 +156,7 @@ def table(m: dict[str, Any]) -> str:
     rows.append(("stiff objects hold ~6 kPa",
                  f"{min(stiff):.2f}–{max(stiff):.2f}, mean {mean:.2f} kPa (no air)",
                  ("predicted (no air, chosen): " if STRICT else
-                  "**fitted** (air fraction, `scripts/calibrate_grasp.py`), at its bound: ")
+                  "**fitted** (air fraction, `bistable-gripper calibrate-grasp`), at its bound: ")
                  + _verdict(abs(mean - 6.0) <= 1.0)))
     biscuit, cup = hold["biscuit-pack"], hold["paper-cup"]
     rows.append(("biscuit pack ~4 kPa, below the stiff objects",
@@ -223,18 +230,52 @@ def table(m: dict[str, Any]) -> str:
     return head + "\n".join(f"| {a} | {b} | {c} |" for a, b, c in rows)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
-    args = ap.parse_args()
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper figures``'s arguments."""
+    ap = Parser(prog="bistable-gripper figures", description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    ap.add_argument("--doc", metavar="FILE.md",
+                    help="write the table as a result page (how it was made on top) instead "
+                         "of printing it; docs/figures_default.md and docs/figures_strict.md "
+                         "are the documentation's")
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     if params.OVERRIDES and not STRICT:
-        print(f"figures_table.py: error: {params.PARAMS_ENV} sets {sorted(params.OVERRIDES)}; "
-              "the table's labels are known for the default model and for 'strict' only",
+        print(f"bistable-gripper figures: error: {params.PARAMS_ENV} sets "
+              f"{sorted(params.OVERRIDES)}; the table's labels are known for the default "
+              "model and for 'strict' only", file=sys.stderr)
+        return 2
+    if args.workers < 1:
+        print(f"bistable-gripper figures: error: --workers {args.workers} must be >= 1",
               file=sys.stderr)
         return 2
+    doc = None
+    if args.doc is not None:
+        from bistable_gripper.interfaces.paths import check_output_path
+
+        doc = check_output_path("--doc", args.doc, (".md",))
     t0 = time.perf_counter()
-    print(table(measure(args.workers)))
-    print(f"({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    text = table(measure(args.workers))
+    wall = time.perf_counter() - t0
+    if doc is None:
+        print(text)
+        print(f"({wall:.0f} s)", file=sys.stderr)
+        return 0
+    from bistable_gripper.tools.pages import write_page
+
+    which = "strict calibration" if STRICT else "default model"
+    command = ((f"{params.PARAMS_ENV}=strict " if STRICT else "")
+               + f"bistable-gripper figures --workers {args.workers} --doc {args.doc}")
+    write_page(doc, f"Figures table: the {which}", command,
+               "Every simulated cell measured in that one run (P–V curves, bench, the six "
+               "paper objects, rigid cylinders across both windows, the standard suite, "
+               "the payload bisection); the met/missed verdicts use the tests' tolerances. "
+               "What the labels mean and why the misses miss: [Figures it reproduces]"
+               "(figures.md).\n\n" + text, wall)
+    print(f"bistable-gripper figures: wrote {doc} ({wall:.0f} s)", file=sys.stderr)
     return 0
 
 

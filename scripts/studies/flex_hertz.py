@@ -1,4 +1,13 @@
-"""Static indentation of a flex sphere under a known force, against Hertz theory.
+"""Does a MuJoCo flex sphere pressed with a known force indent as Hertz theory predicts?
+
+Answer: met within 10 % on a gmsh tetrahedral ball graded toward its two contact poles at
+0.1 ms: the 376-vertex ball (1.5 → 4 mm) flattens 0.920 and 0.979 of Hertz's 1.005 mm at
+0.45 N and 1.712 mm at 1 N, at 7.26 ms a step. The ellipsoid grids at 1 ms drift away from
+Hertz as they are refined (0.73× at 9³), because the contacts, not the elasticity, let the
+vertices sink; the trials' trilinear 5³ ball flattens as a whole (0.91× at 0.45 N, 0.69× at
+1 N): a cheap global model, not a Hertzian one. (docs/objects.md)
+
+Reproduce: python scripts/studies/flex_hertz.py
 
 An Ecoflex 00-30 sphere (R = 15 mm, E and the flex's Poisson ratio) between a rigid
 floor and a rigid plate pushed with F, no gravity, integrated to rest (``discrete``,
@@ -11,7 +20,7 @@ flattening, (2R - its height) / 2 from its vertices (the contacts' penetration e
 * for MuJoCo's ``ellipsoid`` flexcomp (a mapped grid, full dofs, and the trials'
   trilinear 5^3 ball, whose deformation is global), at 1 ms and 0.1 ms::
 
-    python scripts/flex_hertz.py [--forces-n 0.45 1.0] [--counts 5 7 9]
+    python scripts/studies/flex_hertz.py [--forces-n 0.45 1.0] [--counts 5 7 9]
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Draws the generated chamber profiles and the gripping chamber's deformation (docs/).
 
-    python scripts/draw_profiles.py [--out docs/derived_profiles.png]
+    bistable-gripper draw-profiles [--out docs/derived_profiles.png]
 
 Left: the gripping chamber's wall (the mesh at 45°, the outlines at 20-40°) with its
 dimensions; middle: the contact chamber's; right: the gripping chamber at 45° undeformed,
@@ -10,9 +10,13 @@ at the snap-through onset, at the valley and at the end of the path.
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
+
+from bistable_gripper.interfaces.parser import Parser
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -38,10 +42,15 @@ def _outline(ax, prof, **kw):
     ax.plot(ring[:, 0], ring[:, 1], **kw)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper draw-profiles``'s arguments."""
+    ap = Parser(prog="bistable-gripper draw-profiles", )
     ap.add_argument("--out", default="docs/derived_profiles.png")
-    args = ap.parse_args()
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     fig, axes = plt.subplots(1, 3, figsize=(15, 5.0))
     for ax, make, label in ((axes[0], gripping_profile, "gripping"),
                             (axes[1], contact_profile, "contact")):
@@ -91,7 +100,8 @@ def main() -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=130)
     print(out)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

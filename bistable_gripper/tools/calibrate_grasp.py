@@ -12,15 +12,17 @@ biscuit pack's (~4 kPa) and the paper cup's (very low), and the snap durations.
 If no air fraction in [0, 0.4] reaches the target, the fit sits on its bound (0) and the
 script says so: the shortfall is then the model's prediction, not a fit.
 
-Usage: python scripts/calibrate_grasp.py [--target-kpa 6.0] [--tol-kpa 0.02]
+Usage: bistable-gripper calibrate-grasp [--target-kpa 6.0] [--tol-kpa 0.02]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 
+from bistable_gripper.interfaces.parser import Parser
 from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF
 from bistable_gripper.task.trial import TrialConfig, run_trial
 
@@ -47,11 +49,16 @@ def mean_stiff(res: dict[str, Row]) -> float:
     return sum(h for h in holds if h is not None) / len(holds)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper calibrate-grasp``'s arguments."""
+    ap = Parser(prog="bistable-gripper calibrate-grasp", description=__doc__.splitlines()[0])
     ap.add_argument("--target-kpa", type=float, default=6.0)
     ap.add_argument("--tol-kpa", type=float, default=0.02)
-    args = ap.parse_args()
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     lo, hi = 0.0, 0.4
     with ProcessPoolExecutor() as pool:
         f_lo = mean_stiff(run_all(pool, lo, PAPER_STIFF)) - args.target_kpa

@@ -1,4 +1,12 @@
-"""Measures the stable limit of a soft contact against timestep x stiffness x integrator.
+"""Up to what S = K h² does a soft contact stay stable, for each timestep and integrator?
+
+Answer: the implicit family (implicitfast, implicit, Euler) is stable to S 0.78 and unstable
+from S 1.0, so the limit used is S ≤ 0.7; RK4 is stable at every point at 0.25–0.5 ms (up to
+S 4.1) and unstable everywhere at 8 ms (the pad damping, c h / m = 7.7), so S ≤ 0.25 and c
+h/m ≤ 2 are used for it. `discrete` (mujoco 4) is stable at every point from 0.25 to 8 ms
+(up to S = 1000). (docs/stability.md)
+
+Reproduce: python scripts/studies/stability_grid.py
 
 The model is the trials' limiting case: a gripping pad (params.PAD_MASS, 3.1 g) on its
 slide with its damping, pressed by 0.5 N into a wall whose contact is the direct solref
@@ -10,8 +18,6 @@ dimensionless number is S = K h^2, K = k (1 - d) / m_eff the solref stiffness [1
 Prints the grid (s = stable, U = unstable) and, per integrator, the largest S that was
 stable below the smallest S that was not; bistable_gripper.sim.stability keeps those limits
 and tests/test_stability.py re-runs a sample of this grid against them.
-
-Usage: python scripts/stability_grid.py
 """
 
 from __future__ import annotations

@@ -1,4 +1,13 @@
-"""Check the contact laws of bistable_gripper.physics.indentation and print the lead's numbers.
+"""How far is Shull's closed form for the punch factor f(a/h) from the FE, and what follows?
+
+Answer: Shull's published closed form is within 1 % of the finite-element factor only for
+a/h ≤ 0.2 (Shull / FE bonded base / FE roller base: 1.277 / 1.281 / 1.170 at a/h = 0.2,
+1.831 / 1.953 / 1.510 at 0.5, 3.660 / 3.930 / 2.303 at 1.0), so the FE table (converged to
+0.1–0.3 %) is what the contact law uses. The pad's own silicone is 33.7 kN/m, the soaked
+paper cup's pinched wall k = E t / 164.2 = 480 N/m and the biscuit wrapper's film ring 0.16
+N/m. (docs/model.md)
+
+Reproduce: python scripts/studies/contact_law_check.py
 
 Prints (1) the punch's finite-thickness factor f(a/h) = P / (2 E* a δ): Shull's closed
 form, the module's FE table (what `punch_stiffness` uses), the FE with a bonded bottom at
@@ -9,7 +18,7 @@ packaging walls the objects use: the soaked paper cup's pinched cylinder and the
 wrapper's ring (params' dimensions and moduli, as task/objects.py builds them).
 ``--table`` instead prints the correction tables as the literal stored in indentation.py::
 
-    python scripts/contact_law_check.py [--table]
+    python scripts/studies/contact_law_check.py [--table]
 """
 
 from __future__ import annotations

@@ -1,6 +1,15 @@
-"""Can MuJoCo's flex shell stand for the wet paper cup? Pinch, cost and tunnelling, measured.
+"""Can MuJoCo's flex shell stand for the wet paper cup when a pad pinches it?
 
-    python scripts/flex_shell_probe.py [--force-n 1.0] [--seconds 0.5]
+Answer: no, so the cup keeps its derived contact model: pinched with 1 N each (the closed
+form gives 487 N/m, a 2.05 mm dent), a trilinear shell does not dent (0.00 mm: rigid), a
+quadratic one collapses (46.7 mm), and on full-dof shells the pad tunnels through the wall
+(17.4, 42.0 and 40.3 mm past it). Geoms collide with a flex's vertices only, not its
+triangles, and a full-dof shell costs 100–300× the rigid scene's 18 µs step before any
+contact, where the 10× target allows 180 µs. (docs/objects.md)
+
+Reproduce: python scripts/studies/flex_shell_probe.py
+
+    python scripts/studies/flex_shell_probe.py [--force-n 1.0] [--seconds 0.5]
 
 The paper cup of `objects.PAPER_OBJECTS` (86 mm across, 95 mm tall, 0.4 mm wall of wet
 paper, E = 0.2 GPa, `params.PAPER_CUP_*`) is built as a ``dim=2`` flex (``type="direct"``:

@@ -24,9 +24,9 @@ the largest |effect| per column; a cell shows an outcome instead when the trial 
 grasped. ``--out`` keeps every raw number (JSON).
 
 Usage:
-  python scripts/sensitivity.py [--params A,B] [--jobs 2] [--out FILE.json] [--markdown]
-  python scripts/sensitivity.py --quick       # 2 parameters, 2 objects, no bench, 1 mm edges
-  python scripts/sensitivity.py --worker NAME FACTOR [...]   # one JSON line (internal)
+  bistable-gripper sensitivity [--params A,B] [--jobs 2] [--out FILE.json] [--markdown]
+  bistable-gripper sensitivity --quick       # 2 parameters, 2 objects, no bench, 1 mm edges
+  bistable-gripper sensitivity --worker NAME FACTOR [...]   # one JSON line (internal)
 """
 
 from __future__ import annotations
@@ -48,10 +48,12 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from bistable_gripper.interfaces.parser import Parser
+
 ENV = "BISTABLE_GRIPPER_PARAMS"  # = bistable_gripper.params.PARAMS_ENV (not imported here:
 # the worker must set it before the package is imported).
-SCRIPT = Path(__file__).resolve()
-ROOT = SCRIPT.parent.parent
+MODULE = "bistable_gripper.tools.sensitivity"
+ROOT = Path(__file__).resolve().parents[2]  # the repository (docs/ is there)
 BASELINE = "baseline"
 FACTORS = (0.8, 1.2)
 
@@ -85,7 +87,7 @@ WINDOW_WIDTH_M = 0.020  # nominal window (gap - 20 mm, gap) (README, suite)
 BRACKET_M = 0.004  # half-width of the first bracket around a nominal edge
 MAX_WIDEN = 3  # times a bracket is moved outward by BRACKET_M before giving up
 
-TAG_RE = re.compile(r"paper §|FACTS\.md|datasheet|\bfitted\b|\bchosen\b")
+TAG_RE = re.compile(r"paper §|docs/facts\.md|datasheet|\bfitted\b|\bchosen\b")
 
 
 class UsageError(Exception):
@@ -122,8 +124,9 @@ def source_tags(path: Path) -> dict[str, str]:
             above.insert(0, lines[i - 1])
             i -= 1
         m = TAG_RE.search(own) or TAG_RE.search(" ".join(above))
-        computed = any(isinstance(n, ast.Name) and n.id[:1].isupper()
-                       for n in ast.walk(node.value) if node.value is not None)
+        value = getattr(node, "value", None)
+        computed = value is not None and any(isinstance(n, ast.Name) and n.id[:1].isupper()
+                                             for n in ast.walk(value))
         tags[target.id] = (m.group().replace(" §", "") if m is not None
                            else "derived" if computed else "?")
     return tags
@@ -304,7 +307,7 @@ def run_worker(name: str, factor: float, *, objects: Sequence[str],
 
     A failure comes back as ``{"name", "factor", "error"}``, never as an exception.
     """
-    cmd = [sys.executable, str(SCRIPT), "--worker", name, repr(factor),
+    cmd = [sys.executable, "-m", MODULE, "--worker", name, repr(factor),
            "--objects", ",".join(objects) or "-", "--bench-blocks", ",".join(bench_blocks) or "-",
            "--edge-gaps-mm", ",".join(f"{g * 1e3:g}" for g in edge_gaps_m) or "-",
            "--edge-tol-mm", repr(edge_tol_mm)]
@@ -469,8 +472,9 @@ def build_tables(baseline: dict[str, Any], rows: list[dict[str, Any]], markdown:
     return "\n".join(out)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
+def build_parser() -> argparse.ArgumentParser:
+    """``bistable-gripper sensitivity``'s arguments."""
+    ap = Parser(prog="bistable-gripper sensitivity",
         description=__doc__.splitlines()[0] if __doc__ else None,
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="Each run is a fresh process with BISTABLE_GRIPPER_PARAMS=NAME*=FACTOR.")
@@ -479,6 +483,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=2, help="workers run at a time (default 2)")
     ap.add_argument("--out", metavar="FILE.json", help="write every raw number here")
     ap.add_argument("--markdown", action="store_true", help="print the tables as Markdown")
+    ap.add_argument("--doc", metavar="FILE.md",
+                    help="write the tables as a result page (how it was made on top; "
+                         "docs/sensitivity.md is the documentation's) instead of printing")
     ap.add_argument("--no-bench", action="store_true", help="leave out the syringe bench")
     ap.add_argument("--objects", metavar="A,B,...",
                     help="paper objects (default: all six; '-' for none)")
@@ -492,7 +499,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--worker", nargs=2, metavar=("NAME", "FACTOR"), help=argparse.SUPPRESS)
     ap.add_argument("--bench-blocks", help=argparse.SUPPRESS)
     ap.add_argument("--edge-gaps-mm", help=argparse.SUPPRESS)
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
 
     def csv(text: str | None) -> list[str]:
         return [s.strip() for s in (text or "").split(",") if s.strip() and s.strip() != "-"]
@@ -529,8 +540,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                 raise UsageError(f"unknown paper object {o!r}; valid: {', '.join(PAPER_OBJECTS)}")
         blocks = [] if args.no_bench or args.quick else list(BENCH_BLOCKS)
         gaps = [] if args.no_edges else list(EDGE_GAPS_M)
+        doc = None
+        if args.doc is not None:
+            from bistable_gripper.exceptions import ConfigError
+            from bistable_gripper.interfaces.paths import check_output_path
+
+            try:
+                doc = check_output_path("--doc", args.doc, (".md",))
+            except ConfigError as exc:
+                raise UsageError(str(exc)) from None
     except UsageError as e:
-        print(f"{Path(sys.argv[0]).name}: error: {e}", file=sys.stderr)
+        print(f"bistable-gripper sensitivity: error: {e}", file=sys.stderr)
         return 2
 
     for n in notes:
@@ -584,11 +604,33 @@ def main(argv: Sequence[str] | None = None) -> int:
                        "baseline": baseline, "params": rows, "notes": notes,
                        "wall_s": round(time.perf_counter() - t0, 1)}, fh, indent=1)
     if "error" in baseline:
-        print(f"{Path(sys.argv[0]).name}: error: the baseline failed: {baseline['error']}",
+        print(f"bistable-gripper sensitivity: error: the baseline failed: {baseline['error']}",
               file=sys.stderr)
         return 1
-    print(build_tables(baseline, rows, args.markdown, tol if gaps else None))
+    tables = build_tables(baseline, rows, args.markdown or doc is not None,
+                          tol if gaps else None)
+    if doc is None:
+        print(tables)
+        return 0
+    from bistable_gripper.tools.pages import write_page
+
+    line = " ".join(["bistable-gripper sensitivity", *(argv if argv is not None
+                                                         else sys.argv[1:])])
+    write_page(doc, "Sensitivity of the headline figures (±20 %)", line, DOC_INTRO + tables,
+               time.perf_counter() - t0)
+    print(f"bistable-gripper sensitivity: wrote {doc}", file=sys.stderr)
     return 0
+
+
+#: What a sensitivity page's cells mean (its opening paragraph).
+DOC_INTRO = (
+    "Each chosen and fitted constant of `params.py` at 0.8 and 1.2 times its value, each "
+    "run a fresh process with `BISTABLE_GRIPPER_PARAMS=NAME*=FACTOR` (the module's own "
+    "lines recompute what follows from it, so a derived mass or area follows its inputs). "
+    "Cells: the relative change at −20 % / +20 % (window edges: the absolute change in mm, "
+    "bisected to the page's tolerance); bold marks each column's largest. "
+    "`TRIAL_AIR_FRACTION` is fitted to its bound, 0, so ±20 % of it is nothing; `PAD_MASS` "
+    "and `CONTACT_PAD_MASS` are derived from the geometry and varied as masses.\n\n")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,13 @@
-"""Hold pressure of rigid objects across each size window, and why it has no plateau.
+"""Do rigid objects hold at a plateau pressure across each size window, and if not, why?
+
+Answer: no plateau (predicted): rigid cylinders across the inner 80 % of each window hold
+1.44 to 9.74 kPa (40 mm gap) and 1.44 to 9.77 kPa (100 mm), rising 0.52 kPa per mm of width;
+4 of 9 sizes per window lie within 6 ± 2 kPa. The closed circuit explains it: each
+millimetre of width leaves 280 mm³ to the compliances (4.85e-10 m³/Pa), 0.58 kPa per mm, the
+measured slope within 11 %, and only the contact chamber's snap-back at 9.0 kPa regulates
+pressure, which the largest objects reach. (docs/model.md)
+
+Reproduce: python scripts/studies/plateau.py
 
 The paper (§III-C) describes a stable plateau of the reaction pressure and docs/facts.md reads
 about 6 kPa for every stiff object. This script runs rigid cylinders across the inner 80 %
@@ -10,7 +19,7 @@ membranes (A^2 / k_b each), the three chambers' walls (C_w), the liquid and any 
 air. Nothing in the closed circuit regulates pressure except the contact chamber's own
 snap-back (the template law's peak times its pressure scale), reached only near the gap.
 
-Usage: python scripts/plateau.py [--points 9]
+Usage: python scripts/studies/plateau.py [--points 9]
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.task.objects import parametric_object
 from bistable_gripper.task.trial import TrialConfig, run_trial
+from bistable_gripper.tools.figures import window_sizes
 
 
 def _hold(args: tuple[float, float]) -> tuple[float, float, str, float | None]:
@@ -33,12 +43,6 @@ def _hold(args: tuple[float, float]) -> tuple[float, float, str, float | None]:
     r = run_trial(TrialConfig(obj=parametric_object("cylinder", size), gap_m=gap,
                               record=False))
     return gap, size, r.outcome, r.hold_pressure_pa
-
-
-def window_sizes(points: int = 9) -> list[tuple[float, float]]:
-    """(gap, size) [m] of rigid cylinders spread over the inner 80 % of both windows."""
-    return [(gap, round(gap - 0.020 * (1.0 - f), 6)) for gap in (0.040, 0.100)
-            for f in np.linspace(0.1, 0.9, points)]
 
 
 def main() -> int:

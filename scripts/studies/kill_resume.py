@@ -1,6 +1,13 @@
-"""Kill a sweep at random moments, resume it, and count lost and duplicated trials.
+"""Does a sweep killed at random moments and resumed lose or duplicate any trial?
 
-Usage: ``python scripts/kill_resume.py [--cycles 10] [--seed 0] [--format jsonl]``
+Answer: no: a 120-trial sweep killed ten times at random moments with a random signal and
+resumed each time lost 0 rows and duplicated 0 (10 kills in 10 cycles); the final file held
+120 of 120 trials, missing 0, duplicated 0, equal to the uninterrupted run (but wall time):
+True. (docs/sweeps.md)
+
+Reproduce: python scripts/studies/kill_resume.py
+
+Usage: ``python scripts/studies/kill_resume.py [--cycles 10] [--seed 0] [--format jsonl]``
 
 Runs ``bistable-gripper sweep`` (a 120-trial spec, 2 workers) once uninterrupted for the
 reference, then starts it with ``--resume`` again and again on one output file, each time

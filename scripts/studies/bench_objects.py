@@ -1,4 +1,12 @@
-"""Cost of file objects: load, scene compile, and a trial against a built-in of the same size.
+"""What do file objects cost to load, compile and grasp, against a built-in of the same size?
+
+Answer: a scene compiles in 0.02–0.03 s (target ≤ 0.3 s) and a trial runs at 1.00–1.20× the
+built-in object of the same width, height and mass (target ≤ 1.3×; single runs on the shared
+machine vary by ±20 %), from the MJCF cylinder's 1.00 to the mug's 1.20. Only a convex
+decomposition makes loading slow: the mug (7 parts) first loads in 0.873 s, then 0.010 s
+cached. (docs/objects.md)
+
+Reproduce: python scripts/studies/bench_objects.py --repeats 5
 
 For each file object: the time to read it (first: with the convex decomposition when it
 has one, its cache removed; then cached), to compile its grasp scene (headless, what a
@@ -6,7 +14,7 @@ worker does once per object and gap), and a trial once that scene is compiled, a
 the built-in parametric object of the same width, height and mass in the same process
 (medians; the ratio is the figure the issue asks for, <= 1.3). Prints a table::
 
-    python scripts/bench_objects.py [--repeats 5]
+    python scripts/studies/bench_objects.py [--repeats 5]
 """
 
 from __future__ import annotations

@@ -1,0 +1,51 @@
+"""Result pages: a tool that measures something writes its documentation page itself.
+
+Each page opens with how it was produced (the command, the date, the commit and the
+MuJoCo version), so a figure on it can always be traced to the run that made it.
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+import mujoco
+
+__all__ = ["provenance", "write_page"]
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _commit() -> str:
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=10, check=False)
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--",
+                                "bistable_gripper"], capture_output=True, text=True,
+                               timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    sha = out.stdout.strip() or "unknown"
+    return f"{sha} (with uncommitted changes)" if dirty.stdout.strip() else sha
+
+
+def provenance(command: str, wall_s: float | None = None) -> str:
+    """The line a result page opens with: command, date, commit, MuJoCo, machine."""
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    took = "" if wall_s is None else f", {wall_s:.0f} s"
+    return (f"*Written by `{command}` on {when} at commit {_commit()} (mujoco "
+            f"{mujoco.__version__}, {os.cpu_count()} cores, {platform.machine()}{took}).*")
+
+
+def write_page(path: str | os.PathLike[str], title: str, command: str, body: str,
+               wall_s: float | None = None) -> Path:
+    """Writes a result page atomically: its title, `provenance`, then ``body``."""
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.part")
+    tmp.write_text(f"# {title}\n\n{provenance(command, wall_s)}\n\n{body.rstrip()}\n",
+                   encoding="utf-8")
+    os.replace(tmp, p)
+    return p
