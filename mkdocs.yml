@@ -44,7 +44,9 @@ nav:
   - Objects from files and soft objects: objects.md
   - Derived chamber law and the design study: derived.md
   - Stability and stress: stability.md
-  - Benchmarks: benchmarks.md
+  - Benchmarks:
+      - benchmarks.md
+      - Benchmark figures: benchmarks_results.md
   - Figures it reproduces:
       - figures.md
       - Figures table (default): figures_default.md

@@ -8,7 +8,7 @@ The valley and the stiffened part converge only about first order (gripping vall
 valley is about 30 % above the converged one, still positive; no criterion changes with the
 mesh. (docs/derived.md)
 
-Reproduce: python scripts/studies/axisym_convergence.py
+Reproduce: python scripts/studies/axisym_convergence.py --levels 2 3 4 6 8 12 16
 
 For the gripping chamber (45°, Dragon Skin 30) and the contact chamber (45°: no onset, so
 its pressure at an apex of 10 mm is compared), each mesh level n (n elements through the

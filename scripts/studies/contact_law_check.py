@@ -3,9 +3,9 @@
 Answer: Shull's published closed form is within 1 % of the finite-element factor only for
 a/h ≤ 0.2 (Shull / FE bonded base / FE roller base: 1.277 / 1.281 / 1.170 at a/h = 0.2,
 1.831 / 1.953 / 1.510 at 0.5, 3.660 / 3.930 / 2.303 at 1.0), so the FE table (converged to
-0.1–0.3 %) is what the contact law uses. The pad's own silicone is 33.7 kN/m, the soaked
-paper cup's pinched wall k = E t / 164.2 = 480 N/m and the biscuit wrapper's film ring 0.16
-N/m. (docs/model.md)
+0.1–0.3 %) is what the contact law uses. Of the packaging walls, the soaked paper cup's
+pinched wall is k = E t / 164.2 = 480 N/m and the biscuit wrapper's film ring 0.16 N/m.
+(docs/model.md)
 
 Reproduce: python scripts/studies/contact_law_check.py
 

@@ -2,9 +2,9 @@
 
 Answer: the implicit family (implicitfast, implicit, Euler) is stable to S 0.78 and unstable
 from S 1.0, so the limit used is S ≤ 0.7; RK4 is stable at every point at 0.25–0.5 ms (up to
-S 4.1) and unstable everywhere at 8 ms (the pad damping, c h / m = 7.7), so S ≤ 0.25 and c
-h/m ≤ 2 are used for it. `discrete` (mujoco 4) is stable at every point from 0.25 to 8 ms
-(up to S = 1000). (docs/stability.md)
+S 4.1) and unstable everywhere at 8 ms (the pad damping, c h / m = 7.7), so the limits used
+for it are S ≤ 0.25 and c h/m ≤ 2. `discrete` (mujoco 4) is stable at every point from 0.25
+to 8 ms (up to S = 1000). (docs/stability.md)
 
 Reproduce: python scripts/studies/stability_grid.py
 
