@@ -541,3 +541,31 @@ def test_a_tool_refuses_a_bad_flag_in_one_line(tool: str,
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"bistable-gripper {tool}" in err[0]
+
+
+def test_a_result_page_says_how_it_was_made(tmp_path: Path) -> None:
+    import mujoco
+
+    from bistable_gripper.tools.pages import write_page
+
+    page = write_page(tmp_path / "r.md", "Result", "bistable-gripper figures --doc r.md",
+                      "| a | b |\n|---|---|\n| 1 | 2 |", 12.0)
+    text = page.read_text()
+    assert text.startswith("# Result\n\n*Written by `bistable-gripper figures --doc r.md` on ")
+    assert f"mujoco {mujoco.__version__}" in text and "12 s" in text and "commit " in text
+    assert text.rstrip().endswith("| 1 | 2 |")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.md"]
+
+
+@pytest.mark.parametrize("argv", [["figures", "--doc", "x.txt"],
+                                  ["sensitivity", "--doc", "x.txt"],
+                                  ["bench", "--doc", "x.txt"]])
+def test_a_bad_result_page_path_is_one_line(argv: list[str], tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    from bistable_gripper.interfaces.cli import main
+
+    argv = [str(tmp_path / a) if a == "x.txt" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ".md" in err[0]
+    assert list(tmp_path.iterdir()) == []
