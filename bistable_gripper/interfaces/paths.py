@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from bistable_gripper.exceptions import ConfigError
 
-__all__ = ["check_output_path", "writable"]
+__all__ = ["check_output_path", "writable", "write_atomic"]
 
 
 def writable(folder: Path) -> bool:
@@ -46,4 +46,18 @@ def check_output_path(flag: str, value: str | os.PathLike[str],
         raise ConfigError(f"{flag} {text!r}: folder {str(folder)!r} is not writable")
     if path.is_dir():
         raise ConfigError(f"{flag} {text!r} is a folder")
+    return path
+
+
+def write_atomic(path: Path, write: Callable[[Path], object]) -> Path:
+    """Runs ``write`` on a temporary name beside ``path``, then renames it into place.
+
+    A reader never sees a partial file, and an interrupted write leaves none behind.
+    """
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path

@@ -139,26 +139,18 @@ def render(model: mujoco.MjModel, data: mujoco.MjData, width: int = 960, height:
 
 def check_snapshot_path(path: str | os.PathLike[str], flag: str = "--snapshot") -> Path:
     """``path`` if it is a writable .png path (exit 2 before any work otherwise)."""
-    p = Path(path)
-    if p.suffix.lower() != ".png":
-        raise ConfigError(f"{flag} {str(p)!r} must end in .png")
-    if not p.parent.is_dir():
-        raise ConfigError(f"{flag} {str(p)!r}: folder {str(p.parent)!r} does not exist")
-    if p.is_dir():
-        raise ConfigError(f"{flag} {str(p)!r} is a folder")
-    return p
+    from bistable_gripper.interfaces.paths import check_output_path
+
+    return check_output_path(flag, path, (".png",))
 
 
 def write_png(rgb: np.ndarray, path: Path) -> None:
     """Writes an RGB frame atomically (a partial file never appears at ``path``)."""
     import matplotlib.image
 
-    tmp = path.with_name(f".{path.name}.part")
-    try:
-        matplotlib.image.imsave(tmp, rgb, format="png")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from bistable_gripper.interfaces.paths import write_atomic
+
+    write_atomic(path, lambda tmp: matplotlib.image.imsave(tmp, rgb, format="png"))
 
 
 def snapshot_trial(config: Any, path: str | os.PathLike[str], at: str = "hold",

@@ -43,9 +43,7 @@ def provenance(command: str, wall_s: float | None = None) -> str:
 def write_page(path: str | os.PathLike[str], title: str, command: str, body: str,
                wall_s: float | None = None) -> Path:
     """Writes a result page atomically: its title, `provenance`, then ``body``."""
-    p = Path(path)
-    tmp = p.with_name(f".{p.name}.part")
-    tmp.write_text(f"# {title}\n\n{provenance(command, wall_s)}\n\n{body.rstrip()}\n",
-                   encoding="utf-8")
-    os.replace(tmp, p)
-    return p
+    from bistable_gripper.interfaces.paths import write_atomic
+
+    text = f"# {title}\n\n{provenance(command, wall_s)}\n\n{body.rstrip()}\n"
+    return write_atomic(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
