@@ -43,7 +43,13 @@ from bistable_gripper.env.task import (
     start_pose,
 )
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
-from bistable_gripper.sim.scene import PANDA_HOME, GraspScene, gripper_layout, panda_spec
+from bistable_gripper.sim.scene import (
+    DEFAULT_ARM,
+    PANDA_HOME,
+    GraspScene,
+    gripper_layout,
+    panda_spec,
+)
 from bistable_gripper.task.motion import ArmIK
 from bistable_gripper.task.objects import GraspObject, get_object, parametric_object
 
@@ -95,7 +101,7 @@ class _Pool:
         with self._lock:
             self._free.setdefault(key, []).append(scene)
 
-    def arm_ik(self, arm: str = "builtin") -> ArmIK:
+    def arm_ik(self, arm: str = DEFAULT_ARM) -> ArmIK:
         with self._lock:
             ik = self._iks.get(arm)
         if ik is None:

@@ -30,7 +30,7 @@ from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import GripperState
-from bistable_gripper.sim.scene import OBJECT_XY, check_arm
+from bistable_gripper.sim.scene import DEFAULT_ARM, OBJECT_XY, check_arm
 from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object
 from bistable_gripper.task.trial import check_physics_settings
 
@@ -116,7 +116,7 @@ class EnvSettings:
     chamber_material: str = "dragon-skin-30"
     tilt_deg: float = params.DESIGN_TILT_DEG
     visual: bool = False
-    arm: str = "builtin"
+    arm: str = DEFAULT_ARM
 
     def __post_init__(self) -> None:
         check_arm(self.arm)

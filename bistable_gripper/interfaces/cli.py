@@ -35,7 +35,6 @@ from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
 __all__ = ["main"]
 
 
-_Parser = Parser
 
 
 def _number(text: str) -> float:
@@ -726,9 +725,9 @@ def _summary(out: dict[str, Any]) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="bistable-gripper",
+    ap = Parser(prog="bistable-gripper",
                  description="Simulate a source-free bistable fluidic gripper in MuJoCo.")
-    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     def design_geometry(p: argparse.ArgumentParser) -> None:
         p.add_argument("--wall-mm", type=_number,
@@ -808,9 +807,9 @@ def build_parser() -> argparse.ArgumentParser:
         arm_flag(p)
 
     def arm_flag(p: argparse.ArgumentParser) -> None:
-        from bistable_gripper.sim.scene import ARMS
+        from bistable_gripper.sim.scene import ARMS, DEFAULT_ARM
 
-        p.add_argument("--arm", choices=list(ARMS), default="builtin",
+        p.add_argument("--arm", choices=list(ARMS), default=DEFAULT_ARM,
                        help="the Panda model: builtin (the project's own, simple shapes, no "
                             "download; the default) or menagerie (Menagerie's, with its "
                             "meshes: mujoco-menagerie or MENAGERIE_ROOT)")

@@ -44,7 +44,7 @@ from bistable_gripper.exceptions import ConfigError, DivergenceError, check_fini
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import StateThresholds
 from bistable_gripper.runs.backends import BACKENDS, TaskFailure, make_backend
-from bistable_gripper.sim.scene import INTEGRATORS, OBJECT_XY, check_arm
+from bistable_gripper.sim.scene import DEFAULT_ARM, INTEGRATORS, OBJECT_XY, check_arm
 from bistable_gripper.sim.stability import StabilityError
 from bistable_gripper.task.objects import SHAPES, parametric_object
 from bistable_gripper.task.trial import (
@@ -82,7 +82,7 @@ class StressConfig:
     hold_time_s: float = 1.0
     backend: str = "local"
     ray_address: str | None = None
-    arm: str = "builtin"
+    arm: str = DEFAULT_ARM
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
@@ -107,7 +107,7 @@ class StressConfig:
 
 
 def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
-                 arm: str = "builtin") -> TrialConfig:
+                 arm: str = DEFAULT_ARM) -> TrialConfig:
     """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
     rng = np.random.default_rng([seed, index])
     gap = float(rng.choice(STRESS_GAPS))

@@ -44,6 +44,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ARMS",
+    "DEFAULT_ARM",
     "GAP_RANGE",
     "INTEGRATORS",
     "OBJECT_XY",
@@ -60,6 +61,8 @@ GRIPPER_XML = _ROOT / "models" / "bistable_gripper.xml"
 ARM_XML = _ROOT / "models" / "panda_arm.xml"
 #: The arms a scene can carry: the project's own Panda (no download) and Menagerie's.
 ARMS = ("builtin", "menagerie")
+#: The arm a scene carries unless told otherwise (every default below is this name).
+DEFAULT_ARM = ARMS[0]
 SCENE_XML = _ROOT / "scenes" / "grasp_scene.xml"
 
 #: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
@@ -141,7 +144,7 @@ def check_arm(arm: str) -> str:
     return arm
 
 
-def panda_spec(visual: bool = False, arm: str = "builtin") -> mujoco.MjSpec:
+def panda_spec(visual: bool = False, arm: str = DEFAULT_ARM) -> mujoco.MjSpec:
     """The Panda arm (no hand) as an editable spec.
 
     Args:
@@ -153,7 +156,7 @@ def panda_spec(visual: bool = False, arm: str = "builtin") -> mujoco.MjSpec:
         InvalidNameError: On an arm not in `ARMS`.
         ModelError: If the Menagerie model cannot be loaded (no local copy, no network).
     """
-    if check_arm(arm) == "builtin":
+    if check_arm(arm) == DEFAULT_ARM:
         spec = _load_spec(ARM_XML, "built-in arm")
     else:
         spec = _menagerie_spec()
@@ -291,7 +294,7 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
              integrator: str = "implicitfast",
              beam_stiffness_n_per_m: float | None = None,
              source: ObjectSource | None = None,
-             flex: GraspObject | None = None, arm: str = "builtin") -> mujoco.MjSpec:
+             flex: GraspObject | None = None, arm: str = DEFAULT_ARM) -> mujoco.MjSpec:
     """The full grasp scene as a spec (not compiled).
 
     Args:
@@ -381,7 +384,7 @@ class GraspScene:
                  timestep_s: float = params.TIMESTEP, integrator: str = "implicitfast",
                  beam_stiffness_n_per_m: float | None = None,
                  source: ObjectSource | None = None,
-                 flex: GraspObject | None = None, arm: str = "builtin") -> None:
+                 flex: GraspObject | None = None, arm: str = DEFAULT_ARM) -> None:
         self.arm = check_arm(arm)
         self.layout = gripper_layout(gap_m)
         self.source = source

@@ -59,6 +59,7 @@ from bistable_gripper.physics.statemachine import (
 from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
 from bistable_gripper.sim import callback, native
 from bistable_gripper.sim.scene import (
+    DEFAULT_ARM,
     GRIPPER_PREFIX,
     INTEGRATORS,
     OBJECT_XY,
@@ -346,7 +347,7 @@ class TrialConfig:
     penetration_limit_m: float = PENETRATION_LIMIT
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     law: str = "template"
-    arm: str = "builtin"
+    arm: str = DEFAULT_ARM
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
@@ -512,7 +513,7 @@ class _Workspace:
             self.scenes[key] = sc
         return sc
 
-    def arm_ik(self, arm: str = "builtin") -> ArmIK:
+    def arm_ik(self, arm: str = DEFAULT_ARM) -> ArmIK:
         ik = self.iks.get(arm)
         if ik is None:
             ik = self.iks[arm] = ArmIK(panda_spec(visual=False, arm=arm), PANDA_HOME)
