@@ -1,76 +1,186 @@
-"""MuJoCo simulation of a source-free bistable fluidic gripper (reduced model)."""
+"""MuJoCo simulation of a source-free bistable fluidic gripper (reduced model).
 
-from bistable_gripper.exceptions import (
-    BistableGripperError,
-    ConfigError,
-    DivergenceError,
-    InvalidNameError,
-    ModelError,
-)
-from bistable_gripper.physics.axisym import EquilibriumPath, Profile, trace_path
-from bistable_gripper.physics.beam import (
-    BeamSegment,
-    FixtureBeam,
-    default_fixture_beam,
-    rectangular_second_moment,
-    series_stiffness,
-)
-from bistable_gripper.physics.chamber import (
-    ChamberGeometry,
-    ChamberLaw,
-    HermiteTable,
-    TabulatedChamberLaw,
-    TemplateChamberLaw,
-    chamber_geometry,
-    make_law,
-)
-from bistable_gripper.physics.circuit import CircuitConfig, LiquidCircuit, hagen_poiseuille
-from bistable_gripper.physics.design import DesignRow, design_study
-from bistable_gripper.physics.materials import MATERIALS, Material, get_material
-from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
-from bistable_gripper.physics.statemachine import (
-    BistableStateMachine,
-    GripperState,
-    Schmitt,
-    StateThresholds,
-)
-from bistable_gripper.physics.tables import DerivedCurve, chamber_law, derived_curve, derived_law
-from bistable_gripper.runs.backends import make_backend
-from bistable_gripper.runs.store import ResultStore, config_hash, read_rows
-from bistable_gripper.runs.suite import SuiteConfig, SuiteResult, WindowEdges, run_suite
-from bistable_gripper.runs.sweep import SweepResult, SweepSpec, load_spec, run_sweep
-from bistable_gripper.sim.callback import Chamber, installed
-from bistable_gripper.sim.contact import direct_solref, effective_mass
-from bistable_gripper.sim.scene import GraspScene, assemble, gripper_layout
-from bistable_gripper.task.motion import ArmIK, JointTrajectory
-from bistable_gripper.task.object_files import ObjectFileError, ObjectSource, load_object_file
-from bistable_gripper.task.object_sets import ObjectSet, load_object_set
-from bistable_gripper.task.objects import (
-    PAPER_OBJECTS,
-    GraspObject,
-    catalogue,
-    file_object,
-    flex_object,
-    get_object,
-    parametric_object,
-)
-from bistable_gripper.task.payload import PayloadLimit, payload_limit
-from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
-from bistable_gripper.task.trial import (
-    ENGINES,
-    OUTCOMES,
-    GraspTrial,
-    GripperBinding,
-    Phase,
-    TrialConfig,
-    TrialResult,
-    TrialSeries,
-    TrialSnapshot,
-    TrialState,
-    clear_caches,
-    run_trial,
-    warm_caches,
-)
+The public API is re-exported here and imported on first use (PEP 562), so that
+``import bistable_gripper`` and the command line start without loading MuJoCo, numba or
+scipy until a name that needs them is used.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from bistable_gripper.exceptions import (
+        BistableGripperError,
+        ConfigError,
+        DivergenceError,
+        InvalidNameError,
+        ModelError,
+    )
+    from bistable_gripper.physics.axisym import EquilibriumPath, Profile, trace_path
+    from bistable_gripper.physics.beam import (
+        BeamSegment,
+        FixtureBeam,
+        default_fixture_beam,
+        rectangular_second_moment,
+        series_stiffness,
+    )
+    from bistable_gripper.physics.chamber import (
+        ChamberGeometry,
+        ChamberLaw,
+        HermiteTable,
+        TabulatedChamberLaw,
+        TemplateChamberLaw,
+        chamber_geometry,
+        make_law,
+    )
+    from bistable_gripper.physics.circuit import CircuitConfig, LiquidCircuit, hagen_poiseuille
+    from bistable_gripper.physics.design import DesignRow, design_study
+    from bistable_gripper.physics.materials import MATERIALS, Material, get_material
+    from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
+    from bistable_gripper.physics.statemachine import (
+        BistableStateMachine,
+        GripperState,
+        Schmitt,
+        StateThresholds,
+    )
+    from bistable_gripper.physics.tables import (
+        DerivedCurve,
+        chamber_law,
+        derived_curve,
+        derived_law,
+    )
+    from bistable_gripper.runs.backends import make_backend
+    from bistable_gripper.runs.store import ResultStore, config_hash, read_rows
+    from bistable_gripper.runs.suite import SuiteConfig, SuiteResult, WindowEdges, run_suite
+    from bistable_gripper.runs.sweep import SweepResult, SweepSpec, load_spec, run_sweep
+    from bistable_gripper.sim.callback import Chamber, installed
+    from bistable_gripper.sim.contact import direct_solref, effective_mass
+    from bistable_gripper.sim.scene import GraspScene, assemble, gripper_layout
+    from bistable_gripper.task.motion import ArmIK, JointTrajectory
+    from bistable_gripper.task.object_files import ObjectFileError, ObjectSource, load_object_file
+    from bistable_gripper.task.object_sets import ObjectSet, load_object_set
+    from bistable_gripper.task.objects import (
+        PAPER_OBJECTS,
+        GraspObject,
+        catalogue,
+        file_object,
+        flex_object,
+        get_object,
+        parametric_object,
+    )
+    from bistable_gripper.task.payload import PayloadLimit, payload_limit
+    from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
+    from bistable_gripper.task.trial import (
+        ENGINES,
+        OUTCOMES,
+        GraspTrial,
+        GripperBinding,
+        Phase,
+        TrialConfig,
+        TrialResult,
+        TrialSeries,
+        TrialSnapshot,
+        TrialState,
+        clear_caches,
+        run_trial,
+        warm_caches,
+    )
+
+#: Where each public name lives.
+_SOURCES = {
+    "ArmIK": "bistable_gripper.task.motion",
+    "BeamSegment": "bistable_gripper.physics.beam",
+    "BenchConfig": "bistable_gripper.task.syringe_bench",
+    "BenchResult": "bistable_gripper.task.syringe_bench",
+    "BistableGripperError": "bistable_gripper.exceptions",
+    "BistableStateMachine": "bistable_gripper.physics.statemachine",
+    "Chamber": "bistable_gripper.sim.callback",
+    "ChamberGeometry": "bistable_gripper.physics.chamber",
+    "ChamberLaw": "bistable_gripper.physics.chamber",
+    "CircuitConfig": "bistable_gripper.physics.circuit",
+    "ConfigError": "bistable_gripper.exceptions",
+    "DerivedCurve": "bistable_gripper.physics.tables",
+    "DesignRow": "bistable_gripper.physics.design",
+    "DivergenceError": "bistable_gripper.exceptions",
+    "ENGINES": "bistable_gripper.task.trial",
+    "EquilibriumPath": "bistable_gripper.physics.axisym",
+    "FixtureBeam": "bistable_gripper.physics.beam",
+    "GraspObject": "bistable_gripper.task.objects",
+    "GraspScene": "bistable_gripper.sim.scene",
+    "GraspTrial": "bistable_gripper.task.trial",
+    "GripperBinding": "bistable_gripper.task.trial",
+    "GripperState": "bistable_gripper.physics.statemachine",
+    "HermiteTable": "bistable_gripper.physics.chamber",
+    "InvalidNameError": "bistable_gripper.exceptions",
+    "JointTrajectory": "bistable_gripper.task.motion",
+    "LiquidCircuit": "bistable_gripper.physics.circuit",
+    "MATERIALS": "bistable_gripper.physics.materials",
+    "Material": "bistable_gripper.physics.materials",
+    "ModelError": "bistable_gripper.exceptions",
+    "OUTCOMES": "bistable_gripper.task.trial",
+    "ObjectFileError": "bistable_gripper.task.object_files",
+    "ObjectSet": "bistable_gripper.task.object_sets",
+    "ObjectSource": "bistable_gripper.task.object_files",
+    "PAPER_OBJECTS": "bistable_gripper.task.objects",
+    "PVCurve": "bistable_gripper.physics.pvcurve",
+    "PayloadLimit": "bistable_gripper.task.payload",
+    "Phase": "bistable_gripper.task.trial",
+    "Profile": "bistable_gripper.physics.axisym",
+    "ResultStore": "bistable_gripper.runs.store",
+    "Schmitt": "bistable_gripper.physics.statemachine",
+    "StateThresholds": "bistable_gripper.physics.statemachine",
+    "SuiteConfig": "bistable_gripper.runs.suite",
+    "SuiteResult": "bistable_gripper.runs.suite",
+    "SweepResult": "bistable_gripper.runs.sweep",
+    "SweepSpec": "bistable_gripper.runs.sweep",
+    "TabulatedChamberLaw": "bistable_gripper.physics.chamber",
+    "TemplateChamberLaw": "bistable_gripper.physics.chamber",
+    "TrialConfig": "bistable_gripper.task.trial",
+    "TrialResult": "bistable_gripper.task.trial",
+    "TrialSeries": "bistable_gripper.task.trial",
+    "TrialSnapshot": "bistable_gripper.task.trial",
+    "TrialState": "bistable_gripper.task.trial",
+    "WindowEdges": "bistable_gripper.runs.suite",
+    "assemble": "bistable_gripper.sim.scene",
+    "catalogue": "bistable_gripper.task.objects",
+    "chamber_geometry": "bistable_gripper.physics.chamber",
+    "chamber_law": "bistable_gripper.physics.tables",
+    "clear_caches": "bistable_gripper.task.trial",
+    "config_hash": "bistable_gripper.runs.store",
+    "default_fixture_beam": "bistable_gripper.physics.beam",
+    "derived_curve": "bistable_gripper.physics.tables",
+    "derived_law": "bistable_gripper.physics.tables",
+    "design_study": "bistable_gripper.physics.design",
+    "direct_solref": "bistable_gripper.sim.contact",
+    "effective_mass": "bistable_gripper.sim.contact",
+    "file_object": "bistable_gripper.task.objects",
+    "flex_object": "bistable_gripper.task.objects",
+    "get_material": "bistable_gripper.physics.materials",
+    "get_object": "bistable_gripper.task.objects",
+    "gripper_layout": "bistable_gripper.sim.scene",
+    "hagen_poiseuille": "bistable_gripper.physics.circuit",
+    "installed": "bistable_gripper.sim.callback",
+    "load_object_file": "bistable_gripper.task.object_files",
+    "load_object_set": "bistable_gripper.task.object_sets",
+    "load_spec": "bistable_gripper.runs.sweep",
+    "make_backend": "bistable_gripper.runs.backends",
+    "make_law": "bistable_gripper.physics.chamber",
+    "parametric_object": "bistable_gripper.task.objects",
+    "path_pv_curve": "bistable_gripper.physics.pvcurve",
+    "payload_limit": "bistable_gripper.task.payload",
+    "pv_curve": "bistable_gripper.physics.pvcurve",
+    "read_rows": "bistable_gripper.runs.store",
+    "rectangular_second_moment": "bistable_gripper.physics.beam",
+    "run_bench": "bistable_gripper.task.syringe_bench",
+    "run_suite": "bistable_gripper.runs.suite",
+    "run_sweep": "bistable_gripper.runs.sweep",
+    "run_trial": "bistable_gripper.task.trial",
+    "series_stiffness": "bistable_gripper.physics.beam",
+    "trace_path": "bistable_gripper.physics.axisym",
+    "warm_caches": "bistable_gripper.task.trial",
+}
 
 __all__ = [
     "ENGINES",
@@ -164,3 +274,16 @@ __all__ = [
     "trace_path",
     "warm_caches",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _SOURCES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'bistable_gripper' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # the next look-up is a plain attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

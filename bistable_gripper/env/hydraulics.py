@@ -100,7 +100,8 @@ class Hydraulics:
         self.object_z0 = float(sc.data.qpos[sc.object_qadr + 2])
         cfg = TrialConfig(obj=sc.object, gap_m=sc.layout.gap_m,
                           timestep_s=float(sc.model.opt.timestep), integrator=sc.integrator,
-                          force_unstable=True, record=False, **self._settings)  # type: ignore[arg-type]
+                          force_unstable=True, record=False, step_policy="fixed",
+                          **self._settings)  # type: ignore[arg-type]
         self.binding = GripperBinding(sc, cfg, self.object_z0)
         self.laws = self.binding.laws
         self.warnings = self.binding.warnings

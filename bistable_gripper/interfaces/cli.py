@@ -382,6 +382,8 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
     if args.law is not None:
         kw["law"] = _law_name(args.law)
     kw["arm"] = args.arm
+    kw["step_policy"] = args.step_policy
+    kw["arm_collisions"] = args.arm_collisions
     return kw
 
 
@@ -610,14 +612,14 @@ def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
         if backend != "local":
             raise ConfigError("--soak runs on --backend local only")
         workers = workers or (os.cpu_count() or 1)
-        out = soak(workers=workers)
+        out = soak(workers=workers, step_policy=args.step_policy)
         print(f"soak: {out['seeds']} seeds x {out['hold_time_s']:g} s hold; median step "
               f"{out['median_step_us_first_window']:.1f} us in the first 10 s window, "
               f"{out['median_step_us_last_window']:.1f} us in the last; peak memory grew "
               f"{out['rss_growth_mb']:.1f} MB", file=sys.stderr)
         return out
     cfg = StressConfig(trials=args.trials, seed=args.seed, workers=workers, backend=backend,
-                       ray_address=address, arm=args.arm)
+                       ray_address=address, arm=args.arm, step_policy=args.step_policy)
     res = run_stress(cfg, progress=None if args.quiet else progress_bar(label="stress trials"))
     s = res.summary
     print("stress: " + ", ".join(f"{k} {s[k]}" for k in (
@@ -783,9 +785,7 @@ def build_parser() -> argparse.ArgumentParser:
     bc.set_defaults(func=cmd_bench_chamber)
 
     def trial_settings(p: argparse.ArgumentParser) -> None:
-        from bistable_gripper.physics.circuit import VARIANTS
-        from bistable_gripper.sim.scene import INTEGRATORS
-        from bistable_gripper.task.trial import ENGINES, PROTOCOLS
+        from bistable_gripper.choices import ENGINES, INTEGRATOR_NAMES, PROTOCOLS, VARIANTS
 
         p.add_argument("--protocol", choices=list(PROTOCOLS),
                        help="how the descent ends: pressure (the default: on the circuit "
@@ -795,7 +795,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--law", help="chamber law: template (calibrated, the default) or "
                                      "derived (axisymmetric solver; monostable, see README)")
         p.add_argument("--timestep-ms", type=_number, help="physics timestep [ms] (default 0.25)")
-        p.add_argument("--integrator", choices=list(INTEGRATORS),
+        p.add_argument("--integrator", choices=list(INTEGRATOR_NAMES),
                        help="MuJoCo integrator (default implicitfast)")
         p.add_argument("--circuit", choices=list(VARIANTS),
                        help="liquid circuit variant (default tubes)")
@@ -805,9 +805,22 @@ def build_parser() -> argparse.ArgumentParser:
                        help="auto or compiled: the one compiled implementation (kept for "
                             "compatibility; 'python' was removed)")
         arm_flag(p)
+        step_flag(p)
+        p.add_argument("--arm-collisions", action="store_true",
+                       help="let the arm's links collide with the table and the object "
+                            "(off by default: a trial's motion keeps them clear; on costs "
+                            "about 1.2x per step, see the benchmark page)")
+
+    def step_flag(p: argparse.ArgumentParser) -> None:
+        from bistable_gripper.choices import STEP_POLICIES
+
+        p.add_argument("--step-policy", choices=list(STEP_POLICIES), default=STEP_POLICIES[0],
+                       help="adaptive (the default: the step follows the phase, "
+                            "--timestep-ms only through the contact window) or fixed "
+                            "(every step --timestep-ms)")
 
     def arm_flag(p: argparse.ArgumentParser) -> None:
-        from bistable_gripper.sim.scene import ARMS, DEFAULT_ARM
+        from bistable_gripper.choices import ARMS, DEFAULT_ARM
 
         p.add_argument("--arm", choices=list(ARMS), default=DEFAULT_ARM,
                        help="the Panda model: builtin (the project's own, simple shapes, no "
@@ -856,7 +869,7 @@ def build_parser() -> argparse.ArgumentParser:
     ob.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     ob.set_defaults(func=cmd_objects)
 
-    from bistable_gripper.task.objects import SHAPES
+    from bistable_gripper.choices import SHAPES
 
     su = sub.add_parser("suite", help="size-selectivity suite on a process pool")
     su.add_argument("--gap-mm", type=_number, nargs="+", default=[40.0, 100.0],
@@ -900,6 +913,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="20 seeds x 60 s of hold: step time and memory over time")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     arm_flag(st)
+    step_flag(st)
     st.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     st.set_defaults(func=cmd_stress)
 

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from bistable_gripper import params
+from bistable_gripper.choices import VARIANTS
 from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import ChamberLaw
@@ -39,7 +40,6 @@ from bistable_gripper.physics.chamber import ChamberLaw
 __all__ = ["VARIANTS", "CircuitConfig", "LiquidCircuit", "circuit_record", "fill_law",
            "hagen_poiseuille", "tube_inertance"]
 
-VARIANTS = ("tubes", "single-node")
 
 
 def hagen_poiseuille(length_m: float, diameter_m: float = params.TUBE_INNER_DIAMETER,

@@ -136,6 +136,10 @@ HYD_PARAMS = np.dtype([
 HYD_STATE = np.dtype([
     ("filled", "i8"),  # 0 after mj_resetData: the next call fills the circuit
     ("has_last", "i8"), ("last_time", "f8"),  # time of the last advance [s]
+    # The time since the last advance the next advance waits for [s]; 0: the step ``h``.
+    # A step switch (task/script.py `set_step`) sets it to the step just taken when that
+    # step's advance is still due, so a longer new step cannot skip it.
+    ("advance_after", "f8"),
     ("steps", "i8"),  # advances taken
     ("liquid", "f8", _C),  # liquid in each chamber (its volume at zero gauge) [m^3]
     ("pressure", "f8", _C), ("junction", "f8"),  # chamber and T-junction pressure [Pa]
@@ -341,6 +345,7 @@ def circuit_fill(p: Any, s: Any) -> None:
     s.injected = 0.0
     s.max_volume_error = 0.0
     s.has_last = 0
+    s.advance_after = 0.0
     s.steps = 0
     s.err_code = 0
     s.filled = 1
@@ -517,9 +522,10 @@ def control(p: Any, s: Any, t: float, qpos: Any, ctrl: Any, biasprm: Any) -> boo
         circuit_evaluate(p, s, xs)
         s.last_time = t
         s.has_last = 1
-    elif t - s.last_time >= 0.999 * p.h:
+    elif t - s.last_time >= 0.999 * (s.advance_after if s.advance_after > 0.0 else p.h):
         circuit_advance(p, s, xs, t - s.last_time)
         s.last_time = t
+        s.advance_after = 0.0
         s.steps += 1
         advanced = True
     else:

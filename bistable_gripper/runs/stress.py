@@ -40,7 +40,12 @@ import mujoco
 import numpy as np
 
 from bistable_gripper import params
-from bistable_gripper.exceptions import ConfigError, DivergenceError, check_finite
+from bistable_gripper.exceptions import (
+    ConfigError,
+    DivergenceError,
+    InvalidNameError,
+    check_finite,
+)
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import StateThresholds
 from bistable_gripper.runs.backends import BACKENDS, TaskFailure, make_backend
@@ -49,6 +54,7 @@ from bistable_gripper.sim.stability import StabilityError
 from bistable_gripper.task.objects import SHAPES, parametric_object
 from bistable_gripper.task.trial import (
     PAD_SPEED_LIMIT,
+    STEP_POLICIES,
     GraspTrial,
     Phase,
     TrialConfig,
@@ -74,6 +80,7 @@ class StressConfig:
         backend: ``local`` (process pool) or ``ray`` (`bistable_gripper.runs.backends`).
         ray_address: Ray cluster to join, or None to start a local instance.
         arm: Which Panda carries the gripper (``builtin`` or ``menagerie``).
+        step_policy: The trials' step policy (``adaptive`` or ``fixed``, `TrialConfig`).
     """
 
     trials: int = 100
@@ -83,9 +90,12 @@ class StressConfig:
     backend: str = "local"
     ray_address: str | None = None
     arm: str = DEFAULT_ARM
+    step_policy: str = "adaptive"
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
+        if self.step_policy not in STEP_POLICIES:
+            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
         if self.backend not in BACKENDS:
             raise ConfigError(f"unknown backend {self.backend!r}; valid choices: "
                               f"{', '.join(BACKENDS)}")
@@ -107,7 +117,7 @@ class StressConfig:
 
 
 def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
-                 arm: str = DEFAULT_ARM) -> TrialConfig:
+                 arm: str = DEFAULT_ARM, step_policy: str = "adaptive") -> TrialConfig:
     """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
     rng = np.random.default_rng([seed, index])
     gap = float(rng.choice(STRESS_GAPS))
@@ -129,7 +139,7 @@ def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
         timestep_s=float(rng.uniform(0.5e-3, 4e-3)),
         integrator=str(rng.choice(list(INTEGRATORS))),
         approach_speed_m_s=float(rng.uniform(0.005, 0.040)), hold_time_s=hold_time_s,
-        record=False, arm=arm)
+        record=False, arm=arm, step_policy=step_policy)
 
 
 class _Watch:
@@ -255,10 +265,9 @@ def _base_row(index: int, cfg: TrialConfig) -> dict[str, Any]:
     }
 
 
-def _one(args: tuple[int, int, float, str]) -> dict[str, Any]:
-    seed, index, hold, arm = args
-    cfg = random_trial(seed, index, hold, arm)
-    row = _base_row(index, cfg)
+def _one(args: tuple[int, int, float, str, str]) -> dict[str, Any]:
+    cfg = random_trial(*args)
+    row = _base_row(args[1], cfg)
     watch = _Watch()
     try:
         trial = GraspTrial(cfg, observer=watch)
@@ -297,10 +306,9 @@ def _one(args: tuple[int, int, float, str]) -> dict[str, Any]:
     return row
 
 
-def _failed_row(job: tuple[int, int, float, str], message: str) -> dict[str, Any]:
+def _failed_row(job: tuple[int, int, float, str, str], message: str) -> dict[str, Any]:
     """A trial whose worker died twice in it (`bistable_gripper.runs.backends`): a crash."""
-    seed, index, hold, arm = job
-    row = _base_row(index, random_trial(seed, index, hold, arm))
+    row = _base_row(job[1], random_trial(*job))
     row.update(status="crash", reason=message)
     return row
 
@@ -316,7 +324,8 @@ def run_stress(config: StressConfig,
                progress: Callable[[int, int], None] | None = None) -> StressResult:
     """Runs the stress trials; rows come back in index order (worker-count independent)."""
     t0 = time.perf_counter()
-    jobs = [(config.seed, i, config.hold_time_s, config.arm) for i in range(config.trials)]
+    jobs = [(config.seed, i, config.hold_time_s, config.arm, config.step_policy)
+            for i in range(config.trials)]
     got: dict[int, dict[str, Any]] = {}
 
     def on_done(i: int, row: Any) -> None:
@@ -343,6 +352,7 @@ def run_stress(config: StressConfig,
         "outcomes": {o: sum(r["outcome"] == o for r in rows)
                      for o in sorted({r["outcome"] for r in rows if r["outcome"]})},
         "seed": config.seed,
+        "step_policy": config.step_policy,
         "mujoco_version": mujoco.__version__,
         "platform": platform.platform(),
         "params_overrides": params.overrides_json(),
@@ -352,10 +362,11 @@ def run_stress(config: StressConfig,
     return StressResult(rows, summary)
 
 
-def _soak_one(args: tuple[int, float, float]) -> dict[str, Any]:
-    seed, hold, window = args
+def _soak_one(args: tuple[int, float, float, str]) -> dict[str, Any]:
+    seed, hold, window, policy = args
     cfg = TrialConfig(obj=parametric_object("cylinder", 0.030), gap_m=0.040, seed=seed,
-                      placement_jitter_m=0.001, hold_time_s=hold, record=False)
+                      placement_jitter_m=0.001, hold_time_s=hold, record=False,
+                      step_policy=policy)
     marks: list[tuple[float, float, int, float]] = []  # (sim time, wall, steps, rss MB)
     state: dict[str, float] = {"next": 0.0}
 
@@ -372,13 +383,16 @@ def _soak_one(args: tuple[int, float, float]) -> dict[str, Any]:
     step_us = [(b[1] - a[1]) / max(1, b[2] - a[2]) * 1e6 for a, b in itertools.pairwise(marks)]
     return {"seed": seed, "outcome": res.outcome, "held_s": round(res.hold_duration_s, 3),
             "step_us": [round(v, 2) for v in step_us], "rss_mb": [round(m[3], 1) for m in marks],
-            "state": res.transitions[-1][1] if res.transitions else "primed"}
+            "state": res.transitions[-1][1] if res.transitions else "primed",
+            "steps": res.steps}
 
 
 def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,
-         workers: int = 1) -> dict[str, Any]:
+         workers: int = 1, step_policy: str = "adaptive") -> dict[str, Any]:
     """Long holds: per seed, step time and peak memory per ``window_s`` of the hold."""
-    jobs = [(s, hold_time_s, window_s) for s in range(seeds)]
+    if step_policy not in STEP_POLICIES:
+        raise InvalidNameError("step policy", step_policy, STEP_POLICIES)
+    jobs = [(s, hold_time_s, window_s, step_policy) for s in range(seeds)]
     if workers == 1:
         rows = [_soak_one(j) for j in jobs]
     else:
@@ -386,7 +400,8 @@ def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,
             rows = list(pool.map(_soak_one, jobs))
     first = [r["step_us"][0] for r in rows if r["step_us"]]
     last = [r["step_us"][-1] for r in rows if r["step_us"]]
-    return {"seeds": seeds, "hold_time_s": hold_time_s, "window_s": window_s, "rows": rows,
+    return {"seeds": seeds, "hold_time_s": hold_time_s, "window_s": window_s,
+            "step_policy": step_policy, "rows": rows,
             "median_step_us_first_window": float(np.median(first)) if first else None,
             "median_step_us_last_window": float(np.median(last)) if last else None,
             "rss_growth_mb": max((r["rss_mb"][-1] - r["rss_mb"][0]) for r in rows

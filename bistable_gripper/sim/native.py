@@ -161,16 +161,18 @@ class Layout(NamedTuple):
     data: StructLayout
     contact: StructLayout
     warning: StructLayout
+    option: StructLayout  # mjOption, inline in mjModel as ``opt``
 
     def digest(self) -> str:
         """A hash of every offset and size here (what a compiled callback is keyed by)."""
         text = repr([(s.name, s.size, sorted(s.fields.items()))
-                     for s in (self.model, self.data, self.contact, self.warning)])
+                     for s in (self.model, self.data, self.contact, self.warning,
+                               self.option)])
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def derive(structs: Mapping[str, Any] | None = None) -> Layout:
-    """The layouts of mjModel, mjData, mjContact and mjWarningStat.
+    """The layouts of mjModel, mjData, mjContact, mjWarningStat and mjOption.
 
     Args:
         structs: Struct declarations by name; default the installed MuJoCo's
@@ -188,7 +190,7 @@ def derive(structs: Mapping[str, Any] | None = None) -> Layout:
         structs = _structs.STRUCTS
     cache: dict[str, Any] = {}
     out = []
-    for name in ("mjModel", "mjData", "mjContact", "mjWarningStat"):
+    for name in ("mjModel", "mjData", "mjContact", "mjWarningStat", "mjOption"):
         if name not in structs:
             raise ModelError(f"mujoco {mujoco.__version__}'s introspection has no {name}")
         cls = _struct_class(name, structs, cache)
@@ -212,6 +214,8 @@ class StructOffsets(NamedTuple):
     m_numeric_adr: int  # int* numeric_adr
     m_numeric_data: int  # mjtNum* numeric_data
     m_actuator_biasprm: int  # mjtNum* actuator_biasprm
+    m_opt_timestep: int  # offsetof(mjModel, opt) + offsetof(mjOption, timestep)
+    m_geom_aabb: int  # mjtNum* geom_aabb
     d_time: int  # mjtNum time
     d_qpos: int  # mjtNum* qpos
     d_qvel: int  # mjtNum* qvel
@@ -222,6 +226,8 @@ class StructOffsets(NamedTuple):
     d_energy: int  # mjtNum energy[2]
     d_warning: int  # mjWarningStat warning[mjNWARNING]
     d_contact: int  # mjContact* contact
+    d_geom_xpos: int  # mjtNum* geom_xpos
+    d_geom_xmat: int  # mjtNum* geom_xmat
     warning_size: int  # sizeof(mjWarningStat)
     warning_number: int  # offsetof(mjWarningStat, number)
     contact_size: int  # sizeof(mjContact)
@@ -238,10 +244,12 @@ _READS: dict[str, tuple[str, str | None]] = {
     "m_nnumeric": ("model", "nnumeric"), "m_numeric_adr": ("model", "numeric_adr"),
     "m_numeric_data": ("model", "numeric_data"),
     "m_actuator_biasprm": ("model", "actuator_biasprm"),
+    "m_opt_timestep": ("model", "opt.timestep"), "m_geom_aabb": ("model", "geom_aabb"),
     "d_time": ("data", "time"), "d_qpos": ("data", "qpos"), "d_qvel": ("data", "qvel"),
     "d_act": ("data", "act"), "d_ctrl": ("data", "ctrl"), "d_userdata": ("data", "userdata"),
     "d_ncon": ("data", "ncon"), "d_energy": ("data", "energy"),
     "d_warning": ("data", "warning"), "d_contact": ("data", "contact"),
+    "d_geom_xpos": ("data", "geom_xpos"), "d_geom_xmat": ("data", "geom_xmat"),
     "warning_size": ("warning", None), "warning_number": ("warning", "number"),
     "contact_size": ("contact", None), "contact_dist": ("contact", "dist"),
     "contact_frame": ("contact", "frame"), "contact_geom": ("contact", "geom"),
@@ -260,6 +268,12 @@ def struct_offsets(lay: Layout) -> StructOffsets:
         s: StructLayout = getattr(lay, struct)
         if field is None:
             vals[key] = s.size
+        elif "." in field:  # a member of an inline struct (only mjModel.opt)
+            outer, inner = field.split(".")
+            if outer not in s.fields or inner not in lay.option.fields:
+                raise ModelError(f"mujoco {lay.version}: {s.name}.{field}, which the "
+                                 "compiled script writes, is not declared in mujoco.introspect")
+            vals[key] = s.fields[outer].offset + lay.option.fields[inner].offset
         elif field not in s.fields:
             raise ModelError(f"mujoco {lay.version}: {s.name}.{field}, which the compiled "
                              "callback reads, is not declared in mujoco.introspect")
@@ -372,6 +386,39 @@ def _verify_contact(lay: Layout, data: mujoco.MjData) -> int:
     return checked + 1
 
 
+def _verify_option(lay: Layout, model: mujoco.MjModel, full: bool) -> int:
+    """mjModel.opt's scalar members against ``model.opt`` (the bindings expose no
+    address for it): each is read at its derived offset and compared by value; the
+    timestep, which the compiled script writes, also after a write through the bindings."""
+    base = struct_address(model) + lay.model.fields["opt"].offset
+    checked = 0
+    ctypes_by_size = {8: ctypes.c_double, 4: ctypes.c_int32}
+    for name, f in lay.option.fields.items():
+        if f.kind != "value" or (not full and name != "timestep"):
+            continue
+        view = getattr(model.opt, name, None)
+        if isinstance(view, bool) or not isinstance(view, (int, float)):
+            continue
+        ctype = ctypes.c_double if isinstance(view, float) else ctypes_by_size.get(f.size)
+        if ctype is None or (isinstance(view, float) and f.size != 8):
+            continue
+        got = _read(base + f.offset, ctype)
+        if got != view and not (got != got and view != view):
+            raise _refuse(lay, "mjOption", name, f"byte {f.offset} of mjModel.opt reads "
+                          f"{got}, the bindings report {view}")
+        checked += 1
+    if full:
+        h = model.opt.timestep
+        model.opt.timestep = h * 0.5 + 1.25e-7  # a value no default has
+        got = _read(base + lay.option.fields["timestep"].offset, ctypes.c_double)
+        model.opt.timestep = h
+        if got != h * 0.5 + 1.25e-7:
+            raise _refuse(lay, "mjOption", "timestep", "a write through the bindings is not "
+                          "seen at the derived offset")
+        checked += 1
+    return checked
+
+
 def verify(lay: Layout, model: mujoco.MjModel, data: mujoco.MjData, *,
            full: bool = True) -> int:
     """Checks a layout against a live model and data; raises ModelError where it differs.
@@ -388,6 +435,7 @@ def verify(lay: Layout, model: mujoco.MjModel, data: mujoco.MjData, *,
     """
     reads = {f for s, f in _READS.values() if f is not None}
     n = _verify_struct(lay, lay.model, model, full, reads)
+    n += _verify_option(lay, model, full)
     n += _verify_struct(lay, lay.data, data, full, reads)
     if data.ncon:
         n += _verify_contact(lay, data)

@@ -32,6 +32,7 @@ import mujoco
 import numpy as np
 
 from bistable_gripper import params
+from bistable_gripper.choices import ARMS, DEFAULT_ARM, INTEGRATOR_NAMES
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
@@ -59,22 +60,14 @@ __all__ = [
 _ROOT = Path(__file__).resolve().parents[2]
 GRIPPER_XML = _ROOT / "models" / "bistable_gripper.xml"
 ARM_XML = _ROOT / "models" / "panda_arm.xml"
-#: The arms a scene can carry: the project's own Panda (no download) and Menagerie's.
-ARMS = ("builtin", "menagerie")
-#: The arm a scene carries unless told otherwise (every default below is this name).
-DEFAULT_ARM = ARMS[0]
 SCENE_XML = _ROOT / "scenes" / "grasp_scene.xml"
 
 #: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
 #: above 5 mm; above 150 mm the palm plate is wider than the Panda's flange can carry.
 GAP_RANGE = (0.025, 0.150)
-INTEGRATORS = {
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-    "euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-    "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
-}
+#: The integrators by name (`choices.INTEGRATOR_NAMES`) as MuJoCo's enum.
+INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}")
+               for name in INTEGRATOR_NAMES}
 #: Where objects stand on the table [m] (chosen: 0.5 m in front of the base, well inside
 #: the Panda's workspace for a vertical approach).
 OBJECT_XY = (0.5, 0.0)
@@ -435,6 +428,18 @@ class GraspScene:
         self.integrator = integrator
         self._pad_limits()  # their stiffness is limited by what the step resolves
 
+    def set_arm_collisions(self, on: bool) -> None:
+        """Switches the arm links' collisions on or off (no recompile).
+
+        Off, the broadphase drops the table and object against the links (10 of the 15
+        narrowphase tests a held trial's step made found nothing): same results in a
+        trial, whose motion keeps the links clear (measured: bitwise equal), and a
+        cheaper step (`bistable-gripper bench`, ``arm_collisions``). On, for a task that
+        can drive the arm into the table or the object.
+        """
+        self.model.geom_contype[self.arm_geoms] = _ARM_CONTYPE if on else 0
+        self.arm_collisions = bool(on)
+
     def _resolve(self) -> None:
         """Resolves every name the trial uses to an id, once per compiled model."""
         m = self.model
@@ -474,6 +479,11 @@ class GraspScene:
         self.file_twins = tuple(self._id(mujoco.mjtObj.mjOBJ_GEOM, f"{FILE_TWIN_PREFIX}{i}")
                                 for i in range(n_file))
         self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table")
+        # The arm's collision geoms (the only ones of the arm's contype): a trial switches
+        # them off (`set_arm_collisions`), since in a trial nothing reaches the links.
+        self.arm_geoms = np.flatnonzero((m.geom_contype == _ARM_CONTYPE)
+                                        & (m.geom_conaffinity == _ARM_CONAFFINITY))
+        self.arm_collisions = True
         self.table_top_z = 0.0
         # A flex object: its id (contacts name it, not a geom) and its nodes' x and y
         # slides (a placement offset moves them).

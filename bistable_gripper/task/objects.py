@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from bistable_gripper import params
+from bistable_gripper.choices import SHAPES
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.beam import series_stiffness
 from bistable_gripper.physics.indentation import (
@@ -58,7 +59,6 @@ __all__ = [
     "parametric_object",
 ]
 
-SHAPES = ("cylinder", "box", "sphere")
 #: The material name that means no silicone: an object the pad's own silicone meets
 #: (`RIGID_STIFFNESS`), as suites, sweeps, object sets and ``trial --material`` spell it.
 RIGID = "rigid"

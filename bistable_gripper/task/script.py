@@ -50,6 +50,12 @@ OUT_NONE, OUT_GRASPED, OUT_TOO_SMALL, OUT_TOO_LARGE, OUT_SLIPPED, OUT_NOT_TRIGGE
 _GRIPPING, _SLIPPED = 3, 5
 # Descent protocols (trial.PROTOCOLS, same order).
 PROTO_DEPTH, PROTO_PRESSURE, PROTO_MEMBRANE = range(3)
+# Step policies (trial.STEP_POLICIES, same order) and the kinds of step the adaptive one
+# takes (trial.STEP_KINDS, same order): before any gripper part is near the object; the
+# contact window (contact, trigger, snap) until the state machine reports gripping; the
+# gripping pads while their forces change (the lift-off); the gripping pads steady.
+POLICY_FIXED, POLICY_ADAPTIVE = range(2)
+STEP_APPROACH, STEP_WINDOW, STEP_LIFTOFF, STEP_HOLD = range(4)
 
 #: Columns of a row of the time series (float64).
 COLS = ("time", "junction", "p_left", "p_right", "p_contact", "x_left", "x_right",
@@ -70,6 +76,13 @@ TRIAL_PARAMS = np.dtype([
     ("warning_size", "i8"), ("warning_number", "i8"), ("contact_size", "i8"),
     ("contact_dist", "i8"), ("contact_frame", "i8"), ("contact_geom", "i8"),
     ("contact_flex", "i8"),
+    ("o_opt_timestep", "i8"),  # mjModel.opt.timestep (the step policy writes it)
+    ("o_geom_aabb", "i8"), ("o_geom_xpos", "i8"), ("o_geom_xmat", "i8"),
+    # The gripper's parts and the object's geoms (geom ids), for the approach's distance
+    # bound; no object geoms (a flex object): no bound, the window's step from the start.
+    ("a_parts", "i8"), ("n_parts", "i8"), ("a_object_geoms", "i8"), ("n_object_geoms", "i8"),
+    ("approach_margin", "f8"),  # [m]
+    ("a_hyd", "i8"),  # the hydraulic parameter record (HYD_PARAMS, in the model's numeric)
     ("nq", "i8"), ("nv", "i8"), ("na", "i8"), ("nu", "i8"), ("nwarn", "i8"),
     ("hyd_size", "i8"),  # userdata entries before the trial's state
     ("fn_contact_force", "i8"),
@@ -88,6 +101,11 @@ TRIAL_PARAMS = np.dtype([
     ("protocol", "i8"), ("onset_pressure", "f8"),  # PROTO_*; the sensor's onset [Pa]
     ("pad_speed_limit", "f8"), ("ke_limit", "f8"), ("penetration_limit", "f8"),
     ("max_sim_time", "f8"),
+    # The step policy (TrialConfig.step_policy and its fields): POLICY_*, and the step of
+    # each kind STEP_* [s] (all the base step under the fixed policy), the pad-force
+    # steadiness that allows the hold's step.
+    ("policy", "i8"), ("step_h", "f8", 4),
+    ("steady_rel", "f8"), ("steady_abs", "f8"), ("steady_time", "f8"),
     # The state machine's thresholds (kernels.MACHINE_PARAMS, same names).
     *K.MACHINE_PARAMS.descr,
 ])
@@ -105,6 +123,11 @@ TRIAL_STATE = np.dtype([
     ("nrows", "i8"),
     ("onset_t", "f8"),  # first time the sensor (junction) read onset_pressure; NaN: not yet
     ("stroke", "i8"),  # the pressure protocol's final stroke is planned
+    # The step policy's state: the contact window has begun (latched); since when the pad
+    # forces are steady [s] (NaN: not steady); the pad forces of the previous step [N];
+    # the kind of the step being taken (STEP_*) and how many steps of each kind were taken.
+    ("window", "i8"), ("steady_t", "f8"), ("prev_force", "f8", 3),
+    ("step_kind", "i8"), ("kind_steps", "i8", 4),
 ])
 
 _f64 = native.as_f64_ptr
@@ -113,7 +136,8 @@ _i64 = native.as_i64_ptr
 _as_tstate = native.record_ptr(TRIAL_STATE)
 _as_tparams = native.record_ptr(TRIAL_PARAMS)
 _as_hstate = native.record_ptr(K.HYD_STATE)
-_LAYOUT = K.layout_number(K.HYD_STATE, TRIAL_STATE, TRIAL_PARAMS)
+_as_hparams = native.record_ptr(K.HYD_PARAMS)
+_LAYOUT = K.layout_number(K.HYD_STATE, K.HYD_PARAMS, TRIAL_STATE, TRIAL_PARAMS)
 
 
 @K.njit
@@ -161,6 +185,134 @@ def trial_reset(P: Any) -> None:
     ts.nrows = 0
     ts.onset_t = math.nan
     ts.stroke = 0
+    ts.window = 0
+    ts.steady_t = math.nan
+    for k in range(3):
+        ts.prev_force[k] = 0.0
+    for k in range(4):
+        ts.kind_steps[k] = 0
+    ts.step_kind = STEP_WINDOW
+    if p.policy == POLICY_ADAPTIVE:
+        set_step(p, hs, ts, STEP_APPROACH, _f64(p.d_addr + p.o_time)[0])
+
+
+@K.njit
+def set_step(p: Any, hs: Any, ts: Any, kind: int, t: float) -> None:
+    """Switches the physics step to the policy's step of ``kind`` (STEP_*) after a step.
+
+    The one place the step changes: MuJoCo's ``opt.timestep``, the hydraulics' ``h`` (its
+    advance test and its implicit stiffness) and the script's ``h`` change together, so
+    no caller can take half a switch. The hydraulics advance at the start of a step by
+    the step just taken (implicit integrators) or already did at its end (RK4's last
+    stage); an advance still due waits for the old step, not the new one.
+    """
+    h = p.step_h[kind]
+    ts.step_kind = kind
+    if h == p.h:
+        return
+    if hs.has_last and t - hs.last_time >= 0.5 * p.h:
+        hs.advance_after = t - hs.last_time
+    else:
+        hs.advance_after = 0.0
+    _apply_step(p, h)
+
+
+@K.njit
+def _apply_step(p: Any, h: float) -> None:
+    hp = K.numba.carray(_as_hparams(p.a_hyd), 1)[0]
+    hp.h = h
+    p.h = h
+    _f64(p.m_addr + p.o_opt_timestep)[0] = h
+
+
+@K.njit
+def sync_step(P: Any) -> None:
+    """Sets the model's and both records' step to the step of the state's kind.
+
+    The kind is trial state (in ``userdata``), the step lives in the model: after the
+    data's state was restored (``mj_setState``), this makes the model agree with it.
+    """
+    p = P[0]
+    _apply_step(p, p.step_h[_states(p)[1][0].step_kind])
+
+
+@K.njit
+def _box(p: Any, g: int, lo: Any, hi: Any) -> None:
+    """Geom ``g``'s bounding box in world axes [m] (its pose at the step's start)."""
+    aabb = K.numba.carray(_f64(_i64(p.m_addr + p.o_geom_aabb)[0] + 8 * 6 * g), 6)
+    pos = K.numba.carray(_f64(_i64(p.d_addr + p.o_geom_xpos)[0] + 8 * 3 * g), 3)
+    mat = K.numba.carray(_f64(_i64(p.d_addr + p.o_geom_xmat)[0] + 8 * 9 * g), 9)
+    for a in range(3):
+        c = pos[a] + mat[3 * a] * aabb[0] + mat[3 * a + 1] * aabb[1] + mat[3 * a + 2] * aabb[2]
+        e = (abs(mat[3 * a]) * aabb[3] + abs(mat[3 * a + 1]) * aabb[4]
+             + abs(mat[3 * a + 2]) * aabb[5])
+        lo[a] = c - e
+        hi[a] = c + e
+
+
+@K.njit
+def _separation(p: Any) -> float:
+    """A lower bound of the distance from the gripper to the object [m].
+
+    Per pair of a gripper part and an object geom, the largest gap between their world
+    bounding boxes along an axis (a gap along any axis bounds every distance between the
+    two from below); the smallest over the pairs. While it exceeds the approach margin
+    no part can touch. A flex object has no geoms: 0 (the window's step from the start).
+    """
+    if p.n_object_geoms == 0:
+        return 0.0
+    parts = K.numba.carray(_i64(p.a_parts), p.n_parts)
+    objs = K.numba.carray(_i64(p.a_object_geoms), p.n_object_geoms)
+    olo = np.empty((objs.shape[0], 3))
+    ohi = np.empty((objs.shape[0], 3))
+    for j in range(objs.shape[0]):
+        _box(p, objs[j], olo[j], ohi[j])
+    lo = np.empty(3)
+    hi = np.empty(3)
+    best = math.inf
+    for g in parts:
+        _box(p, g, lo, hi)
+        for j in range(objs.shape[0]):
+            sep = -math.inf
+            for a in range(3):
+                gap = max(olo[j, a] - hi[a], lo[a] - ohi[j, a])
+                if gap > sep:
+                    sep = gap
+            if sep < best:
+                best = sep
+    return best
+
+
+@K.njit
+def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
+    """The adaptive step policy after a step: which step the next one takes.
+
+    The approach step until a gripper part may be within the approach margin of the
+    object (`_separation`); then the base step through the contact, trigger and snap
+    until the state machine reports gripping; then the lift-off step, or the hold step
+    once all three pad forces have changed by at most ``steady_rel`` of their value plus
+    ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig (their sources there).
+    """
+    ts.kind_steps[ts.step_kind] += 1
+    if p.policy != POLICY_ADAPTIVE:
+        return
+    steady = True
+    for k in range(3):
+        f, f0 = ts.pad_force[k], ts.prev_force[k]
+        if abs(f - f0) > p.steady_rel * abs(f0) + p.steady_abs:
+            steady = False
+        ts.prev_force[k] = f
+    if not ts.window and _separation(p) <= p.approach_margin:
+        ts.window = 1
+    if not ts.window:
+        kind = STEP_APPROACH
+    elif ts.state < _GRIPPING:
+        kind = STEP_WINDOW
+    else:
+        if not steady or ts.steady_t != ts.steady_t:
+            ts.steady_t = t
+        kind = STEP_HOLD if t - ts.steady_t >= p.steady_time else STEP_LIFTOFF
+    set_step(p, hs, ts, kind, t)
 
 
 @K.njit
@@ -461,7 +613,9 @@ def after_step(P: Any) -> int:
             ts.hold_start_t = t
     elif ph == HOLD:
         hold_sample = 1.0
-        if t - ts.hold_start_t >= p.hold_time - 0.5 * p.h:
+        # The hold lasts at least hold_time (up to the times' round-off): under the
+        # adaptive policy its steps need not divide it.
+        if t - ts.hold_start_t >= p.hold_time - 1e-6 * p.step_h[STEP_WINDOW]:
             ts.phase = DONE
             ok = lift >= 0.9 * p.lift_height and on0 and on1
             ts.outcome = OUT_GRASPED if ok else OUT_SLIPPED
@@ -479,12 +633,16 @@ def after_step(P: Any) -> int:
     rows[r, 11] = qpos[p.object_qadr + 2]
     rows[r, 12] = ts.state
     rows[r, 13] = ts.phase
-    rows[r, 14] = hold_sample
+    # The hold's rows are weighted by their step (1 for the base step) so that the hold's
+    # means are time averages under any step policy.
+    rows[r, 14] = hold_sample * (p.h / p.step_h[STEP_WINDOW])
     rows[r, 15] = qpos[p.qadr[0]]  # gripping membranes after the step (snap_end_time)
     rows[r, 16] = qpos[p.qadr[1]]
     ts.nrows = r + 1
     if ts.phase == DONE:
+        ts.kind_steps[ts.step_kind] += 1
         return EV_DONE
+    _policy(p, hs, ts, t)
     if t > p.max_sim_time:
         return EV_TIMEOUT
     if event != EV_NONE:

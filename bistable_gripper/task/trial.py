@@ -40,6 +40,7 @@ import mujoco
 import numpy as np
 
 from bistable_gripper import params
+from bistable_gripper.choices import ENGINES, PROTOCOLS, STEP_POLICIES
 from bistable_gripper.exceptions import (
     ConfigError,
     DivergenceError,
@@ -70,7 +71,7 @@ from bistable_gripper.sim.scene import (
     panda_spec,
     scene_key,
 )
-from bistable_gripper.sim.stability import check_stability
+from bistable_gripper.sim.stability import assess, check_stability
 from bistable_gripper.task import script as S
 from bistable_gripper.task.motion import ArmIK, JointTrajectory
 from bistable_gripper.task.objects import GraspObject, get_object
@@ -92,19 +93,9 @@ __all__ = [
 ]
 
 OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
-#: ``TrialConfig.engine`` choices. One implementation runs every trial now (the compiled
-#: callback and script); ``auto`` and ``compiled`` both name it. ``python`` named the
-#: removed Python mirror: it is refused with a message that says so.
-ENGINES = ("auto", "compiled")
 
 # The constants below are the defaults of the `TrialConfig` fields of the same meaning
 # (see its docstring for their sources); a trial can vary each.
-#: Descent protocols (TrialConfig.protocol): ``depth`` (the robot's program: descend to a
-#: depth planned from the object's known height), ``pressure`` (descend until the
-#: circuit's pressure sensor reads the onset, then a planned stroke) and ``membrane``
-#: (stop when the contact membrane's position, read from the simulation, passes
-#: `TRIGGER_PUSH`: an oracle no robot has, kept to compare with earlier results).
-PROTOCOLS = ("depth", "pressure", "membrane")
 #: Contact push fraction at which the membrane protocol stops [-] (TrialConfig.trigger_push).
 TRIGGER_PUSH = 0.90
 #: Planned push of the depth protocol [m] (TrialConfig.push_depth_m): the primed contact
@@ -149,6 +140,29 @@ PENETRATION_LIMIT = 0.030
 #: left it [N] (hysteresis, chosen well below any grip force and above solver noise).
 PAD_CONTACT_ON = 0.05
 PAD_CONTACT_OFF = 0.01
+#: The adaptive policy's kinds of step (script.STEP_*, same order).
+STEP_KINDS = ("approach", "window", "liftoff", "hold")
+#: The adaptive policy's steps and thresholds (TrialConfig fields of the same meaning).
+#: Measured on the six paper objects against the 1/16-step reference
+#: (`bistable-gripper bench`, work-precision table; issue 24's study): 2 ms while no
+#: gripper part is within 0.5 mm of the object (nothing but the arm and the resting
+#: object moves; 2 ms is the scene's stable limit on the tube's 33.7 kN/m contact,
+#: `sim.stability`); the base step through contact, trigger and snap (the 3 g pads on
+#: 33.7 kN/m contacts need 0.25 ms while they press: 0.5 ms there flips 3 of 180 suite
+#: outcomes); 0.5 ms for the gripping pads while their forces change (the lift-off: 1 ms
+#: there lets the fish-oil bottle slip and the pads chatter); 1 ms once all three pad
+#: forces changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the
+#: biscuit pack's hold by 14.5 % or lets it slip).
+APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1e-3
+#: The integrators those steps were measured for; under the others the policy's steps
+#: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
+#: hold, against the fixed 0.25 ms run: RK4 at 1 ms in the hold is 6 % low, Euler at 1 ms
+#: in the approach moves the snap by 9 %; at 2x the base step RK4, Euler and discrete
+#: stay within 0.3 % hold and 1 % snap).
+POLICY_INTEGRATORS = ("implicitfast", "implicit")
+OTHER_STEP_FACTOR = 2.0
+APPROACH_MARGIN = 0.5e-3
+STEADY_FORCE_REL, STEADY_FORCE_ABS, STEADY_TIME = 0.02, 2e-3, 0.05
 
 
 #: The snap is complete when both gripping membranes have made this fraction of their
@@ -312,6 +326,23 @@ class TrialConfig:
             axisymmetric solver's table, `bistable_gripper.physics.tables`).
         arm: Which Panda carries the gripper (`scene.ARMS`): ``builtin`` (the
             project's own model, no download) or ``menagerie`` (Menagerie's, with meshes).
+        arm_collisions: Let the arm's links collide with the table and the object
+            (off by default: a trial's motion keeps them clear, and off makes a step
+            cheaper; `GraspScene.set_arm_collisions`).
+        step_policy: `STEP_POLICIES`: ``adaptive`` (the default: the step follows the
+            phase, ``timestep_s`` only through the contact window) or ``fixed`` (every
+            step ``timestep_s``).
+        approach_step_s: The adaptive policy's step before any gripper part is near the
+            object [s] (`APPROACH_STEP`). Each of the policy's steps is at least
+            ``timestep_s`` and at most the scene's stable limit (`sim.stability`).
+        liftoff_step_s: Its step while the gripping pads' forces change [s].
+        hold_step_s: Its step while they are steady [s].
+        approach_margin_m: How near a gripper part may come to the object before the
+            contact window's step starts [m] (`APPROACH_MARGIN`).
+        steady_force_rel, steady_force_abs_n: A pad force is steady while it changes by
+            at most ``rel`` of its value plus ``abs`` per step [-], [N].
+        steady_time_s: How long all three pad forces must be steady before the hold's
+            step [s].
     """
 
     obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
@@ -348,12 +379,23 @@ class TrialConfig:
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     law: str = "template"
     arm: str = DEFAULT_ARM
+    arm_collisions: bool = False
+    step_policy: str = "adaptive"
+    approach_step_s: float = APPROACH_STEP
+    liftoff_step_s: float = LIFTOFF_STEP
+    hold_step_s: float = HOLD_STEP
+    approach_margin_m: float = APPROACH_MARGIN
+    steady_force_rel: float = STEADY_FORCE_REL
+    steady_force_abs_n: float = STEADY_FORCE_ABS
+    steady_time_s: float = STEADY_TIME
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
         if not isinstance(self.obj, GraspObject):
             raise ConfigError(f"obj={self.obj!r} is not a GraspObject")
         gripper_layout(self.gap_m)
+        if not isinstance(self.arm_collisions, bool):
+            raise ConfigError(f"arm_collisions={self.arm_collisions!r} must be true or false")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError(f"seed={self.seed!r} must be a non-negative integer")
         check_finite("placement_jitter", self.placement_jitter_m, nonnegative=True, unit="m")
@@ -362,6 +404,17 @@ class TrialConfig:
                               "most 5 mm")
         check_physics_settings(self.timestep_s, self.integrator, self.circuit_variant,
                                self.air_fraction)
+        if self.step_policy not in STEP_POLICIES:
+            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
+        for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
+            v = check_finite(name, getattr(self, name), positive=True, unit="s")
+            if not 1e-5 <= v <= 0.01:
+                raise ConfigError(f"{name}={v * 1e3:g} ms is outside [0.01, 10] ms")
+        for name, lo, hi in (("approach_margin_m", 1e-5, 0.01), ("steady_force_rel", 0.0, 1.0),
+                             ("steady_force_abs_n", 0.0, 1.0), ("steady_time_s", 0.0, 1.0)):
+            v = check_finite(name, getattr(self, name), nonnegative=True)
+            if not lo <= v <= hi:
+                raise ConfigError(f"{name}={v:g} is outside [{lo:g}, {hi:g}]")
         if self.engine == "python":
             raise ConfigError("engine='python' was removed: every trial runs the one "
                               "compiled implementation (engine 'auto' or 'compiled'; "
@@ -441,6 +494,9 @@ class TrialResult(NamedTuple):
     # plateau before the lift (`response_time`) [s]; None if it never did.
     pressure_trigger_time_s: float | None = None
     response_time_s: float | None = None
+    # The step policy's steps of each kind (`STEP_KINDS`) [s] and how many it took.
+    step_sizes_s: tuple[float, ...] = ()
+    steps_by_kind: tuple[int, ...] = ()
 
     @property
     def grasped(self) -> bool:
@@ -479,6 +535,11 @@ class TrialResult(NamedTuple):
             "protocol": cfg.protocol,
             "law": cfg.law,
             "arm": cfg.arm,
+            "step_policy": cfg.step_policy,
+            "arm_collisions": cfg.arm_collisions,
+            "steps_by_kind": dict(zip(STEP_KINDS, self.steps_by_kind, strict=False)),
+            "step_ms": {k: round(h * 1e3, 9)
+                        for k, h in zip(STEP_KINDS, self.step_sizes_s, strict=False)},
             "pressure_trigger_time_s": (None if self.pressure_trigger_time_s is None
                                         else round(self.pressure_trigger_time_s, 6)),
             "response_time_s": (None if self.response_time_s is None
@@ -818,6 +879,20 @@ class GripperBinding:
         role[gg["contact_pad"]] = 2
         role[[gg["left_fixture"], gg["right_fixture"], gg["palm"]]] = -1
         self._role = role
+        self._parts = np.flatnonzero(role >= -1).astype(np.int64)
+        self._object_geoms = np.flatnonzero(role == -3).astype(np.int64)
+        adaptive = cfg.step_policy == "adaptive"
+        base = float(m.opt.timestep)
+        if adaptive:
+            # Every step the policy can take is within the measured stable limit.
+            safe = assess(m, self.laws).safe_timestep_s
+            if cfg.integrator not in POLICY_INTEGRATORS:
+                safe = min(safe, OTHER_STEP_FACTOR * base)
+            steps = [max(base, min(h, safe)) for h in (cfg.approach_step_s, base,
+                                                        cfg.liftoff_step_s, cfg.hold_step_s)]
+        else:
+            steps = [base] * 4
+        self.steps_s = tuple(steps)
         o = native.offsets()
         self.params = P = np.zeros(1, S.TRIAL_PARAMS)
         p = P[0]
@@ -830,6 +905,13 @@ class GripperBinding:
         p["contact_size"], p["contact_dist"] = o.contact_size, o.contact_dist
         p["contact_frame"], p["contact_geom"] = o.contact_frame, o.contact_geom
         p["contact_flex"] = o.contact_flex
+        p["o_opt_timestep"], p["o_geom_aabb"] = o.m_opt_timestep, o.m_geom_aabb
+        p["o_geom_xpos"], p["o_geom_xmat"] = o.d_geom_xpos, o.d_geom_xmat
+        p["a_parts"], p["n_parts"] = self._parts.ctypes.data, len(self._parts)
+        p["a_object_geoms"] = self._object_geoms.ctypes.data
+        p["n_object_geoms"] = len(self._object_geoms)
+        p["approach_margin"] = cfg.approach_margin_m
+        p["a_hyd"] = callback.hydraulic_params(m).ctypes.data
         p["nq"], p["nv"], p["na"], p["nu"] = m.nq, m.nv, m.na, m.nu
         p["nwarn"] = len(self._warn0)
         p["hyd_size"] = callback.HYD_STATE_SIZE
@@ -859,6 +941,10 @@ class GripperBinding:
         p["ke_limit"] = cfg.kinetic_energy_limit_j
         p["penetration_limit"] = cfg.penetration_limit_m
         p["max_sim_time"] = max_sim_time_s
+        p["policy"] = S.POLICY_ADAPTIVE if adaptive else S.POLICY_FIXED
+        p["step_h"] = steps
+        p["steady_rel"], p["steady_abs"] = cfg.steady_force_rel, cfg.steady_force_abs_n
+        p["steady_time"] = cfg.steady_time_s
         mp = machine_params(cfg.thresholds)[0]
         for name in K.MACHINE_PARAMS.names or ():
             p[name] = mp[name]
@@ -899,6 +985,10 @@ class GripperBinding:
         h = self.scene.model.opt.timestep
         at = f"at t={d.time:.6g} s (step {int(t['steps'])})"
         tail = f"{at}; reduce the timestep (now {h * 1e3:g} ms) or the contact stiffness"
+        if int(self.params[0]["policy"]) == S.POLICY_ADAPTIVE:
+            kind = STEP_KINDS[int(t["step_kind"])]
+            tail += (f" (the adaptive policy's {kind} step: --step-policy fixed takes "
+                     "--timestep-ms everywhere)")
         if code == S.ERR_HYDRAULICS:
             h_rec = self.hydraulics[0]
             return callback.error_message(int(h_rec["err_code"]), h_rec["err_val"],
@@ -937,7 +1027,8 @@ def _compact(rows: np.ndarray, settled_s: float | None) -> np.ndarray:
 
 
 class _HoldSums:
-    """Running sums of the hold's junction pressure and mean pad force, for their means.
+    """Running sums of the hold's junction pressure and mean pad force, for their means
+    (time averages: each row weighted by its step).
 
     Summed chunk by chunk at each flush and once over the last, partial chunk, in the same
     order whether or not the trial keeps its series, so both give the same bits; a long
@@ -949,7 +1040,7 @@ class _HoldSums:
     def __init__(self) -> None:
         self.pressure = 0.0
         self.force = 0.0
-        self.n = 0
+        self.n = 0.0
 
     def add(self, rows: np.ndarray) -> None:
         """Adds a flushed chunk's hold rows."""
@@ -960,13 +1051,17 @@ class _HoldSums:
         pressure, force, n = self._with(rows)
         return (pressure / n, force / n) if n else (None, None)
 
-    def _with(self, rows: np.ndarray) -> tuple[float, float, int]:
-        hold = rows[:, 14] == 1.0
+    def _with(self, rows: np.ndarray) -> tuple[float, float, float]:
+        # Column 14 is the hold row's weight: its step over the base step (1.0 for every
+        # row under the fixed policy, so the means are then the plain ones, bit for bit).
+        w = rows[:, 14]
+        hold = w > 0.0
         if not hold.any():
             return self.pressure, self.force, self.n
-        return (self.pressure + float(np.sum(rows[hold, 1])),
-                self.force + float(np.sum(0.5 * (rows[hold, 8] + rows[hold, 9]))),
-                self.n + int(np.count_nonzero(hold)))
+        wh = w[hold]
+        return (self.pressure + float(np.sum(rows[hold, 1] * wh)),
+                self.force + float(np.sum(0.5 * (rows[hold, 8] + rows[hold, 9]) * wh)),
+                self.n + float(np.sum(wh)))
 
 
 #: Columns of a row the figures need (time, junction pressure, left and right pad force,
@@ -1000,6 +1095,7 @@ class GraspTrial:
         sc = self.scene
         m, d = sc.model, sc.data
         sc.set_integration(cfg.timestep_s, cfg.integrator)
+        sc.set_arm_collisions(cfg.arm_collisions)
         rng = np.random.default_rng(cfg.seed)
         jitter = rng.uniform(-1.0, 1.0, 2) * cfg.placement_jitter_m
         sc.place(cfg.obj, (float(jitter[0]), float(jitter[1])))  # mj_resetData: userdata too
@@ -1160,6 +1256,7 @@ class GraspTrial:
         """Advances one physics step (installs the callback for the step)."""
         if self._done or self.phase is Phase.DONE:
             return Phase.DONE
+        S.sync_step(self.params)  # the step of the data's state (it may have been restored)
         with callback.installed():
             self._step_once()
         return self.phase
@@ -1191,6 +1288,7 @@ class GraspTrial:
         state = self.state
         step, after = mujoco.mj_step, S.after_step_at
         addr = self.params.ctypes.data
+        S.sync_step(self.params)  # the step of the data's state (it may have been restored)
         with callback.installed():
             try:
                 done = self._done or self.phase is Phase.DONE
@@ -1275,7 +1373,7 @@ class GraspTrial:
             float(self.hydraulics[0]["max_volume_error"]),
             float(d.time), wall, self.steps, tuple(self.warnings), transitions, series,
             self.engine, _opt(t["stop_t"]), _opt(t["lift_start_t"]), hold_start, onset,
-            response)
+            response, self.binding.steps_s, tuple(int(n) for n in t["kind_steps"]))
 
 
 def run_trial(config: TrialConfig, scene: GraspScene | None = None,

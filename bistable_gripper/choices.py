@@ -1,0 +1,44 @@
+"""The named choices of a run's settings, in a module that imports nothing.
+
+The command line offers these as its choices, so building its parser (``--help``) loads no
+MuJoCo, numba or scipy; the modules that use a choice import its names from here (one
+definition each).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ARMS",
+    "DEFAULT_ARM",
+    "ENGINES",
+    "INTEGRATOR_NAMES",
+    "PROTOCOLS",
+    "SHAPES",
+    "STEP_POLICIES",
+    "VARIANTS",
+]
+
+#: The arms a scene can carry: the project's own Panda (no download) and Menagerie's.
+ARMS = ("builtin", "menagerie")
+#: The arm a scene carries unless told otherwise (every default is this name).
+DEFAULT_ARM = ARMS[0]
+#: MuJoCo integrators a trial may use (``sim.scene.INTEGRATORS`` maps them to MuJoCo's).
+INTEGRATOR_NAMES = ("implicitfast", "implicit", "euler", "rk4", "discrete")
+#: Liquid circuit variants (``physics.circuit``): a tube per chamber, or one node.
+VARIANTS = ("tubes", "single-node")
+#: ``TrialConfig.engine`` choices. One implementation runs every trial now (the compiled
+#: callback and script); ``auto`` and ``compiled`` both name it. ``python`` named the
+#: removed Python mirror: it is refused with a message that says so.
+ENGINES = ("auto", "compiled")
+#: Descent protocols (TrialConfig.protocol): ``depth`` (the robot's program: descend to a
+#: depth planned from the object's known height), ``pressure`` (descend until the
+#: circuit's pressure sensor reads the onset, then a planned stroke) and ``membrane``
+#: (stop when the contact membrane's position, read from the simulation, passes
+#: ``trial.TRIGGER_PUSH``: an oracle no robot has, kept to compare with earlier results).
+PROTOCOLS = ("depth", "pressure", "membrane")
+#: Step policies (TrialConfig.step_policy): ``adaptive`` (the step follows the trial's
+#: phase, decided in the compiled script, ``task.script.set_step``) or ``fixed`` (every
+#: step is ``timestep_s``).
+STEP_POLICIES = ("adaptive", "fixed")
+#: Parametric object shapes (``task.objects``).
+SHAPES = ("cylinder", "box", "sphere")
