@@ -52,6 +52,7 @@ from bistable_gripper.sim.scene import (
 )
 from bistable_gripper.task.motion import ArmIK
 from bistable_gripper.task.objects import GraspObject, get_object, parametric_object
+from bistable_gripper.task.trial import APPROACH_MARGIN
 
 __all__ = [
     "ACTION_NAMES",
@@ -207,6 +208,12 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
         if scene.object is None:  # a fresh scene: the hydraulics need an object to bind
             scene.place(fixed if fixed is not None else parametric_object("cylinder", gap - 0.01))
         physics = GraspPhysics.from_scene(scene, hyd)
+        # Far from the object: no part can come within the trial's approach margin within
+        # three control steps at the TCP's top speed (the servos' lag included).
+        physics.set_step_policy(
+            st.step_policy, (st.approach_step_s, st.timestep_s, st.liftoff_step_s,
+                             st.hold_step_s),
+            APPROACH_MARGIN + 3.0 * st.max_speed_m_s * n_sub * st.timestep_s)
         return GraspEnvironment(physics, grasp, st, time_limit=limit, n_sub_steps=n_sub,
                                 legacy_step=False)
     except BaseException:

@@ -11,7 +11,9 @@ ways on the same warm scene, so every way steps through the same states:
 
 Prints medians per control step and the ratios, the mapping's cost per call and its path
 error, the reset time with a warm scene (the object changes each time, no recompile) and
-the environment's steps per second.
+the environment's steps per second. The replays run the fixed step policy (every physics
+step the base step, like the bare baseline); the steps per second are measured under
+both policies, on the same scripted episode, with its outcome and hold pressure.
 
     bistable-gripper bench-env [--episodes N] [--json]   (also in ``bistable-gripper bench``)
 """
@@ -113,7 +115,8 @@ def _mapping_cost(method: str, actions: list[np.ndarray], n: int = 400) -> tuple
 def measure(episodes: int = 3) -> dict[str, Any]:
     """Every figure of the environment benchmark (``bench`` JSON ``env``)."""
     out: dict[str, Any] = {}
-    env = E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5)
+    env = E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5,
+                 step_policy="fixed")
     n_sub = round(env.control_timestep() / env.physics.timestep())
     actions, ctrls, _, pol = _episode(env)
     out["outcome"] = pol.outcome
@@ -165,8 +168,24 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     er.close()
     out["reset_ms"] = statistics.median(rt) * 1e3
     out["reset_max_ms"] = max(rt) * 1e3
-    out["env_steps_per_s"] = 1e3 / med["env_step_dls_ms"]
-    out["sim_speed_x_realtime"] = 20.0 / med["env_step_dls_ms"]
+    # Steps per second under each policy: whole scripted episodes, interleaved.
+    envs = {pol: E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5,
+                        step_policy=pol) for pol in ("fixed", "adaptive")}
+    walls: dict[str, list[float]] = {pol: [] for pol in envs}
+    for _ in range(episodes):
+        for pol, e in envs.items():
+            _, _, t, p = _episode(e, record=False)
+            walls[pol].append(sum(t) / len(t))
+            out[f"{pol}_outcome"] = p.outcome
+            out[f"{pol}_hold_pressure_kpa"] = (p.hold_pressure_pa or 0) / 1e3
+    for e in envs.values():
+        e.close()
+    for pol, w in walls.items():
+        out[f"env_steps_per_s_{pol}"] = 1.0 / statistics.median(w)
+    out["env_steps_per_s"] = out["env_steps_per_s_adaptive"]
+    out["env_adaptive_speedup"] = statistics.median(
+        b / a for a, b in zip(walls["adaptive"], walls["fixed"], strict=True))
+    out["sim_speed_x_realtime"] = 0.02 * out["env_steps_per_s"]
     out["n_sub_steps"] = n_sub
     out["episodes"] = episodes
     return out
@@ -210,8 +229,11 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"{out['mink_hold_pressure_kpa']:.3f} kPa ({out['mink_outcome']})")
     print(f"reset (warm scene, new random object): median {out['reset_ms']:.2f} ms, max "
           f"{out['reset_max_ms']:.2f} ms  (target <= 20)")
-    print(f"env steps per second: {out['env_steps_per_s']:.0f} "
-          f"({out['sim_speed_x_realtime']:.1f}x real time)")
+    print(f"env steps per second: adaptive {out['env_steps_per_s_adaptive']:.0f}, fixed "
+          f"{out['env_steps_per_s_fixed']:.0f} ({out['env_adaptive_speedup']:.2f}x; "
+          f"{out['sim_speed_x_realtime']:.1f}x real time); hold pressure adaptive "
+          f"{out['adaptive_hold_pressure_kpa']:.3f} kPa ({out['adaptive_outcome']}), fixed "
+          f"{out['fixed_hold_pressure_kpa']:.3f} kPa ({out['fixed_outcome']})")
     return 0
 
 

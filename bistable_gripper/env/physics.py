@@ -45,8 +45,25 @@ class GraspPhysics(Physics):
         physics._hydraulics = hydraulics
         physics._error = None
         physics._reading = None
+        physics._steps_s = ()
+        physics._guard_m = 0.0
         hydraulics.install(physics)
         return physics
+
+    def set_step_policy(self, policy: str, steps_s: tuple[float, ...], guard_m: float) -> None:
+        """The trial's adaptive policy where it is safe, one kind per control step.
+
+        At each control step's start `script.kind_at` picks the kind of step from the
+        state (the approach's while the gripper is primed and no part of it can be within
+        ``guard_m`` of the object; the lift-off's or the hold's while it grips; else the
+        base step), and the control step is taken in steps of up to that kind's step in
+        ``steps_s`` (`trial.STEP_KINDS` order): a whole number of base steps dividing the
+        control step, within the scene's stable limit. The control step is the same
+        simulated time either way, and between control steps the model's step is the
+        base step.
+        """
+        self._steps_s = tuple(steps_s) if policy == "adaptive" else ()
+        self._guard_m = guard_m
 
     # -- Stepping ---------------------------------------------------------------------
     def forward(self) -> None:
@@ -71,17 +88,42 @@ class GraspPhysics(Physics):
         assert hyd.binding is not None
         step, monitor = mujoco.mj_step, script.monitor_at
         addr = hyd.binding.params.ctypes.data
+        ratio = self._coarse_ratio(nstep, addr)
         try:
             with hyd.active():
-                for _ in range(nstep):
-                    step(m, d)
-                    if monitor(addr):
-                        raise DivergenceError(hyd.binding.error_message())
+                if ratio > 1:
+                    base = hyd.binding.steps_s[script.STEP_WINDOW]
+                    script.switch_step_at(addr, base * ratio)
+                    try:
+                        for _ in range(nstep // ratio):
+                            step(m, d)
+                            if monitor(addr):
+                                raise DivergenceError(hyd.binding.error_message())
+                    finally:
+                        script.switch_step_at(addr, base)
+                else:
+                    for _ in range(nstep):
+                        step(m, d)
+                        if monitor(addr):
+                            raise DivergenceError(hyd.binding.error_message())
             self._reading = None
         except mujoco.FatalError as exc:
             self._error = f"MuJoCo error at t={d.time:.6g} s: {exc}"
         except DivergenceError as exc:
             self._error = str(exc)
+
+    def _coarse_ratio(self, nstep: int, addr: int) -> int:
+        """How many base steps one step of this control step takes (1: base steps)."""
+        b = self._hydraulics.binding
+        if not self._steps_s or b is None:
+            return 1
+        kind = script.kind_at(addr, self._guard_m)
+        if kind == script.STEP_WINDOW:
+            return 1
+        base = b.steps_s[script.STEP_WINDOW]
+        limit = min(self._steps_s[kind], b.safe_step_s)
+        return max((r for r in range(1, nstep + 1) if nstep % r == 0
+                    and r * base <= limit * (1 + 1e-9)), default=1)
 
     def after_episode_start(self) -> None:
         """Clears a divergence and takes the first reading (the task calls it on reset)."""

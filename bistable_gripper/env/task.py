@@ -25,6 +25,7 @@ from dm_control.rl import control
 from dm_env import specs
 
 from bistable_gripper import params
+from bistable_gripper.choices import STEP_POLICIES
 from bistable_gripper.env.ik import IK_METHODS, TcpVelocityMapper
 from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
@@ -32,7 +33,12 @@ from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import GripperState
 from bistable_gripper.sim.scene import DEFAULT_ARM, OBJECT_XY, check_arm
 from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object
-from bistable_gripper.task.trial import check_physics_settings
+from bistable_gripper.task.trial import (
+    APPROACH_STEP,
+    HOLD_STEP,
+    LIFTOFF_STEP,
+    check_physics_settings,
+)
 
 __all__ = ["ACTION_NAMES", "OBSERVATION_UNITS", "REWARDS", "EnvSettings", "GraspTask"]
 
@@ -93,6 +99,12 @@ class EnvSettings:
         tilt_deg: Chamber tilt [deg].
         visual: Build the Panda's visual geoms (for recordings and rendering).
         arm: Which Panda (``builtin``, the default, no download; or ``menagerie``).
+        step_policy: ``adaptive`` (the default: the trial's policy where it is safe, one
+            kind of step per control step, `GraspPhysics.set_step_policy`) or ``fixed``
+            (every step ``timestep_s``).
+        approach_step_s, liftoff_step_s, hold_step_s: The adaptive policy's steps far
+            from the object, and for the gripping pads while their forces change and once
+            they are steady [s] (`TrialConfig`'s, with their sources).
     """
 
     reward: str = "dense"
@@ -117,9 +129,19 @@ class EnvSettings:
     tilt_deg: float = params.DESIGN_TILT_DEG
     visual: bool = False
     arm: str = DEFAULT_ARM
+    step_policy: str = "adaptive"
+    approach_step_s: float = APPROACH_STEP
+    liftoff_step_s: float = LIFTOFF_STEP
+    hold_step_s: float = HOLD_STEP
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
+        if self.step_policy not in STEP_POLICIES:
+            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
+        for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
+            h = check_finite(name, getattr(self, name), positive=True, unit="s")
+            if not 1e-5 <= h <= 0.01:
+                raise ConfigError(f"{name}={h * 1e3:g} ms is outside [0.01, 10] ms")
         if self.reward not in REWARDS:
             raise InvalidNameError("reward", self.reward, REWARDS)
         if self.ik not in IK_METHODS:

@@ -12,11 +12,17 @@ process as its baseline (machines here are shared and noisy):
 * ``trial_vs_physics_ratio``: a whole trial's wall time (build, plan, simulate; caches
   cleared) over bare stepping of the same scene for the same number of steps;
 * ``realtime_factor``: simulated over wall time of a default trial (scene reused);
+* ``adaptive_speedup``: a default trial's wall time (the adaptive step policy) over the
+  same trial with the fixed 0.25 ms step and the arm's collisions on (the default before
+  the policy; interleaved repeats, median of the ratios), and ``phase_budget``: per
+  phase and per kind of step, the simulated time, steps and wall time of a trial under
+  each policy;
 * ``suite_seconds`` and ``suite_speedup``: the standard 180-trial suite on all cores, and
   a subset's wall time on 1 worker over 2 workers;
-* ``work_precision``: per timestep, integrator and circuit variant, the wall time and the
-  relative errors of hold and peak pressure, snap duration and final object height
-  against a reference at 1/16 of the default timestep, on the paper objects;
+* ``work_precision``: per step policy, timestep, integrator and circuit variant, the wall
+  time, steps and the relative errors of hold and peak pressure, snap duration and final
+  object height against a fixed-step reference at 1/16 of the default timestep, on the
+  paper objects;
 * ``hold_scaling``: wall time against simulated hold time, with a linear fit;
 * ``layout``: the struct layouts' cost (`bistable_gripper.sim.native`): deriving them from
   ``mujoco.introspect`` and verifying every exposed field, once per process, and the
@@ -45,8 +51,10 @@ from bistable_gripper.runs.suite import SuiteConfig, _run_one, run_suite
 from bistable_gripper.sim import callback
 from bistable_gripper.sim.scene import GraspScene
 from bistable_gripper.sim.stability import StabilityError
+from bistable_gripper.task import script as S
 from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
 from bistable_gripper.task.trial import (
+    STEP_KINDS,
     GraspTrial,
     Phase,
     TrialConfig,
@@ -200,9 +208,11 @@ def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
     suite does (the trial places the object, plans by IK, builds the hydraulics and runs);
     ``trial_vs_physics_ratio_cold`` clears those caches first, so it also pays the scene
     compile. Bare stepping is a Python loop of `mujoco.mj_step` on the same scene from the
-    pre-grasp state, for the trial's number of steps. Medians of ``repeats``.
+    pre-grasp state, for the trial's number of steps. Medians of ``repeats``. Under the
+    fixed step policy, so that the bare steps take the trial's step (the adaptive
+    policy's trial is `adaptive_speedup`'s).
     """
-    cfg = _default()
+    cfg = _default(step_policy="fixed")
     run_trial(cfg)  # warm: scene, IK model, the compiled callback's and script's machine code
     walls, bares = [], []
     res = None
@@ -225,7 +235,93 @@ def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
     return {"trial_vs_physics_ratio": wall / bare, "trial_wall_s": wall,
             "bare_physics_s": bare, "steps": res.steps, "engine": res.engine,
             "trial_vs_physics_ratio_cold": cold / bare, "trial_cold_wall_s": cold,
-            "realtime_factor": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
+            "realtime_factor_fixed": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
+
+
+def adaptive_speedup(repeats: int = 7) -> dict[str, Any]:
+    """The default trial (adaptive policy, arm collisions off) over the fixed 0.25 ms trial.
+
+    Also each change alone: the policy with the arm's collisions on, and the fixed step
+    with them off. Interleaved repeats in one process; medians of the per-repeat ratios.
+    """
+    cfgs = {"adaptive": _default(),
+            "adaptive_arm_collisions": _default(arm_collisions=True),
+            "fixed_no_arm_collisions": _default(step_policy="fixed"),
+            "fixed": _default(step_policy="fixed", arm_collisions=True)}
+    for cfg in cfgs.values():
+        run_trial(cfg)  # warm
+    walls: dict[str, list[float]] = {k: [] for k in cfgs}
+    steps: dict[str, int] = {}
+    for _ in range(repeats):
+        for key, cfg in cfgs.items():
+            t0 = time.perf_counter()
+            res = run_trial(cfg)
+            walls[key].append(time.perf_counter() - t0)
+            steps[key] = res.steps
+    res = run_trial(cfgs["adaptive"])
+    out: dict[str, Any] = {"adaptive_speedup": statistics.median(
+        a / b for a, b in zip(walls["adaptive"], walls["fixed"], strict=True))}
+    for key in ("adaptive_arm_collisions", "fixed_no_arm_collisions"):
+        out[f"{key}_ratio"] = statistics.median(
+            a / b for a, b in zip(walls[key], walls["fixed"], strict=True))
+    out["policy_wall_s"] = {k: statistics.median(v) for k, v in walls.items()}
+    out["steps_per_trial"] = steps
+    out["realtime_factor"] = res.sim_time_s / out["policy_wall_s"]["adaptive"]
+    return out
+
+
+def phase_budget(name: str = "centrifuge-tube") -> dict[str, Any]:
+    """Where a default trial's simulated time, steps and wall time go, per policy.
+
+    The trial's own loop (`mujoco.mj_step`, then the compiled script), timed per step and
+    booked to the script's phase and the policy's kind of step of that step (reading the
+    two integers costs ~1 % of a step). Shares in percent of the trial's totals; set-up
+    and planning are the wall time before the first step.
+    """
+    out: dict[str, Any] = {}
+    for policy in ("fixed", "adaptive"):
+        cfg = _default(name, step_policy=policy)
+        run_trial(cfg)  # warm
+        t_setup = time.perf_counter()
+        trial = GraspTrial(cfg)
+        m, d = trial.scene.model, trial.scene.data
+        setup = time.perf_counter() - t_setup
+        addr = trial.params.ctypes.data
+        phase_of, kind_of = trial.record["phase"], trial.record["step_kind"]
+        n_phase, n_kind = len(Phase), len(STEP_KINDS)
+        wall = np.zeros((n_phase, n_kind))
+        sim = np.zeros((n_phase, n_kind))
+        count = np.zeros((n_phase, n_kind), dtype=np.int64)
+        step, after, clock = mujoco.mj_step, S.after_step_at, time.perf_counter
+        S.sync_step(trial.params)
+        done = False
+        with callback.installed():
+            while not done:
+                ph, kd, h = int(phase_of[0]), int(kind_of[0]), m.opt.timestep
+                t0 = clock()
+                step(m, d)
+                code = after(addr)
+                wall[ph, kd] += clock() - t0
+                sim[ph, kd] += h
+                count[ph, kd] += 1
+                if code:
+                    done = trial._event(code)
+        total_wall, total_sim = float(wall.sum()), float(sim.sum())
+
+        def shares(axis: int, names: tuple[str, ...], wall: np.ndarray = wall,
+                   sim: np.ndarray = sim, count: np.ndarray = count,
+                   total_wall: float = total_wall, total_sim: float = total_sim
+                   ) -> dict[str, dict[str, float]]:
+            w, s, c = wall.sum(axis=axis), sim.sum(axis=axis), count.sum(axis=axis)
+            return {n: {"sim_s": float(s[i]), "sim_share": 100 * float(s[i]) / total_sim,
+                        "steps": int(c[i]), "wall_share": 100 * float(w[i]) / total_wall,
+                        "us_per_step": 1e6 * float(w[i]) / c[i] if c[i] else 0.0}
+                    for i, n in enumerate(names) if c[i]}
+        out[policy] = {"steps": int(count.sum()), "sim_s": total_sim, "wall_s": total_wall,
+                       "setup_s": setup, "outcome": trial.outcome,
+                       "phases": shares(1, tuple(p.name.lower() for p in Phase)),
+                       "kinds": shares(0, STEP_KINDS)}
+    return out
 
 
 def layout_cost(repeats: int = 7) -> dict[str, float]:
@@ -353,12 +449,12 @@ def suite_timing(quick: bool) -> dict[str, float]:
     return out
 
 
-def _figures(cfg: TrialConfig) -> tuple[dict[str, float | None], float, str, str]:
+def _figures(cfg: TrialConfig) -> tuple[dict[str, float | None], float, str, int]:
     t0 = time.perf_counter()
     r = run_trial(cfg)
     wall = time.perf_counter() - t0
     return ({"hold": r.hold_pressure_pa, "peak": r.peak_pressure_pa,
-             "snap": r.snap_duration_s, "height": r.lift_height_m}, wall, r.outcome, r.engine)
+             "snap": r.snap_duration_s, "height": r.lift_height_m}, wall, r.outcome, r.steps)
 
 
 def _rel(a: float | None, b: float | None) -> float | None:
@@ -370,9 +466,11 @@ def _rel(a: float | None, b: float | None) -> float | None:
 def work_precision(quick: bool) -> dict[str, Any]:
     """Wall time and relative errors per setting against a 1/16-timestep reference.
 
-    The reference runs the default integrator and circuit at 1/16 of the default
-    timestep, on the six paper objects (two in quick mode). A row's wall time is the sum
-    over the objects; its errors are the worst over them.
+    The reference runs the default integrator and circuit with the fixed policy at 1/16
+    of the default timestep, on the six paper objects (two in quick mode). Rows: the fixed
+    policy at each timestep, and the adaptive policy with each timestep as its base step
+    (its contact window's; the other steps as configured, never below the base). A row's
+    wall time and steps are the sums over the objects; its errors the worst over them.
     """
     names = ("centrifuge-tube", "paper-cup") if quick else tuple(PAPER_OBJECTS)
     d0 = TrialConfig()
@@ -380,34 +478,39 @@ def work_precision(quick: bool) -> dict[str, Any]:
     ref: dict[str, dict[str, float | None]] = {}
     ref_outcome: dict[str, str] = {}
     for n in names:
-        ref[n], _, ref_outcome[n], _ = _figures(_default(n, timestep_s=h0 / 16))
+        ref[n], _, ref_outcome[n], _ = _figures(_default(n, timestep_s=h0 / 16,
+                                                         step_policy="fixed"))
     timesteps: tuple[float, ...] = ((0.5e-3, 1e-3, 2e-3) if quick
                                     else (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3))
     if h0 not in timesteps:
         timesteps = tuple(sorted((*timesteps, h0)))
     integrators = tuple(dict.fromkeys((d0.integrator, "implicitfast", "rk4", "discrete")))
     rows = []
-    for h in timesteps:
+    settings = [(pol, h) for pol in ("fixed", "adaptive") for h in timesteps
+                if pol == "fixed" or h <= 2 * h0]
+    for policy, h in settings:
         for integ in integrators:
             for variant in ("tubes", "single-node"):
-                row: dict[str, Any] = {"timestep_ms": h * 1e3, "integrator": integ,
-                                       "circuit_variant": variant}
+                row: dict[str, Any] = {"step_policy": policy, "timestep_ms": h * 1e3,
+                                       "integrator": integ, "circuit_variant": variant}
                 errs: dict[str, list[float]] = {k: [] for k in ("hold", "peak", "snap",
                                                                  "height")}
                 wall = 0.0
+                steps = 0
                 outcomes_match = True
-                engine = ""
                 try:
                     for n in names:
-                        fig, w, outcome, engine = _figures(_default(
-                            n, timestep_s=h, integrator=integ, circuit_variant=variant))
+                        fig, w, outcome, nstep = _figures(_default(
+                            n, timestep_s=h, integrator=integ, circuit_variant=variant,
+                            step_policy=policy))
                         wall += w
+                        steps += nstep
                         outcomes_match &= outcome == ref_outcome[n]
                         for k in errs:
                             e = _rel(fig[k], ref[n][k])
                             if e is not None:
                                 errs[k].append(e)
-                    row.update(status="ran", engine=engine, wall_time_s=wall,
+                    row.update(status="ran", wall_time_s=wall, steps=steps,
                                outcomes_match=outcomes_match,
                                **{f"{k}_error_rel": (max(v) if v else None)
                                   for k, v in errs.items()})
@@ -417,6 +520,7 @@ def work_precision(quick: bool) -> dict[str, Any]:
                     row.update(status="diverged", reason=str(exc))
                 rows.append(row)
     default = next(r for r in rows if r["timestep_ms"] == h0 * 1e3
+                   and r["step_policy"] == d0.step_policy
                    and r["integrator"] == d0.integrator
                    and r["circuit_variant"] == d0.circuit_variant)
     return {"objects": list(names), "reference_timestep_ms": h0 / 16 * 1e3,
@@ -425,7 +529,8 @@ def work_precision(quick: bool) -> dict[str, Any]:
 
 
 def suite_outcomes(quick: bool) -> dict[str, Any]:
-    """The standard suite at the default timestep against the same suite at 1/16 of it.
+    """The standard suite (default settings: the adaptive policy) against the same suite
+    with the fixed policy at 1/16 of the default timestep.
 
     Every trial must end with the reference's outcome; the mismatches are listed. Quick
     mode runs the 40 mm gap's rigid trials only.
@@ -433,7 +538,8 @@ def suite_outcomes(quick: bool) -> dict[str, Any]:
     base = SuiteConfig()
     if quick:
         base = dataclasses.replace(base, gaps_m=(0.040,), materials=("rigid",))
-    ref_base = dataclasses.replace(base.base, timestep_s=base.base.timestep_s / 16)
+    ref_base = dataclasses.replace(base.base, timestep_s=base.base.timestep_s / 16,
+                                   step_policy="fixed")
     t0 = time.perf_counter()
     default = run_suite(base)
     t1 = time.perf_counter()
@@ -445,6 +551,7 @@ def suite_outcomes(quick: bool) -> dict[str, Any]:
                   for a, b in zip(default.rows, ref.rows, strict=True)
                   if a["outcome"] != b["outcome"]]
     return {"trials": len(default.rows), "timestep_ms": base.base.timestep_s * 1e3,
+            "step_policy": base.base.step_policy,
             "reference_timestep_ms": ref_base.timestep_s * 1e3,
             "outcomes_match": not mismatches, "mismatches": mismatches,
             "wall_s": t1 - t0, "reference_wall_s": t2 - t1}
@@ -473,6 +580,8 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
     out: dict[str, Any] = {}
     out.update(plugin_step_ratio(steps=500 if quick else 2000, repeats=5 if quick else 7))
     out.update(trial_vs_physics())
+    out.update(adaptive_speedup(repeats=3 if quick else 7))
+    out["phase_budget"] = phase_budget()
     out.update(rk4_and_observer(repeats=3 if quick else 5))
     out.update(recording_cost(repeats=2 if quick else 3))
     from bistable_gripper.env.benchmark import measure as env_measure

@@ -206,8 +206,12 @@ def set_step(p: Any, hs: Any, ts: Any, kind: int, t: float) -> None:
     the step just taken (implicit integrators) or already did at its end (RK4's last
     stage); an advance still due waits for the old step, not the new one.
     """
-    h = p.step_h[kind]
     ts.step_kind = kind
+    _switch(p, hs, p.step_h[kind], t)
+
+
+@K.njit
+def _switch(p: Any, hs: Any, h: float, t: float) -> None:
     if h == p.h:
         return
     if hs.has_last and t - hs.last_time >= 0.5 * p.h:
@@ -291,17 +295,13 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     object (`_separation`); then the base step through the contact, trigger and snap
     until the state machine reports gripping; then the lift-off step, or the hold step
     once all three pad forces have changed by at most ``steady_rel`` of their value plus
-    ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig (their sources there).
+    ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig
+    (their sources there).
     """
     ts.kind_steps[ts.step_kind] += 1
     if p.policy != POLICY_ADAPTIVE:
         return
-    steady = True
-    for k in range(3):
-        f, f0 = ts.pad_force[k], ts.prev_force[k]
-        if abs(f - f0) > p.steady_rel * abs(f0) + p.steady_abs:
-            steady = False
-        ts.prev_force[k] = f
+    _track_steadiness(p, ts, t)
     if not ts.window and _separation(p) <= p.approach_margin:
         ts.window = 1
     if not ts.window:
@@ -309,10 +309,27 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     elif ts.state < _GRIPPING:
         kind = STEP_WINDOW
     else:
-        if not steady or ts.steady_t != ts.steady_t:
-            ts.steady_t = t
-        kind = STEP_HOLD if t - ts.steady_t >= p.steady_time else STEP_LIFTOFF
+        kind = _gripping_kind(p, ts, t)
     set_step(p, hs, ts, kind, t)
+
+
+@K.njit
+def _track_steadiness(p: Any, ts: Any, t: float) -> None:
+    """After a step: since when all three pad forces have been steady (`steady_t`)."""
+    steady = True
+    for k in range(3):
+        f, f0 = ts.pad_force[k], ts.prev_force[k]
+        if abs(f - f0) > p.steady_rel * abs(f0) + p.steady_abs:
+            steady = False
+        ts.prev_force[k] = f
+    if not steady or ts.steady_t != ts.steady_t:
+        ts.steady_t = t
+
+
+@K.njit
+def _gripping_kind(p: Any, ts: Any, t: float) -> int:
+    """The gripping pads' kind of step: the hold's once steady for ``steady_time``."""
+    return STEP_HOLD if t - ts.steady_t >= p.steady_time else STEP_LIFTOFF
 
 
 @K.njit
@@ -540,7 +557,11 @@ def monitor(P: Any) -> int:
     d = p.d_addr
     qpos = K.numba.carray(_f64(_i64(d + p.o_qpos)[0]), p.nq)
     qvel = K.numba.carray(_f64(_i64(d + p.o_qvel)[0]), p.nv)
-    return _sense(p, ha[0], ta[0], qpos, qvel, _f64(d + p.o_time)[0])
+    t = _f64(d + p.o_time)[0]
+    if _sense(p, ha[0], ta[0], qpos, qvel, t):
+        return EV_ERROR
+    _track_steadiness(p, ta[0], t)
+    return 0
 
 
 @K.njit
@@ -658,6 +679,35 @@ def after_step_at(addr: int) -> int:
     """`after_step` for the parameter record at ``addr`` (an int crosses from Python in
     half the time a record array does: the trial's per-step call)."""
     return after_step(K.numba.carray(_as_tparams(addr), 1))
+
+
+@K.njit
+def switch_step_at(addr: int, h: float) -> None:
+    """Switches to step ``h`` [s] between two steps, for a caller that chooses its own
+    steps (the environment's control step); the same one place as the policy's."""
+    P = K.numba.carray(_as_tparams(addr), 1)
+    p = P[0]
+    _switch(p, _states(p)[0][0], h, _f64(p.d_addr + p.o_time)[0])
+
+
+@K.njit
+def kind_at(addr: int, guard: float) -> int:
+    """The adaptive policy's kind of step for the next control step of a caller that
+    drives the arm itself (the environment; STEP_*), from the state after the last step.
+
+    The approach's while the gripper is PRIMED and no part of it can be within ``guard``
+    [m] of the object (the arm may move anywhere in a control step: the caller's guard
+    covers its reach); the gripping pads' (`_gripping_kind`) while the state machine
+    reports gripping or holding; else the base step.
+    """
+    p = K.numba.carray(_as_tparams(addr), 1)[0]
+    ts = _states(p)[1][0]
+    t = _f64(p.d_addr + p.o_time)[0]
+    if ts.state == 0:
+        return STEP_APPROACH if _separation(p) > guard else STEP_WINDOW
+    if ts.state == _GRIPPING or ts.state == _GRIPPING + 1:
+        return _gripping_kind(p, ts, t)
+    return STEP_WINDOW
 
 
 @K.njit

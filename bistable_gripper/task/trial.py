@@ -879,15 +879,17 @@ class GripperBinding:
         role[gg["contact_pad"]] = 2
         role[[gg["left_fixture"], gg["right_fixture"], gg["palm"]]] = -1
         self._role = role
+        # The largest step every stability limit allows (any caller's coarser step).
+        self.safe_step_s = assess(m, self.laws).safe_timestep_s
+        if cfg.integrator not in POLICY_INTEGRATORS:
+            self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
         self._parts = np.flatnonzero(role >= -1).astype(np.int64)
         self._object_geoms = np.flatnonzero(role == -3).astype(np.int64)
         adaptive = cfg.step_policy == "adaptive"
         base = float(m.opt.timestep)
         if adaptive:
             # Every step the policy can take is within the measured stable limit.
-            safe = assess(m, self.laws).safe_timestep_s
-            if cfg.integrator not in POLICY_INTEGRATORS:
-                safe = min(safe, OTHER_STEP_FACTOR * base)
+            safe = self.safe_step_s
             steps = [max(base, min(h, safe)) for h in (cfg.approach_step_s, base,
                                                         cfg.liftoff_step_s, cfg.hold_step_s)]
         else:

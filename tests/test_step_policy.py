@@ -1,0 +1,151 @@
+"""The adaptive step policy (task/script.py `set_step`) and the arm-collision switch.
+
+References: the fixed-step trial at the base step (a refined run), the hydraulics'
+own advance count (one advance per physics step, a bookkeeping invariant), the measured
+stability limits (`sim.stability`), and the series' own time-weighted hold mean.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.sim import callback
+from bistable_gripper.sim.stability import assess
+from bistable_gripper.task import script as S
+from bistable_gripper.task.objects import get_object
+from bistable_gripper.task.trial import (
+    OTHER_STEP_FACTOR,
+    STEP_KINDS,
+    GraspTrial,
+    Phase,
+    TrialConfig,
+    run_trial,
+)
+
+TUBE = get_object("centrifuge-tube")
+
+
+def _cfg(**kw: object) -> TrialConfig:
+    settings: dict = {"obj": TUBE, "record": False, "hold_time_s": 0.5, **kw}
+    return TrialConfig(**settings)
+
+
+@pytest.fixture(scope="module")
+def pair() -> tuple:
+    return run_trial(_cfg(step_policy="fixed")), run_trial(_cfg())
+
+
+def test_the_adaptive_trial_matches_the_fixed_step_within_the_targets(pair: tuple) -> None:
+    """Hold and peak within 1 %, snap within 2 % of the fixed 0.25 ms trial (issue 24's
+    targets are against the 1/16 reference; the bench measures those)."""
+    fixed, adaptive = pair
+    assert adaptive.outcome == fixed.outcome == "grasped"
+    assert adaptive.hold_pressure_pa == pytest.approx(fixed.hold_pressure_pa, rel=0.01)
+    assert adaptive.peak_pressure_pa == pytest.approx(fixed.peak_pressure_pa, rel=0.01)
+    assert adaptive.snap_duration_s == pytest.approx(fixed.snap_duration_s, rel=0.02)
+    assert adaptive.grip_force_n == pytest.approx(fixed.grip_force_n, rel=0.01)
+    assert adaptive.hold_duration_s >= 0.5 - 1e-9
+    assert adaptive.steps < 0.45 * fixed.steps
+
+
+def test_every_kind_of_step_is_taken_at_its_configured_step(pair: tuple) -> None:
+    fixed, adaptive = pair
+    assert dict(zip(STEP_KINDS, adaptive.step_sizes_s, strict=True)) == {
+        "approach": 2e-3, "window": 0.25e-3, "liftoff": 0.5e-3, "hold": 1e-3}
+    assert all(n > 0 for n in adaptive.steps_by_kind)
+    assert sum(adaptive.steps_by_kind) == adaptive.steps
+    assert fixed.step_sizes_s == (0.25e-3,) * 4
+    assert fixed.steps_by_kind == (0, fixed.steps, 0, 0)
+    js = adaptive.to_json()
+    assert js["step_policy"] == "adaptive" and js["step_ms"]["approach"] == 2.0
+    assert sum(js["steps_by_kind"].values()) == adaptive.steps
+
+
+@pytest.mark.parametrize("integrator", ["implicitfast", "rk4"])
+def test_a_switch_changes_every_copy_of_the_step_together(integrator: str) -> None:
+    """After every step the model's step, the hydraulics' and the script's agree, and the
+    hydraulics advanced exactly once per physics step (none skipped or doubled at a
+    switch): implicit integrators advance at a step's start (the last one is due), RK4
+    at its last stage."""
+    trial = GraspTrial(_cfg(integrator=integrator, hold_time_s=0.2))
+    m = trial.scene.model
+    hyd = callback.hydraulic_params(m)
+    kinds = set()
+    while trial.step() is not Phase.DONE:
+        h = m.opt.timestep
+        assert float(hyd[0]["h"]) == h == float(trial.params[0]["h"])
+        kind = int(trial.record[0]["step_kind"])
+        assert h == trial.binding.steps_s[kind]
+        kinds.add(kind)
+    assert len(kinds) == 4
+    due = 1 if integrator == "implicitfast" else 0
+    assert int(trial.hydraulics[0]["steps"]) == trial.steps - due
+
+
+def test_every_step_the_policy_takes_is_within_the_stability_limits() -> None:
+    for integrator in ("implicitfast", "rk4", "euler"):
+        trial = GraspTrial(_cfg(integrator=integrator))
+        m = trial.scene.model
+        steps = trial.binding.steps_s
+        saved = m.opt.timestep
+        try:
+            for h in steps:
+                m.opt.timestep = h
+                assert assess(m, trial.laws).ratio <= 1.0, (integrator, h)
+        finally:
+            m.opt.timestep = saved
+        if integrator != "implicitfast":  # steps measured for the implicit family only
+            assert max(steps) <= OTHER_STEP_FACTOR * 0.25e-3 + 1e-15
+
+
+def test_a_stiff_object_caps_the_approach_step_at_its_stable_limit() -> None:
+    stiff = dataclasses.replace(TUBE, stiffness_n_per_m=2e5)
+    trial = GraspTrial(TrialConfig(obj=stiff, record=False))
+    safe = assess(trial.scene.model, trial.laws).safe_timestep_s
+    assert 0.25e-3 < safe < 2e-3
+    assert trial.binding.steps_s[S.STEP_APPROACH] == pytest.approx(safe, rel=1e-12)
+
+
+def test_the_hold_means_are_time_averages() -> None:
+    """The hold's pressure is its series' step-weighted mean (steps of 0.5 and 1 ms: a
+    20 mm lift is over before the pads have been steady for 0.6 s)."""
+    res = run_trial(dataclasses.replace(_cfg(), record=True, lift_height_m=0.02,
+                                        steady_time_s=0.6))
+    assert res.outcome == "grasped"
+    s = res.series
+    assert s is not None
+    # A row holds the phase after its step: the hold's steps are those taken in the hold.
+    idx = np.flatnonzero(s.phase[:-1] == Phase.HOLD) + 1
+    dt = s.time_s[idx] - s.time_s[idx - 1]
+    assert len(np.unique(np.round(dt, 9))) == 2  # 0.5 and 1 ms steps
+    mean = float(np.sum(s.circuit_pressure_pa[idx] * dt) / np.sum(dt))
+    assert res.hold_pressure_pa == pytest.approx(mean, rel=1e-9)
+
+
+def test_the_arm_collisions_change_nothing_in_a_trial_but_the_cost() -> None:
+    on = run_trial(dataclasses.replace(_cfg(step_policy="fixed", arm_collisions=True),
+                                       record=True))
+    off = run_trial(dataclasses.replace(_cfg(step_policy="fixed"), record=True))
+    assert on.series is not None and off.series is not None
+    assert np.array_equal(on.series.circuit_pressure_pa, off.series.circuit_pressure_pa)
+    assert np.array_equal(on.series.pad_force_n, off.series.pad_force_n)
+    trial = GraspTrial(_cfg(arm_collisions=True))
+    assert trial.scene.arm_collisions
+    assert (trial.scene.model.geom_contype[trial.scene.arm_geoms] != 0).all()
+    trial = GraspTrial(_cfg())
+    assert (trial.scene.model.geom_contype[trial.scene.arm_geoms] == 0).all()
+
+
+def test_bad_policy_settings_are_refused_in_one_line() -> None:
+    with pytest.raises(InvalidNameError, match="adaptive, fixed"):
+        _cfg(step_policy="variable")
+    with pytest.raises(ConfigError, match=r"hold_step_s=20 ms is outside \[0.01, 10\] ms"):
+        _cfg(hold_step_s=0.02)
+    with pytest.raises(ConfigError, match="approach_margin_m"):
+        _cfg(approach_margin_m=-1.0)
+    with pytest.raises(ConfigError, match="arm_collisions"):
+        _cfg(arm_collisions="yes")
