@@ -10,6 +10,11 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+# The parameters' override hook (BISTABLE_GRIPPER_PARAMS) runs at the package's import, so
+# a bad override fails there (and the command line's, one line and exit 2). It imports
+# nothing heavy.
+from bistable_gripper import params as _params  # noqa: F401
+
 if TYPE_CHECKING:
     from bistable_gripper.exceptions import (
         BistableGripperError,

@@ -37,8 +37,33 @@ def test_trial_vs_physics_uses_the_compiled_engine_and_counts_steps() -> None:
     assert out["steps"] > 5000
     assert out["trial_vs_physics_ratio"] == pytest.approx(
         out["trial_wall_s"] / out["bare_physics_s"], rel=1e-9)
-    assert out["realtime_factor"] == pytest.approx(out["sim_time_s"] / out["trial_wall_s"],
-                                                   rel=1e-9)
+    assert out["realtime_factor_fixed"] == pytest.approx(
+        out["sim_time_s"] / out["trial_wall_s"], rel=1e-9)
+
+
+def test_adaptive_speedup_is_the_paired_median_and_counts_each_policy() -> None:
+    out = benchmark.adaptive_speedup(repeats=1)
+    w = out["policy_wall_s"]
+    assert out["adaptive_speedup"] == pytest.approx(w["adaptive"] / w["fixed"], rel=1e-9)
+    steps = out["steps_per_trial"]
+    assert steps["adaptive"] == steps["adaptive_arm_collisions"] < steps["fixed"]
+    assert steps["fixed"] == steps["fixed_no_arm_collisions"]
+    assert out["realtime_factor"] > 0.0
+
+
+def test_the_phase_budget_adds_up_to_the_trial() -> None:
+    out = benchmark.phase_budget()
+    for policy in ("fixed", "adaptive"):
+        b = out[policy]
+        assert b["outcome"] == "grasped"
+        for part in ("phases", "kinds"):
+            assert sum(v["steps"] for v in b[part].values()) == b["steps"]
+            assert sum(v["sim_share"] for v in b[part].values()) == pytest.approx(100.0)
+            assert sum(v["wall_share"] for v in b[part].values()) == pytest.approx(100.0)
+        assert b["sim_s"] == pytest.approx(6.15, abs=2e-3)
+    assert set(out["fixed"]["kinds"]) == {"window"}
+    assert set(out["adaptive"]["kinds"]) == {"approach", "window", "liftoff", "hold"}
+    assert out["adaptive"]["steps"] < 0.4 * out["fixed"]["steps"]
 
 
 def test_hold_scaling_fits_a_line_through_the_medians() -> None:
@@ -74,3 +99,7 @@ def test_env_benchmark_ratios_are_its_medians() -> None:
     assert out["ratio_dls"] == pytest.approx(out["env_step_dls_ms"] / out["bare_mj_step_ms"],
                                              rel=1e-9)
     assert 0.0 < out["reset_ms"] <= out["reset_max_ms"]
+    assert out["adaptive_outcome"] == out["fixed_outcome"] == "grasped"
+    assert out["adaptive_hold_pressure_kpa"] == pytest.approx(out["fixed_hold_pressure_kpa"],
+                                                              rel=0.01)
+    assert out["env_steps_per_s"] == out["env_steps_per_s_adaptive"] > 0.0

@@ -205,7 +205,7 @@ def test_a_mujoco_error_during_a_trial_is_a_divergence_error(
     monkeypatch.setattr(mujoco, "mj_step", failing_step)
     cfg = TrialConfig(obj=get_object("centrifuge-tube"), record=False)
     trial = GraspTrial(cfg)
-    t99 = 99 * cfg.timestep_s  # the time after the 99 steps that ran
+    t99 = 99 * trial.binding.steps_s[0]  # the time after the 99 steps (the approach's)
     with pytest.raises(DivergenceError, match=rf"MuJoCo error at t={t99:.4g} s.*out of memory"):
         trial.run()
     assert mujoco.get_mjcb_control() is None

@@ -172,7 +172,7 @@ def test_poses_at_the_frame_rate_and_equal_to_mujoco(recorded: Recorded) -> None
     s = r.series
     assert s is not None
     t, _ = timed(recorded.chunks, "/world/object", "Transform3D:translation")
-    h = CFG.timestep_s
+    h = max(r.step_sizes_s)  # the largest step the trial's policy took
     # One frame per 1/fps of simulated time (to a step), plus the last state.
     assert t[0] == 0.0 and t[-1] == pytest.approx(r.sim_time_s, abs=1e-9)
     assert len(t) == pytest.approx(r.sim_time_s * FPS + 1, abs=1.5)

@@ -654,7 +654,8 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
           f"env step {out['env']['ratio_ik_aside']:.2f} (IK aside) / "
           f"{out['env']['ratio_dls']:.2f} (DLS), env reset {out['env']['reset_ms']:.2f} ms, "
           f"trial_vs_physics_ratio "
-          f"{out['trial_vs_physics_ratio']:.2f}, realtime_factor {out['realtime_factor']:.1f}, "
+          f"{out['trial_vs_physics_ratio']:.2f}, adaptive_speedup "
+          f"{out['adaptive_speedup']:.3f}, realtime_factor {out['realtime_factor']:.1f}, "
           + (f"suite_seconds {out['suite_seconds']:.1f}, " if "suite_seconds" in out else "")
           + f"suite_speedup {out['suite_speedup']:.2f}; default ({d['timestep_ms']:g} ms "
           f"{d['integrator']} {d['circuit_variant']}) worst error hold "
@@ -666,8 +667,9 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
         errs = ", ".join(f"{k.removesuffix('_error_rel')} {row[k]:.2e}" for k in (
             "hold_error_rel", "peak_error_rel", "snap_error_rel", "height_error_rel")
             if row.get(k) is not None)
-        print(f"  {row['timestep_ms']:5g} ms {row['integrator']:12s} {row['circuit_variant']:11s}"
-              f" {row['status']:8s} {row.get('wall_time_s', 0.0):7.2f} s  {errs}",
+        print(f"  {row['step_policy']:8s} {row['timestep_ms']:5g} ms {row['integrator']:12s} "
+              f"{row['circuit_variant']:11s} {row['status']:8s} "
+              f"{row.get('wall_time_s', 0.0):7.2f} s {row.get('steps', 0):7d} steps  {errs}",
               file=sys.stderr)
     if plot is not None:
         from bistable_gripper.interfaces.plots import plot_work_precision

@@ -233,11 +233,15 @@ def _apply_step(p: Any, h: float) -> None:
 def sync_step(P: Any) -> None:
     """Sets the model's and both records' step to the step of the state's kind.
 
-    The kind is trial state (in ``userdata``), the step lives in the model: after the
-    data's state was restored (``mj_setState``), this makes the model agree with it.
+    The kind is trial state (in ``userdata``), the step lives in the model and the
+    parameter records: after the data's state was restored (``mj_setState``) the
+    script's step differs from its kind's, and this makes them agree. Otherwise it
+    changes nothing (a step the caller set on the model itself stays, e.g. a test's).
     """
     p = P[0]
-    _apply_step(p, p.step_h[_states(p)[1][0].step_kind])
+    h = p.step_h[_states(p)[1][0].step_kind]
+    if h != p.h:
+        _apply_step(p, h)
 
 
 @K.njit

@@ -884,7 +884,9 @@ class GripperBinding:
         if cfg.integrator not in POLICY_INTEGRATORS:
             self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
         self._parts = np.flatnonzero(role >= -1).astype(np.int64)
-        self._object_geoms = np.flatnonzero(role == -3).astype(np.int64)
+        # The object's geoms that collide (an unused core slot is the object's too).
+        collides = (m.geom_contype != 0) | (m.geom_conaffinity != 0)
+        self._object_geoms = np.flatnonzero((role == -3) & collides).astype(np.int64)
         adaptive = cfg.step_policy == "adaptive"
         base = float(m.opt.timestep)
         if adaptive:
