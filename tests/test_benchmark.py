@@ -51,6 +51,11 @@ def test_adaptive_speedup_is_the_paired_median_and_counts_each_policy() -> None:
     assert out["realtime_factor"] > 0.0
 
 
+def test_startup_times_fresh_processes() -> None:
+    out = benchmark.startup(repeats=1)
+    assert 0.0 < out["help_s"] < out["first_trial_s"]
+
+
 def test_the_phase_budget_adds_up_to_the_trial() -> None:
     out = benchmark.phase_budget()
     for policy in ("fixed", "adaptive"):

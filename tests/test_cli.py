@@ -569,3 +569,38 @@ def test_a_bad_result_page_path_is_one_line(argv: list[str], tmp_path: Path,
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and ".md" in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_step_policy_and_arm_collisions_flags_reach_the_trial() -> None:
+    """`--step-policy fixed` takes every step at --timestep-ms; the default adapts; both
+    say so in the JSON, with the steps of each kind. A bad policy is one line, exit 2."""
+    outs = {}
+    for extra in ((), ("--step-policy", "fixed", "--arm-collisions")):
+        r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--json", *extra)
+        assert r.returncode == 0, r.stderr
+        outs[extra[1] if extra else "adaptive"] = json.loads(r.stdout)
+    a, f = outs["adaptive"], outs["fixed"]
+    assert a["step_policy"] == "adaptive" and a["arm_collisions"] is False
+    assert f["step_policy"] == "fixed" and f["arm_collisions"] is True
+    assert f["steps_by_kind"] == {"approach": 0, "window": f["steps"], "liftoff": 0, "hold": 0}
+    assert set(f["step_ms"].values()) == {0.25}
+    assert sum(a["steps_by_kind"].values()) == a["steps"] < f["steps"]
+    assert a["outcome"] == f["outcome"] == "grasped"
+    assert a["hold_pressure_kpa"] == pytest.approx(f["hold_pressure_kpa"], rel=0.01)
+    r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--step-policy", "half")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip().splitlines()[-1].endswith(
+        "argument --step-policy: invalid choice: 'half' (choose from 'adaptive', 'fixed')")
+
+
+def test_help_builds_without_the_heavy_layers() -> None:
+    """The parser is built from `choices` alone: `--help` imports no MuJoCo, numba, scipy
+    or Ray (what makes it start fast; the time is the benchmark's, not a test's)."""
+    code = ("import sys; from bistable_gripper.interfaces import cli\n"
+            "try:\n    cli.build_parser().parse_args(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('mujoco', 'numba', 'scipy', 'ray', 'dm_control')"
+            " if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"

@@ -9,6 +9,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
@@ -247,3 +248,20 @@ def test_pad_contact_is_the_object_in_series_with_the_pad() -> None:
     assert 1.0 / pad_contact_stiffness(k) == pytest.approx(1.0 / k + 1.0 / pad, rel=1e-14)
     with pytest.raises(ConfigError):
         pad_contact_stiffness(-1.0)
+
+
+@pytest.mark.parametrize("bottom", ["bonded", "roller"])
+def test_the_table_interpolant_is_scipys_pchip(bottom: str) -> None:
+    """The trial path's PCHIP (written out, so a trial needs no scipy) against scipy's."""
+    from scipy.interpolate import PchipInterpolator
+
+    from bistable_gripper.physics import indentation as ind
+
+    rows = ind._TABLES[bottom]
+    xs = np.array([0.0] + [r[0] for r in rows])
+    fs = np.array([1.0] + [r[1] for r in rows])
+    ref = PchipInterpolator(xs, fs, extrapolate=False)
+    ours = ind._table_interpolant(bottom)
+    for x in np.linspace(0.0, xs[-1], 397):
+        assert ours(float(x)) == pytest.approx(float(ref(x)), rel=1e-13, abs=1e-15)
+    assert math.isnan(ours(xs[-1] * 1.01))

@@ -321,7 +321,11 @@ def plot_suite(result: SuiteResult, path: Path) -> None:
 
 
 def plot_work_precision(bench: dict[str, Any], path: Path) -> None:
-    """Work–precision diagram: worst relative error against wall time, the default circled."""
+    """Work–precision diagram: worst relative error against wall time, the default circled.
+
+    Fixed-step rows are labelled with their step, adaptive rows with "a" and their base
+    step, and drawn with a thick edge.
+    """
     wp = bench["work_precision"]
     fig, ax = plt.subplots(figsize=(7.0, 5.0))
     markers = {"implicitfast": "o", "rk4": "s", "discrete": "^"}
@@ -334,11 +338,15 @@ def plot_work_precision(bench: dict[str, Any], path: Path) -> None:
         err = max(max(errs), 1e-6) if errs else 1e-6
         color = colors.get(row["integrator"], "k")
         filled = row["circuit_variant"] == "tubes"  # hollow: single-node circuit
+        adaptive = row.get("step_policy") == "adaptive"
         ax.scatter(row["wall_time_s"], err, marker=markers.get(row["integrator"], "x"),
-                   s=40, facecolors=color if filled else "none", edgecolors=color,
-                   label=f"{row['integrator']}, {row['circuit_variant']}")
-        ax.annotate(f"{row['timestep_ms']:g}", (row["wall_time_s"], err), fontsize=7,
-                    xytext=(3, 3), textcoords="offset points")
+                   s=40, facecolors=color if filled else "none",
+                   edgecolors="k" if adaptive else color, linewidths=1.6 if adaptive else 0.8,
+                   label=f"{row['integrator']}, {row['circuit_variant']}"
+                         + (", adaptive" if adaptive else ""))
+        ax.annotate(("a" if adaptive else "") + f"{row['timestep_ms']:g}",
+                    (row["wall_time_s"], err), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
     d = wp["default"]
     if d.get("status") == "ran":
         errs = [d[k] for k in ("hold_error_rel", "peak_error_rel", "snap_error_rel",
@@ -352,6 +360,6 @@ def plot_work_precision(bench: dict[str, Any], path: Path) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("wall time of the trials [s]")
     ax.set_ylabel("worst relative error vs 1/16-timestep reference [-]")
-    ax.set_title("work–precision (labels: timestep in ms)")
+    ax.set_title("work–precision (labels: step in ms; a: adaptive, its base step)")
     ax.grid(True, which="both", alpha=0.3)
     _save(fig, path)

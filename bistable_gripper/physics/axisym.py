@@ -33,8 +33,6 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from bistable_gripper import params
 from bistable_gripper.exceptions import (
@@ -556,6 +554,9 @@ def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | 
     Raises:
         DivergenceError: If the continuation cannot proceed (step below 1e-6).
     """
+    import scipy.sparse as sp  # imported when used: a trial never traces a path
+    import scipy.sparse.linalg as spla
+
     c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
     mesh = band_mesh(profile, n_thick, h)
     model = _Model(mesh, c10, bulk_ratio)
@@ -767,6 +768,9 @@ def blocked_compliance(profile: Profile, c10_pa: float, *, n_thick: int = 4,
     when the membrane coordinate (the apex) cannot move, as when the pad is blocked by an
     object. Linear solve K du = grad V with the apex dofs fixed; C = grad V . du.
     """
+    import scipy.sparse as sp  # imported when used: a trial never traces a path
+    import scipy.sparse.linalg as spla
+
     c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
     mesh = band_mesh(profile, n_thick, h)
     model = _Model(mesh, c10, bulk_ratio)

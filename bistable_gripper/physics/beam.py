@@ -42,7 +42,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import integrate
 
 from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, check_finite
@@ -197,6 +196,8 @@ class FixtureBeam:
         Returns:
             C_b [m/N].
         """
+        from scipy import integrate  # imported when used: the closed form serves the runs
+
         nodes = self.nodes()
         x_tip = float(nodes[-1, 0])
         total = 0.0

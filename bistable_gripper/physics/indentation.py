@@ -81,9 +81,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
-from scipy import integrate, interpolate, optimize
 
 from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
@@ -173,12 +170,48 @@ def shull_correction(ratio: float) -> float:
     return 1.0 + _SHULL_C1 * x + _SHULL_C3 * x**3
 
 
+def _pchip_edge(h0: float, h1: float, m0: float, m1: float) -> float:
+    """The end slope of a monotone cubic (the three-point formula, shape-preserving)."""
+    d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if np.sign(d) != np.sign(m0):
+        return 0.0
+    if np.sign(m0) != np.sign(m1) and abs(d) > 3.0 * abs(m0):
+        return 3.0 * m0
+    return d
+
+
 @functools.cache
-def _table_interpolant(bottom: str) -> interpolate.PchipInterpolator:
+def _table_interpolant(bottom: str) -> Callable[[float], float]:
+    """The monotone piecewise-cubic (PCHIP, Fritsch-Butland) interpolant of a table.
+
+    The algorithm of ``scipy.interpolate.PchipInterpolator`` (weighted harmonic means
+    of the secants inside, the three-point end formula), written out here so that a trial
+    (which reads the pad's stiffness from the table) does not import scipy
+    (tests/test_indentation.py compares the two).
+    """
     rows = _TABLES[bottom]
     xs = np.array([0.0] + [row[0] for row in rows])
     fs = np.array([1.0] + [row[1] for row in rows])
-    return interpolate.PchipInterpolator(xs, fs, extrapolate=False)
+    hk = np.diff(xs)
+    mk = np.diff(fs) / hk
+    dk = np.zeros_like(fs)
+    for i in range(1, len(xs) - 1):
+        if np.sign(mk[i]) != np.sign(mk[i - 1]) or mk[i] == 0.0 or mk[i - 1] == 0.0:
+            continue
+        w1, w2 = 2.0 * hk[i] + hk[i - 1], hk[i] + 2.0 * hk[i - 1]
+        dk[i] = (w1 + w2) / (w1 / mk[i - 1] + w2 / mk[i])
+    dk[0] = _pchip_edge(hk[0], hk[1], mk[0], mk[1])
+    dk[-1] = _pchip_edge(hk[-1], hk[-2], mk[-1], mk[-2])
+
+    def value(x: float) -> float:
+        if not xs[0] <= x <= xs[-1]:
+            return math.nan
+        k = min(int(np.searchsorted(xs, x, side="right")) - 1, len(xs) - 2)
+        h, s = hk[k], x - xs[k]
+        t = (dk[k] + dk[k + 1] - 2.0 * mk[k]) / h
+        c0, c1 = t / h, (mk[k] - dk[k]) / h - t
+        return float(((c0 * s + c1) * s + dk[k]) * s + fs[k])
+    return value
 
 
 def punch_correction(ratio: float, *, bottom: str = "bonded") -> float:
@@ -202,7 +235,7 @@ def punch_correction(ratio: float, *, bottom: str = "bonded") -> float:
     if x > rows[-1][0]:
         raise ConfigError(f"a/h={x:g} is beyond the {bottom} table (a/h <= {rows[-1][0]:g}); "
                           "use punch_stiffness_fe")
-    return float(_table_interpolant(bottom)(x))
+    return _table_interpolant(bottom)(x)
 
 
 def punch_stiffness(youngs_modulus_pa: float, radius_m: float, thickness_m: float,
@@ -285,6 +318,9 @@ def _quad1d(x: float) -> tuple[np.ndarray, np.ndarray]:
 def _solve_punch(ratio_h: float, nu: float, bottom: str, width_factor: float,
                  elements: int) -> float:
     """Non-dimensional stiffness P/(μ a δ) for depth h/a = ratio_h."""
+    import scipy.sparse as sp  # imported when used: a trial never solves the FE
+    import scipy.sparse.linalg as spla
+
     depth = ratio_h
     width = width_factor * max(1.0, depth)
     r_e, z_e = _edges(width, depth, elements)
@@ -504,6 +540,8 @@ def ring_pinch_stiffness_numeric(youngs_modulus_pa: float, wall_m: float, radius
     Raises:
         ConfigError: If an input is not finite or not positive.
     """
+    from scipy import integrate, optimize  # imported when used (a check, not a trial's)
+
     ei, r = _ring_inputs(youngs_modulus_pa, wall_m, radius_m, length_m)
     p = 1.0
 

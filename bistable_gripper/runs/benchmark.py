@@ -24,6 +24,8 @@ process as its baseline (machines here are shared and noisy):
   object height against a fixed-step reference at 1/16 of the default timestep, on the
   paper objects;
 * ``hold_scaling``: wall time against simulated hold time, with a linear fit;
+* ``startup``: the command line's start (``--help``) and a first ``trial`` end to end,
+  each a fresh process with warm caches (the compiled code cached on disk), medians;
 * ``layout``: the struct layouts' cost (`bistable_gripper.sim.native`): deriving them from
   ``mujoco.introspect`` and verifying every exposed field, once per process, and the
   check a scene's bind runs after that (medians, ms).
@@ -324,6 +326,23 @@ def phase_budget(name: str = "centrifuge-tube") -> dict[str, Any]:
     return out
 
 
+def startup(repeats: int = 5) -> dict[str, float]:
+    """Wall seconds of ``bistable-gripper --help`` and of a first default ``trial``, each
+    in a fresh process (medians; the first of each run is a warm-up, not counted)."""
+    def wall(*args: str) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "bistable_gripper", *args], check=True,
+                       capture_output=True)
+        return time.perf_counter() - t0
+
+    wall("--help")
+    wall("trial", "--object", "centrifuge-tube", "--gap-mm", "40")
+    return {"help_s": statistics.median(wall("--help") for _ in range(repeats)),
+            "first_trial_s": statistics.median(
+                wall("trial", "--object", "centrifuge-tube", "--gap-mm", "40")
+                for _ in range(repeats))}
+
+
 def layout_cost(repeats: int = 7) -> dict[str, float]:
     """Milliseconds to derive and fully verify the layouts, and to check one bind."""
     from bistable_gripper.sim import native
@@ -594,6 +613,7 @@ def run_benchmarks(quick: bool = False) -> dict[str, Any]:
     out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0, 8.0) if quick
                                        else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0))
     out["layout"] = layout_cost()
+    out["startup"] = startup(repeats=3 if quick else 5)
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__
     out["params_overrides"] = params.overrides_json()
@@ -653,6 +673,9 @@ def benchmark_page(out: dict[str, Any]) -> str:
          f"{f(env.get('env_steps_per_s_adaptive'), '.0f')} / "
          f"{f(env.get('env_steps_per_s_fixed'), '.0f')} "
          f"({f(env.get('env_adaptive_speedup'))})", "≥ 1.5×"),
+        ("start-up, fresh process, warm caches: `--help`; a first `trial` end to end [s]",
+         f"{f(out.get('startup', {}).get('help_s'))}; "
+         f"{f(out.get('startup', {}).get('first_trial_s'))}", "≤ 0.5; ≤ 1.5"),
         ("struct layouts: derive and verify (once per process); a bind's check [ms]",
          f"{f(lay.get('derive_verify_ms'))}; {f(lay.get('bind_check_ms'), '.3f')}",
          "bind ≤ 50 ms"),
