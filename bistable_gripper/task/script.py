@@ -47,7 +47,7 @@ ERR_HYDRAULICS = 13  # the control callback flagged an error (see callback.check
 # Phases (trial.Phase) and outcomes (trial.OUTCOMES, 1-based; 0 = none yet).
 DESCEND, SETTLE, LIFT, HOLD, DONE = range(5)
 OUT_NONE, OUT_GRASPED, OUT_TOO_SMALL, OUT_TOO_LARGE, OUT_SLIPPED, OUT_NOT_TRIGGERED = range(6)
-_GRIPPING, _SLIPPED = 3, 5
+_GRIPPING, _HOLD, _SLIPPED = 3, 4, 5
 # Descent protocols (trial.PROTOCOLS, same order).
 PROTO_DEPTH, PROTO_PRESSURE, PROTO_MEMBRANE = range(3)
 # Step policies (trial.STEP_POLICIES, same order) and the kinds of step the adaptive one
@@ -297,7 +297,8 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
 
     The approach step until a gripper part may be within the approach margin of the
     object (`_separation`); then the base step through the contact, trigger and snap
-    until the state machine reports gripping; then the lift-off step, or the hold step
+    until the state machine reports gripping and the lift began; then the lift-off step,
+    or the hold step
     once all three pad forces have changed by at most ``steady_rel`` of their value plus
     ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig
     (their sources there).
@@ -310,9 +311,14 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
         ts.window = 1
     if not ts.window:
         kind = STEP_APPROACH
-    elif ts.state < _GRIPPING:
+    elif ts.state < _GRIPPING or ts.phase < LIFT:
+        # Gripping while the descent still pushes (the snap can end before the stroke
+        # does): the pads on a borderline object need the base step until the lift
+        # (measured: a 19.5 mm sphere at 40 mm slips at 0.25 ms, falls out at 1 ms).
         kind = STEP_WINDOW
     else:
+        if ts.step_kind == STEP_WINDOW:
+            ts.steady_t = t  # the lift-off starts at its own step, steady or not before
         kind = _gripping_kind(p, ts, t)
     set_step(p, hs, ts, kind, t)
 
@@ -702,14 +708,15 @@ def kind_at(addr: int, guard: float) -> int:
     The approach's while the gripper is PRIMED and no part of it can be within ``guard``
     [m] of the object (the arm may move anywhere in a control step: the caller's guard
     covers its reach); the gripping pads' (`_gripping_kind`) while the state machine
-    reports gripping or holding; else the base step.
+    reports the object held off the table (its lift, as the trial's lift phase); else the
+    base step.
     """
     p = K.numba.carray(_as_tparams(addr), 1)[0]
     ts = _states(p)[1][0]
     t = _f64(p.d_addr + p.o_time)[0]
     if ts.state == 0:
         return STEP_APPROACH if _separation(p) > guard else STEP_WINDOW
-    if ts.state == _GRIPPING or ts.state == _GRIPPING + 1:
+    if ts.state == _HOLD:  # gripped and lifted
         return _gripping_kind(p, ts, t)
     return STEP_WINDOW
 
