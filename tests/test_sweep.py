@@ -42,11 +42,15 @@ def test_product_of_lists_and_ranges() -> None:
 def test_log_range_stiffness_and_settings() -> None:
     spec = parse_spec({"axes": {"stiffness_n_per_m": {"start": 100, "stop": 1e5, "num": 4,
                                                       "log": True}},
-                       "settings": {"hold_s": 0.5, "integrator": "discrete"}})
+                       "settings": {"hold_s": 0.5, "integrator": "discrete",
+                                    "step_policy": "fixed"}})
     trials = spec.trials()
     ks = [t.obj.stiffness_n_per_m for t in trials]
     assert ks == pytest.approx([100.0, 1000.0, 1e4, 1e5])
-    assert all(t.hold_time_s == 0.5 and t.integrator == "discrete" for t in trials)
+    assert all(t.hold_time_s == 0.5 and t.integrator == "discrete"
+               and t.step_policy == "fixed" for t in trials)
+    with pytest.raises(ConfigError, match="step policy 'variable'; valid choices: adaptive"):
+        parse_spec({"axes": {"size_mm": [20]}, "settings": {"step_policy": "variable"}})
     assert all(t.obj.material is None for t in trials)
 
 

@@ -92,6 +92,7 @@ SETTINGS: dict[str, tuple[str, str, float]] = {  # key: (kind, field, scale to S
     "circuit": ("str", "circuit_variant", 1.0),
     "engine": ("str", "engine", 1.0),
     "arm": ("str", "arm", 1.0),
+    "step_policy": ("str", "step_policy", 1.0),
 }
 TOP_KEYS = ("samples", "sample_seed", "axes", "settings")
 RANGE_KEYS = ("start", "stop", "num", "log")
