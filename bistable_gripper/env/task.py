@@ -25,7 +25,6 @@ from dm_control.rl import control
 from dm_env import specs
 
 from bistable_gripper import params
-from bistable_gripper.choices import STEP_POLICIES
 from bistable_gripper.env.ik import IK_METHODS, TcpVelocityMapper
 from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
@@ -38,6 +37,7 @@ from bistable_gripper.task.trial import (
     HOLD_STEP,
     LIFTOFF_STEP,
     check_physics_settings,
+    check_step_settings,
 )
 
 __all__ = ["ACTION_NAMES", "OBSERVATION_UNITS", "REWARDS", "EnvSettings", "GraspTask"]
@@ -136,12 +136,8 @@ class EnvSettings:
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
-        if self.step_policy not in STEP_POLICIES:
-            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
-        for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
-            h = check_finite(name, getattr(self, name), positive=True, unit="s")
-            if not 1e-5 <= h <= 0.01:
-                raise ConfigError(f"{name}={h * 1e3:g} ms is outside [0.01, 10] ms")
+        check_step_settings(self.step_policy, approach_step_s=self.approach_step_s,
+                            liftoff_step_s=self.liftoff_step_s, hold_step_s=self.hold_step_s)
         if self.reward not in REWARDS:
             raise InvalidNameError("reward", self.reward, REWARDS)
         if self.ik not in IK_METHODS:

@@ -264,6 +264,16 @@ def check_physics_settings(timestep_s: float, integrator: str, circuit_variant: 
         raise ConfigError(f"air_fraction={frac:g} must be below 0.5")
 
 
+def check_step_settings(step_policy: str, **steps_s: float) -> None:
+    """Validates a step policy and its steps [s] (a trial's and an environment's)."""
+    if step_policy not in STEP_POLICIES:
+        raise InvalidNameError("step policy", step_policy, STEP_POLICIES)
+    for name, value in steps_s.items():
+        h = check_finite(name, value, positive=True, unit="s")
+        if not 1e-5 <= h <= 0.01:
+            raise ConfigError(f"{name}={h * 1e3:g} ms is outside [0.01, 10] ms")
+
+
 @dataclass(frozen=True)
 class TrialConfig:
     """Everything a trial depends on (SI units).
@@ -404,12 +414,8 @@ class TrialConfig:
                               "most 5 mm")
         check_physics_settings(self.timestep_s, self.integrator, self.circuit_variant,
                                self.air_fraction)
-        if self.step_policy not in STEP_POLICIES:
-            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
-        for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
-            v = check_finite(name, getattr(self, name), positive=True, unit="s")
-            if not 1e-5 <= v <= 0.01:
-                raise ConfigError(f"{name}={v * 1e3:g} ms is outside [0.01, 10] ms")
+        check_step_settings(self.step_policy, approach_step_s=self.approach_step_s,
+                            liftoff_step_s=self.liftoff_step_s, hold_step_s=self.hold_step_s)
         for name, lo, hi in (("approach_margin_m", 1e-5, 0.01), ("steady_force_rel", 0.0, 1.0),
                              ("steady_force_abs_n", 0.0, 1.0), ("steady_time_s", 0.0, 1.0)):
             v = check_finite(name, getattr(self, name), nonnegative=True)
