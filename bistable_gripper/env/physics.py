@@ -89,23 +89,17 @@ class GraspPhysics(Physics):
         step, monitor = mujoco.mj_step, script.monitor_at
         addr = hyd.binding.params.ctypes.data
         ratio = self._coarse_ratio(nstep, addr)
+        base = hyd.binding.steps_s[script.STEP_WINDOW]
         try:
             with hyd.active():
-                if ratio > 1:
-                    base = hyd.binding.steps_s[script.STEP_WINDOW]
-                    script.switch_step_at(addr, base * ratio)
-                    try:
-                        for _ in range(nstep // ratio):
-                            step(m, d)
-                            if monitor(addr):
-                                raise DivergenceError(hyd.binding.error_message())
-                    finally:
-                        script.switch_step_at(addr, base)
-                else:
-                    for _ in range(nstep):
+                script.switch_step_at(addr, base * ratio)  # no-op at ratio 1
+                try:
+                    for _ in range(nstep // ratio):
                         step(m, d)
                         if monitor(addr):
                             raise DivergenceError(hyd.binding.error_message())
+                finally:
+                    script.switch_step_at(addr, base)
             self._reading = None
         except mujoco.FatalError as exc:
             self._error = f"MuJoCo error at t={d.time:.6g} s: {exc}"

@@ -412,7 +412,8 @@ def skips(repeats: int = 3) -> list[dict[str, Any]]:
     trial = GraspTrial(cfg)
     sc = trial.scene
     m = sc.model
-    arm = np.flatnonzero(m.geom_contype == 2)
+    arm = sc.arm_geoms
+    sc.set_arm_collisions(True)  # against the world on, as before arm collisions were off
     off = _bare_step_s(sc)
     saved = m.geom_conaffinity[arm].copy()
     m.geom_conaffinity[arm] = 2
@@ -420,6 +421,7 @@ def skips(repeats: int = 3) -> list[dict[str, Any]]:
         on = _bare_step_s(sc)
     finally:
         m.geom_conaffinity[arm] = saved
+        sc.set_arm_collisions(cfg.arm_collisions)
     row("arm-link self-collisions", "physics step", on, off)
     # The compiled model reused across a worker's trials.
     def cold() -> None:

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from bistable_gripper.choices import STEP_POLICIES
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.sim import native
 
@@ -47,15 +48,16 @@ ERR_HYDRAULICS = 13  # the control callback flagged an error (see callback.check
 # Phases (trial.Phase) and outcomes (trial.OUTCOMES, 1-based; 0 = none yet).
 DESCEND, SETTLE, LIFT, HOLD, DONE = range(5)
 OUT_NONE, OUT_GRASPED, OUT_TOO_SMALL, OUT_TOO_LARGE, OUT_SLIPPED, OUT_NOT_TRIGGERED = range(6)
-_GRIPPING, _HOLD, _SLIPPED = 3, 4, 5
+_PRIMED, _GRIPPING, _HOLD, _SLIPPED = 0, 3, 4, 5
 # Descent protocols (trial.PROTOCOLS, same order).
 PROTO_DEPTH, PROTO_PRESSURE, PROTO_MEMBRANE = range(3)
-# Step policies (trial.STEP_POLICIES, same order) and the kinds of step the adaptive one
-# takes (trial.STEP_KINDS, same order): before any gripper part is near the object; the
-# contact window (contact, trigger, snap) until the state machine reports gripping; the
-# gripping pads while their forces change (the lift-off); the gripping pads steady.
-POLICY_FIXED, POLICY_ADAPTIVE = range(2)
-STEP_APPROACH, STEP_WINDOW, STEP_LIFTOFF, STEP_HOLD = range(4)
+# Step policies (their codes: indices in choices.STEP_POLICIES) and the kinds of step the
+# adaptive one takes: before any gripper part is near the object; the contact window
+# (contact, trigger, snap) until the state machine reports gripping and the lift began;
+# the gripping pads while their forces change (the lift-off); the gripping pads steady.
+POLICY_ADAPTIVE, POLICY_FIXED = (STEP_POLICIES.index(p) for p in ("adaptive", "fixed"))
+STEP_KINDS = ("approach", "window", "liftoff", "hold")
+STEP_APPROACH, STEP_WINDOW, STEP_LIFTOFF, STEP_HOLD = range(len(STEP_KINDS))
 
 #: Columns of a row of the time series (float64).
 COLS = ("time", "junction", "p_left", "p_right", "p_contact", "x_left", "x_right",
@@ -298,9 +300,8 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     The approach step until a gripper part may be within the approach margin of the
     object (`_separation`); then the base step through the contact, trigger and snap
     until the state machine reports gripping and the lift began; then the lift-off step,
-    or the hold step
-    once all three pad forces have changed by at most ``steady_rel`` of their value plus
-    ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig
+    or the hold step once all three pad forces have changed by at most ``steady_rel`` of
+    their value plus ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig
     (their sources there).
     """
     ts.kind_steps[ts.step_kind] += 1
@@ -714,7 +715,7 @@ def kind_at(addr: int, guard: float) -> int:
     p = K.numba.carray(_as_tparams(addr), 1)[0]
     ts = _states(p)[1][0]
     t = _f64(p.d_addr + p.o_time)[0]
-    if ts.state == 0:
+    if ts.state == _PRIMED:
         return STEP_APPROACH if _separation(p) > guard else STEP_WINDOW
     if ts.state == _HOLD:  # gripped and lifted
         return _gripping_kind(p, ts, t)

@@ -140,8 +140,8 @@ PENETRATION_LIMIT = 0.030
 #: left it [N] (hysteresis, chosen well below any grip force and above solver noise).
 PAD_CONTACT_ON = 0.05
 PAD_CONTACT_OFF = 0.01
-#: The adaptive policy's kinds of step (script.STEP_*, same order).
-STEP_KINDS = ("approach", "window", "liftoff", "hold")
+#: The adaptive policy's kinds of step (script.STEP_*: their indices).
+STEP_KINDS = S.STEP_KINDS
 #: The adaptive policy's steps and thresholds (TrialConfig fields of the same meaning).
 #: Measured on the six paper objects against the 1/16-step reference
 #: (`bistable-gripper bench`, work-precision table; issue 24's study): 2 ms while no
