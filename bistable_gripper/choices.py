@@ -12,6 +12,7 @@ __all__ = [
     "DEFAULT_ARM",
     "ENGINES",
     "INTEGRATOR_NAMES",
+    "LAW_KINDS",
     "PROTOCOLS",
     "SHAPES",
     "STEP_POLICIES",
@@ -40,5 +41,8 @@ PROTOCOLS = ("depth", "pressure", "membrane")
 #: phase, decided in the compiled script, ``task.script.set_step``) or ``fixed`` (every
 #: step is ``timestep_s``).
 STEP_POLICIES = ("adaptive", "fixed")
+#: Chamber laws (``physics.tables.chamber_law``): the calibrated template, or the law the
+#: axisymmetric solver derives from the geometry.
+LAW_KINDS = ("template", "derived")
 #: Parametric object shapes (``task.objects``).
 SHAPES = ("cylinder", "box", "sphere")

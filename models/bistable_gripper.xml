@@ -12,12 +12,17 @@
   the flange, towards the object), x joins the two fixtures (left at -x, right at +x).
   Units: SI (m, kg, N, s).
 
-  Set at assembly (bistable_gripper.scene), not here; the values below are the 40 mm
-  layout and stay valid as a standalone model:
+  Set at assembly (bistable_gripper.sim.scene.gripper_spec) from the run's model
+  (`GripperParams`), not here; the values below are the default model's (tests/test_scene.py
+  checks they are) and the 40 mm layout, so the file stays valid as a standalone model:
     - the gap: left/right_fixture x = -/+(gap/2 + FIXTURE_THICKNESS/2), the fixture depth,
       pad length and pad height scale with the gap (scene.gripper_layout);
     - left/right_chamber_joint stiffness = k_b of the fixture beam, closed form
-      (bistable_gripper.beam, FACTS.md "Beam"), 6106 N/m for the 4.5 mm PLA beam.
+      (bistable_gripper.physics.beam, FACTS.md "Beam"): 568.874 N/m for the fitted 2.04 mm
+      PLA beam (BEAM_THICKNESS);
+    - the pads' masses (PAD_MASS, CONTACT_PAD_MASS: membrane, pad and entrained water from
+      the geometry), the chambers' (BEAM_BODY_MASS) and the joints' damping (PAD_DAMPING,
+      BEAM_DAMPING).
 
   Membrane coordinates (the plugin's x): left/right_pad_joint qpos = gripping membrane x
   (0 undeformed, 0.010 m snapped); contact_pad_joint qpos = contact membrane x (0.012 m
@@ -93,11 +98,11 @@
 
       <!-- Contact chamber: the membrane pad slides along +z (approach) below the palm.
            Range: 0 (pushed home against the palm) to 0.015 m (beyond the 12 mm primed
-           travel, params.CONTACT_TRAVEL). damping = params.PAD_DAMPING [N s/m]. -->
+           travel, CONTACT_TRAVEL). damping = PAD_DAMPING [N s/m]. -->
       <body name="contact_pad" pos="0 0 0.010">
         <joint name="contact_pad_joint" axis="0 0 1" range="0 0.015" damping="3.0"/>
-        <!-- params.CONTACT_PAD_MASS: membrane plus entrained water [kg]. -->
-        <inertial pos="0 0 0" mass="0.02" diaginertia="4e-7 4e-7 4e-7"/>
+        <!-- CONTACT_PAD_MASS: membrane plus entrained water [kg]. -->
+        <inertial pos="0 0 0" mass="0.00289962" diaginertia="4e-7 4e-7 4e-7"/>
         <geom name="contact_pad" class="contact_pad" pos="0 0 -0.010"/>
       </body>
 
@@ -106,17 +111,17 @@
         <geom name="left_fixture" class="fixture" size="0.005 0.02 0.02" pos="0 0 0.02"/>
         <!-- Orange clamping beam: the chamber base on a slide with the beam stiffness k_b
              (replaced at assembly, closed form); positive qpos = deflection away from the
-             object (-x). damping params.BEAM_DAMPING [N s/m]. -->
+             object (-x). damping BEAM_DAMPING [N s/m]. -->
         <body name="left_chamber" pos="0.005 0 0">
-          <joint name="left_chamber_joint" axis="-1 0 0" range="0 0.02" stiffness="6106"
+          <joint name="left_chamber_joint" axis="-1 0 0" range="0 0.02" stiffness="568.874"
                  damping="1.0"/>
-          <!-- params.BEAM_BODY_MASS: chamber, its water and base plate on the beam [kg]. -->
+          <!-- BEAM_BODY_MASS: chamber, its water and base plate on the beam [kg]. -->
           <inertial pos="0 0 0.02" mass="0.04" diaginertia="4e-6 4e-6 4e-6"/>
           <!-- Gripping membrane: slides +x towards the object; range -2 mm .. 30 mm so the
                stiffening tail of the law, not a joint limit, stops it. -->
           <body name="left_pad" pos="0 0 0.017">
             <joint name="left_pad_joint" axis="1 0 0" range="-0.002 0.03" damping="3.0"/>
-            <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
+            <inertial pos="0 0 0" mass="0.00306832" diaginertia="1e-7 1e-7 1e-7"/>
             <geom name="left_pad" class="gripping_pad_strip" pos="-0.006 0 0"/>
             <geom name="left_pad_upper" class="gripping_pad" pos="-0.006 0 -0.011"/>
             <geom name="left_pad_lower" class="gripping_pad" pos="-0.006 0 0.011"/>
@@ -128,12 +133,12 @@
       <body name="right_fixture" pos="0.025 0 0.010">
         <geom name="right_fixture" class="fixture" size="0.005 0.02 0.02" pos="0 0 0.02"/>
         <body name="right_chamber" pos="-0.005 0 0">
-          <joint name="right_chamber_joint" axis="1 0 0" range="0 0.02" stiffness="6106"
+          <joint name="right_chamber_joint" axis="1 0 0" range="0 0.02" stiffness="568.874"
                  damping="1.0"/>
           <inertial pos="0 0 0.02" mass="0.04" diaginertia="4e-6 4e-6 4e-6"/>
           <body name="right_pad" pos="0 0 0.017">
             <joint name="right_pad_joint" axis="-1 0 0" range="-0.002 0.03" damping="3.0"/>
-            <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
+            <inertial pos="0 0 0" mass="0.00306832" diaginertia="1e-7 1e-7 1e-7"/>
             <geom name="right_pad" class="gripping_pad_strip" pos="0.006 0 0"/>
             <geom name="right_pad_upper" class="gripping_pad" pos="0.006 0 -0.011"/>
             <geom name="right_pad_lower" class="gripping_pad" pos="0.006 0 0.011"/>

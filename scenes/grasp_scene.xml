@@ -17,12 +17,13 @@
 -->
 <mujoco model="grasp_scene">
   <compiler angle="radian" autolimits="true"/>
-  <!-- timestep params.TIMESTEP (1 ms; see the work-precision benchmark); implicitfast
-       integrates joint damping and the Panda's position servos implicitly. Set again at
-       assembly from the trial's settings. -->
+  <!-- timestep: the default model's TIMESTEP (0.25 ms; see the work-precision benchmark;
+       tests/test_scene.py checks it); implicitfast integrates joint damping and the Panda's
+       position servos implicitly. Both are set again at assembly from the run's settings
+       (bistable_gripper.sim.scene.assemble). -->
   <!-- Elliptic friction cones with impratio 100: a pinched object is held by friction
        alone, and pyramidal cones let it creep down the pads (measured). -->
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100"/>
+  <option timestep="0.00025" integrator="implicitfast" cone="elliptic" impratio="100"/>
 
   <visual>
     <global azimuth="150" elevation="-25"/>

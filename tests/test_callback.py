@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import DivergenceError, ModelError
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.circuit import LiquidCircuit
@@ -34,7 +34,7 @@ XML = """
 </mujoco>
 """
 #: A flow that snaps the gripping chamber within the runs below [m^3/s].
-FLOW = params.BENCH_FLOW * 40
+FLOW = DEFAULT.BENCH_FLOW * 40
 STEPS = 3000
 
 
@@ -45,7 +45,7 @@ def _make(flow: float = FLOW, integrator: str = "implicitfast"
     data = mujoco.MjData(model)
     law = make_law("gripping")
     callback.configure(model, [callback.Chamber("c", law, "pad_joint", "membrane_force",
-                                                params.GRIPPING_CAVITY_VOLUME)],
+                                                DEFAULT.GRIPPING_CAVITY_VOLUME)],
                        inflow_m3_s=flow)
     callback.bind(model, data)
     return model, data
@@ -72,7 +72,7 @@ def test_matches_the_circuit_kernels_called_from_python() -> None:
     model, data = _make()
     run = _run(model, data)
     law = make_law("gripping")
-    circ = LiquidCircuit([law], [params.GRIPPING_CAVITY_VOLUME], [0.0], [0.0])
+    circ = LiquidCircuit([law], [DEFAULT.GRIPPING_CAVITY_VOLUME], [0.0], [0.0])
     # The first call only evaluates; each later one advances one step to the positions
     # at its start (the previous step's end).
     x_start = np.concatenate([[0.0], run[:-1, 0]])
@@ -157,7 +157,7 @@ def test_rk4_calls_at_every_stage_but_advances_once_per_step() -> None:
     fine_m.opt.timestep = 0.25e-3
     callback.configure(fine_m, [callback.Chamber("c", make_law("gripping"), "pad_joint",
                                                  "membrane_force",
-                                                 params.GRIPPING_CAVITY_VOLUME)],
+                                                 DEFAULT.GRIPPING_CAVITY_VOLUME)],
                        inflow_m3_s=FLOW)
     fine = _run(fine_m, fine_d, 4000)
     coarse = _run(*_make(), 1000)

@@ -7,18 +7,18 @@ import math
 import numpy as np
 import pytest
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.circuit import CircuitConfig, LiquidCircuit, hagen_poiseuille
 
 
 def _circuit(variant: str, air: float = 0.0) -> LiquidCircuit:
     g, c = make_law("gripping"), make_law("contact")
-    return LiquidCircuit([c, g, g], [params.CONTACT_CAVITY_VOLUME, params.GRIPPING_CAVITY_VOLUME,
-                                     params.GRIPPING_CAVITY_VOLUME],
-                         [params.TUBE_LENGTH_CONTACT, params.TUBE_LENGTH_GRIPPING,
-                          params.TUBE_LENGTH_GRIPPING], [c.travel, 0.0, 0.0],
+    return LiquidCircuit([c, g, g], [DEFAULT.CONTACT_CAVITY_VOLUME, DEFAULT.GRIPPING_CAVITY_VOLUME,
+                                     DEFAULT.GRIPPING_CAVITY_VOLUME],
+                         [DEFAULT.TUBE_LENGTH_CONTACT, DEFAULT.TUBE_LENGTH_GRIPPING,
+                          DEFAULT.TUBE_LENGTH_GRIPPING], [c.travel, 0.0, 0.0],
                          CircuitConfig(variant, air))
 
 
@@ -84,7 +84,7 @@ def test_tube_inertance_closed_form() -> None:
 
     assert tube_inertance(0.08) == pytest.approx(1000.0 * 0.08 / (math.pi * 1e-6), rel=1e-15)
     circ = _circuit("tubes")
-    assert circ.inertance[1] == pytest.approx(tube_inertance(params.TUBE_LENGTH_GRIPPING))
+    assert circ.inertance[1] == pytest.approx(tube_inertance(DEFAULT.TUBE_LENGTH_GRIPPING))
     assert LiquidCircuit(circ.laws, [1e-5] * 3, [0.05] * 3, [0.0] * 3,
                          CircuitConfig(inertance=False)).inertance == [0.0] * 3
 
@@ -100,7 +100,7 @@ def test_two_chambers_ring_at_the_series_rlc_frequency() -> None:
     """
     g = make_law("gripping")
     lengths = (0.05, 0.15)
-    circ = LiquidCircuit([g, g], [params.GRIPPING_CAVITY_VOLUME] * 2, list(lengths),
+    circ = LiquidCircuit([g, g], [DEFAULT.GRIPPING_CAVITY_VOLUME] * 2, list(lengths),
                          [0.0, 0.0], CircuitConfig("tubes", 0.0))
     xs = [0.0005, 0.0]  # chamber 0's membrane moved 0.5 mm and held: it under-pressures
     h = 2e-5

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import pytest
 
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 
 XML = """
@@ -34,8 +35,10 @@ def test_static_stiffness_matches_material(k: float, mb: float, mp: float) -> No
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wall")
-    model.geom_solref[gid] = direct_solref(k, effective_mass(model, "pad"))
-    model.geom_solimp[gid] = solimp()
+    model.geom_solref[gid] = direct_solref(k, effective_mass(model, "pad"),
+                                           DEFAULT.CONTACT_DAMPING_RATIO,
+                                           DEFAULT.CONTACT_SOLIMP_D)
+    model.geom_solimp[gid] = solimp(DEFAULT.CONTACT_SOLIMP_D)
     force = 0.2  # [N]
     for _ in range(40000):
         data.ctrl[0] = force

@@ -98,9 +98,11 @@ def test_scripted_policy_matches_trial(name: str, gap_m: float) -> None:
 
 
 def test_the_pressure_stop_reads_only_the_pressure_and_the_tcp() -> None:
-    """The default descent stop: the TCP stops STROKE_M below where circuit_pressure first
-    reached CONTACT_PRESSURE_PA (one control step of slack), whatever membrane_x says."""
-    from bistable_gripper.env.policy import CONTACT_PRESSURE_PA, STROKE_M, ScriptedGraspPolicy
+    """The default descent stop: the TCP stops the trial's pressure stroke (the contact
+    chamber's travel) below where circuit_pressure first reached CONTACT_PRESSURE_PA (one
+    control step of slack), whatever membrane_x says."""
+    from bistable_gripper.env.policy import CONTACT_PRESSURE_PA, ScriptedGraspPolicy
+    from bistable_gripper.task.trial import push_stroke
 
     env = E.load(gap_mm=40, object="centrifuge-tube", randomize=False, hold_time_s=HOLD_S)
     try:
@@ -120,7 +122,8 @@ def test_the_pressure_stop_reads_only_the_pressure_and_the_tcp() -> None:
         env.close()
     assert onset is not None and stop is not None
     step = 0.020 * env.control_timestep()  # the approach speed times a control step
-    assert onset - stop == pytest.approx(STROKE_M, abs=step + 1e-4)
+    assert pol.stroke == push_stroke(env.settings.params) == env.settings.params.CONTACT_TRAVEL
+    assert onset - stop == pytest.approx(pol.stroke, abs=step + 1e-4)
 
 
 def _rollout(seed: int, episodes: int = 2, steps: int = 15) -> list[np.ndarray]:

@@ -10,7 +10,7 @@ import mujoco
 import pytest
 
 from bistable_gripper.exceptions import DivergenceError
-from bistable_gripper.params import PAD_MASS
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.runs.stress import StressConfig, run_stress
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
 from bistable_gripper.sim import callback
@@ -26,7 +26,6 @@ from bistable_gripper.sim.stability import (
 )
 from bistable_gripper.task.objects import get_object, parametric_object
 from bistable_gripper.task.trial import (
-    PAD_SPEED_LIMIT,
     GraspTrial,
     Phase,
     TrialConfig,
@@ -75,8 +74,8 @@ def test_over_stiff_contact_gains_energy_and_is_caught_at_the_first_bad_step() -
     pads = ref.scene.pad_vadr
     while first_bad is None and ref.phase is not Phase.DONE:
         ref.step()
-        ke = 0.5 * PAD_MASS * max(float(ref.scene.data.qvel[i]) ** 2 for i in pads)
-        if ke > 0.5 * PAD_MASS * PAD_SPEED_LIMIT**2:
+        ke = 0.5 * DEFAULT.PAD_MASS * max(float(ref.scene.data.qvel[i]) ** 2 for i in pads)
+        if ke > 0.5 * DEFAULT.PAD_MASS * cfg.pad_speed_limit_m_s**2:
             first_bad = ref.steps
     assert first_bad is not None
     assert [w.number for w in ref.scene.data.warning] == warnings0  # MuJoCo said nothing
@@ -165,14 +164,16 @@ def test_a_knocked_sphere_that_rolls_away_is_no_divergence() -> None:
     faster than anything could have driven it counts as flown off."""
     from bistable_gripper.runs import stress
 
-    row = stress._one((0, 219, stress.StressConfig().hold_time_s, "builtin"))
+    row = stress._one((0, 219, stress.StressConfig().hold_time_s, "builtin", "adaptive",
+                       DEFAULT))
     assert row["status"] == "completed", row
     assert "rolled or slid" in row["reason"]
     cfg = stress.random_trial(0, 219)
     trial = GraspTrial(cfg)
     trial.scene.data.qpos[trial.scene.object_qadr] += 0.5  # far from its placement
     assert stress._recheck(trial, cfg, 0.5) is None
-    flown = stress._recheck(trial, cfg, 1.01 * stress.OBJECT_SPEED_BOUND)
+    flown = stress._recheck(trial, cfg, 1.01 * stress.OBJECT_SPEED_FACTOR
+                            * cfg.pad_speed_limit_m_s)
     assert flown is not None and "flew off" in flown
 
 

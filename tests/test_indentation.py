@@ -233,7 +233,7 @@ def test_pinched_cylinder_reproduces_the_benchmark_and_exceeds_the_ring() -> Non
 
 def test_pad_contact_is_the_object_in_series_with_the_pad() -> None:
     """One law: rigid meets the pad's silicone; a solid adds its own compliance."""
-    from bistable_gripper import params
+    from bistable_gripper.params import DEFAULT
     from bistable_gripper.physics.indentation import (
         pad_contact_stiffness,
         pad_silicone_stiffness,
@@ -241,8 +241,8 @@ def test_pad_contact_is_the_object_in_series_with_the_pad() -> None:
     )
 
     pad = pad_silicone_stiffness()
-    assert pad == punch_stiffness(params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS,
-                                  params.GRIPPING_z)
+    assert pad == punch_stiffness(DEFAULT.PAD_SILICONE_MODULUS, DEFAULT.PAD_CONTACT_RADIUS,
+                                  DEFAULT.GRIPPING_z)
     assert pad_contact_stiffness(math.inf) == pad
     k = solid_stiffness(69e3, 0.02)
     assert 1.0 / pad_contact_stiffness(k) == pytest.approx(1.0 / k + 1.0 / pad, rel=1e-14)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import optimize
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.circuit import CircuitConfig, circuit_record
@@ -17,9 +17,9 @@ from bistable_gripper.physics.statemachine import StateThresholds, machine_param
 
 def _records(variant: str = "tubes", air: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     g, c = make_law("gripping"), make_law("contact")
-    P = circuit_record([g, g, c], [params.GRIPPING_CAVITY_VOLUME] * 2
-                       + [params.CONTACT_CAVITY_VOLUME],
-                       [params.TUBE_LENGTH_GRIPPING] * 2 + [params.TUBE_LENGTH_CONTACT],
+    P = circuit_record([g, g, c], [DEFAULT.GRIPPING_CAVITY_VOLUME] * 2
+                       + [DEFAULT.CONTACT_CAVITY_VOLUME],
+                       [DEFAULT.TUBE_LENGTH_GRIPPING] * 2 + [DEFAULT.TUBE_LENGTH_CONTACT],
                        [0.0, 0.0, c.travel], CircuitConfig(variant, air))
     S = np.zeros(1, K.HYD_STATE)
     K.circuit_fill(P[0], S[0])

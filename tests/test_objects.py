@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics.indentation import punch_stiffness
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.task.objects import (
@@ -62,11 +62,11 @@ def test_material_stiffness_rises_with_modulus_and_stays_below_rigid() -> None:
     # The one contact law: half the width under the pad's face (a roller plane of
     # symmetry) in series with the pad's silicone, which is what a rigid object meets.
     e = MATERIALS["ecoflex-00-30"].youngs_modulus_pa
-    k_body = punch_stiffness(e, params.PAD_CONTACT_RADIUS, 0.015, bottom="roller")
+    k_body = punch_stiffness(e, DEFAULT.PAD_CONTACT_RADIUS, 0.015, bottom="roller")
     assert material_stiffness("ecoflex-00-30", 0.03) == pytest.approx(
         1 / (1 / k_body + 1 / RIGID_STIFFNESS), rel=1e-12)
     assert RIGID_STIFFNESS == pytest.approx(punch_stiffness(
-        params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS, params.GRIPPING_z), rel=1e-12)
+        DEFAULT.PAD_SILICONE_MODULUS, DEFAULT.PAD_CONTACT_RADIUS, DEFAULT.GRIPPING_z), rel=1e-12)
 
 
 def test_parametric_object_defaults() -> None:

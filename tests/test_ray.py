@@ -9,9 +9,11 @@ from typing import Any
 
 import pytest
 
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.runs.backends import CRASH_ENV, CRASH_EXIT, RayBackend, TaskFailure
 from bistable_gripper.runs.stress import StressConfig, run_stress
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
+from bistable_gripper.runs.sweep import parse_spec, run_sweep
 
 # Loopback only: Ray reads this when imported (bistable_gripper.runs.backends says why).
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
@@ -27,13 +29,18 @@ def _strip(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 STRESS = StressConfig(trials=4, seed=3, workers=2, hold_time_s=0.2)
+#: The issue's sweep over a model constant: three beam thicknesses x three sizes.
+SWEEP = parse_spec({"axes": {"gap_mm": 40.0, "size_mm": [20.0, 30.0, 38.0]},
+                    "settings": {"hold_s": 0.3},
+                    "params": {"BEAM_THICKNESS": [0.0015, 0.002, 0.0025]}}, "test")
 
 
 @pytest.fixture(scope="module")
 def local() -> dict[str, list[dict[str, Any]]]:
     """The local pool's rows, run before Ray starts: a fork of a process that is a Ray
     driver can break its connection to the instance (gRPC does not survive fork)."""
-    return {"suite": _strip(run_suite(SUITE).rows), "stress": run_stress(STRESS).rows}
+    return {"suite": _strip(run_suite(SUITE).rows), "stress": run_stress(STRESS).rows,
+            "sweep": _strip(run_sweep(SWEEP, workers=2).rows)}
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +80,21 @@ def test_ray_rows_equal_the_local_pool(backend: RayBackend,
     assert {r["outcome"] for r in res.rows} == {"too_small", "grasped", "too_large"}
 
 
+def test_a_params_sweep_gives_the_same_rows_on_ray(backend: RayBackend,
+                                                  local: dict[str, Any]) -> None:
+    """``[params] BEAM_THICKNESS`` x three sizes: every row equal on Ray and the local pool,
+    each naming its thickness, and the thickness moves the hold."""
+    rows = _strip(run_sweep(SWEEP, backend="ray", workers=2).rows)
+    assert rows == local["sweep"]
+    assert len(rows) == 9
+    assert {r["BEAM_THICKNESS"] for r in rows} == {0.0015, 0.002, 0.0025}
+    assert {r["params"] for r in rows} == {f'{{"BEAM_THICKNESS": {t!r}}}'
+                                           for t in (0.0015, 0.002, 0.0025)}
+    held = {r["BEAM_THICKNESS"]: r["hold_pressure_kpa"] for r in rows
+            if r["size_mm"] == 30.0 and r["grasped"]}
+    assert len(held) == 3 and held[0.0015] < held[0.002] < held[0.0025]
+
+
 def _process_state(job: int) -> tuple[int, tuple[Any, ...], bool]:
     """What a worker holds when it gets a job: its pid, its compiled scenes, its IK."""
     from bistable_gripper.task import trial
@@ -90,8 +112,9 @@ def test_actors_are_warm_and_keep_their_scene_across_trials(backend: RayBackend)
                 warm=partial(warm_caches, SUITE.trials()[:1]))
     pids = {pid for pid, _, _ in got.values()}
     assert len(got) == 8 and len(pids) == 2  # one actor per CPU ran them all
-    assert all(scenes == ((0.04, None, "builtin"),) and ik  # per gap, object geometry, arm
-               for _, scenes, ik in got.values())  # built before the first job, kept
+    # per gap, object geometry, arm and model; built before the first job, kept
+    assert all(scenes == ((0.04, None, "builtin", DEFAULT),) and ik
+               for _, scenes, ik in got.values())
     assert backend.actor_start_s > 0.0
 
 
@@ -206,9 +229,9 @@ def test_the_cli_joins_a_running_cluster_by_address(backend: RayBackend,
 def test_a_calibration_reaches_the_actors_of_an_instance_started_without_it(
         backend: RayBackend, local_rows: list[dict[str, Any]]) -> None:
     """The test's instance was started without ``BISTABLE_GRIPPER_PARAMS``; a driver that
-    sets it (the strict calibration) joins, and its actors import the strict model (the
-    actors' runtime env carries it): the row equals the strict model's on the local pool
-    and differs from the default model's."""
+    sets it (the strict calibration, the command line's default ``--params``) joins, and its
+    actors run the strict model (each job carries it): the row equals the strict model's on
+    the local pool and differs from the default model's."""
     import json
     import subprocess
     import sys
@@ -229,7 +252,7 @@ def test_a_calibration_reaches_the_actors_of_an_instance_started_without_it(
                            timeout=300)
         assert r.returncode == 0, r.stderr
         out = json.loads(r.stdout)
-        assert out["params_overrides"] == params.calibration("strict")
+        assert out["params_overrides"] == params.STRICT.overrides()
         (rows[name],) = _strip(out["rows"])
     assert rows["ray"] == rows["local"]
     (default,) = [r for r in local_rows if (r["shape"], r["material"], r["size_mm"])

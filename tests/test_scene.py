@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.sim.scene import (
     GRIPPER_XML,
     GraspScene,
@@ -121,7 +121,7 @@ def test_a_reused_scene_with_another_timestep_and_integrator_equals_a_fresh_comp
     cfg = TrialConfig(obj=get_object("black-box"), gap_m=0.040, timestep_s=0.0012,
                       integrator="rk4", hold_time_s=0.2)
     reused = GraspScene(0.040)
-    assert reused.model.opt.timestep == params.TIMESTEP != 0.0012
+    assert reused.model.opt.timestep == DEFAULT.TIMESTEP != 0.0012
     a = run_trial(cfg, scene=reused)
     b = run_trial(cfg, scene=GraspScene(0.040, timestep_s=0.0012, integrator="rk4"))
     assert reused.model.opt.timestep == 0.0012
@@ -151,3 +151,40 @@ def test_scene_runs_one_second_of_random_control_without_warnings(gap: float) ->
         mujoco.mj_step(m, d)
     assert all(w.number == 0 for w in d.warning)
     assert np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+
+
+def test_the_model_files_hold_the_default_models_values() -> None:
+    """The XML files hold the live values (the default model's, to the 6 digits written),
+    never a stale copy; assembly writes the run's model over them."""
+    import mujoco
+
+    from bistable_gripper.physics.beam import default_fixture_beam
+    from bistable_gripper.sim.scene import GRIPPER_XML, SCENE_XML
+    from bistable_gripper.task.syringe_bench import SCENE as BENCH_XML
+
+    k_b = default_fixture_beam().stiffness_n_per_m
+    g = mujoco.MjModel.from_xml_path(str(GRIPPER_XML))
+
+    def body_mass(m: mujoco.MjModel, name: str) -> float:
+        return float(m.body_mass[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)])
+
+    def joint(m: mujoco.MjModel, name: str) -> int:
+        return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name))
+
+    for side in ("left", "right"):
+        j = joint(g, f"{side}_chamber_joint")
+        assert g.jnt_stiffness[j] == pytest.approx(k_b, rel=1e-6)
+        assert g.dof_damping[g.jnt_dofadr[j]] == DEFAULT.BEAM_DAMPING
+        assert body_mass(g, f"{side}_pad") == pytest.approx(DEFAULT.PAD_MASS, rel=1e-5)
+        assert body_mass(g, f"{side}_chamber") == DEFAULT.BEAM_BODY_MASS
+        pad = joint(g, f"{side}_pad_joint")
+        assert g.dof_damping[g.jnt_dofadr[pad]] == DEFAULT.PAD_DAMPING
+    assert body_mass(g, "contact_pad") == pytest.approx(DEFAULT.CONTACT_PAD_MASS, rel=1e-5)
+    spec = mujoco.MjSpec.from_file(str(SCENE_XML))
+    assert spec.option.timestep == DEFAULT.TIMESTEP
+    b = mujoco.MjModel.from_xml_path(str(BENCH_XML))
+    assert b.opt.timestep == DEFAULT.BENCH_TIMESTEP
+    j = joint(b, "chamber_base_joint")
+    assert b.jnt_stiffness[j] == pytest.approx(k_b, rel=1e-6)
+    assert body_mass(b, "chamber_base") == DEFAULT.BEAM_BODY_MASS
+    assert body_mass(b, "membrane_pad") == pytest.approx(DEFAULT.PAD_MASS, rel=1e-5)

@@ -1,8 +1,7 @@
-"""The sensitivity tool (``bistable-gripper sensitivity``): one perturbed worker on one
-object, and a bad parameter name.
+"""The sensitivity tool (``bistable-gripper sensitivity``): one perturbed row on one object,
+run as a job on the pool (the model travels in it), and a bad parameter name.
 
-Cheap by construction (one trial in a fresh process, a few seconds); the subprocess is
-bounded at 60 s.
+Cheap by construction (one trial per row, a few seconds).
 """
 
 from __future__ import annotations
@@ -13,17 +12,19 @@ import subprocess
 import sys
 from pathlib import Path
 
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.tools import sensitivity as sens
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_worker_one_parameter_one_object() -> None:
-    res = sens.run_worker("TUBE_LENGTH_GRIPPING", 1.2, objects=("centrifuge-tube",),
-                          timeout_s=60.0)
+def test_one_parameter_one_object_on_the_pool() -> None:
+    jobs = [(sens.BASELINE, 1.0), ("TUBE_LENGTH_GRIPPING", 1.2)]
+    got = sens.run_rows(jobs, objects=("centrifuge-tube",), workers=2)
+    res = got[("TUBE_LENGTH_GRIPPING", 1.2)]
     assert "error" not in res, res
     assert res["name"] == "TUBE_LENGTH_GRIPPING" and res["factor"] == 1.2
-    assert math.isclose(res["value"], 1.2 * 0.08)  # the worker saw the perturbed constant
+    assert math.isclose(res["value"], 1.2 * DEFAULT.TUBE_LENGTH_GRIPPING)  # the row's model
     fig = res["objects"]["centrifuge-tube"]
     assert set(fig) >= {"outcome", "hold_kpa", "peak_kpa", "snap_s"}
     assert fig["outcome"] == "grasped"
@@ -31,14 +32,23 @@ def test_worker_one_parameter_one_object() -> None:
         assert math.isfinite(fig[key]) and fig[key] > 0, fig
     assert res["bench"] == {} and res["edges"] == {}
     assert sens.flatten(res)["hold_kpa:centrifuge-tube"] == (fig["hold_kpa"], "grasped")
+    base = got[(sens.BASELINE, 1.0)]["objects"]["centrifuge-tube"]
+    assert base["hold_kpa"] != fig["hold_kpa"]  # a longer tube is another model
+    # The row in this process gives the pool's numbers (the model is the job's).
+    here = sens.run_row(("TUBE_LENGTH_GRIPPING", 1.2, DEFAULT, ("centrifuge-tube",), (), (),
+                         0.25e-3))
+    assert here["objects"] == res["objects"]
 
 
 def test_unknown_parameter_is_one_line_exit_2() -> None:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "sensitivity", "--params",
-                        "NOPE"], capture_output=True, text=True, env=env, timeout=60)
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
-    assert "unknown parameter 'NOPE'" in lines[0] and "TUBE_LENGTH_GRIPPING" in lines[0]
-    assert r.stdout == ""
+    for argv, words in ((["--names", "NOPE"], ("unknown parameter 'NOPE'",
+                                                "TUBE_LENGTH_GRIPPING")),
+                        (["--params", "TUBE_LENGTH_GRIPPING"], ("--params", "--names"))):
+        r = subprocess.run([sys.executable, "-m", "bistable_gripper", "sensitivity", *argv],
+                           capture_output=True, text=True, env=env, timeout=60)
+        assert r.returncode == 2
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+        assert all(w in lines[0] for w in words), lines[0]
+        assert r.stdout == ""

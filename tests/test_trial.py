@@ -109,13 +109,13 @@ def test_the_window_ends_are_held_and_rise_with_width(window_ends: list[TrialRes
     leaves the gripping membranes A x 1 mm of swept volume that the compliances must take,
     the two beams referred to the membranes (2 A^2 / k_b) and the three walls (README,
     'The plateau'; the liquid's and the absent air's compliance are negligible)."""
-    from bistable_gripper import params
+    from bistable_gripper.params import DEFAULT
     from bistable_gripper.physics.beam import default_fixture_beam
     from bistable_gripper.physics.chamber import make_law
 
     assert all(r.grasped and r.hold_pressure_pa is not None for r in window_ends)
     lo, hi = ((r.hold_pressure_pa or 0.0) for r in window_ends)
-    area = params.GRIPPING_SWEPT_AREA
+    area = DEFAULT.GRIPPING_SWEPT_AREA
     compliance = (2.0 * area**2 / default_fixture_beam().stiffness_n_per_m
                   + 2.0 * make_law("gripping").wall_compliance
                   + make_law("contact").wall_compliance)

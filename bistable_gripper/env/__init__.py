@@ -43,6 +43,7 @@ from bistable_gripper.env.task import (
     start_pose,
 )
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import GripperParams, resolve
 from bistable_gripper.sim.scene import (
     DEFAULT_ARM,
     PANDA_HOME,
@@ -83,22 +84,25 @@ class _Pool:
     """
 
     def __init__(self) -> None:
-        self._free: dict[tuple[float, float, str, bool, str], list[GraspScene]] = {}
+        self._free: dict[tuple[float, float, str, bool, str, GripperParams],
+                         list[GraspScene]] = {}
         self._iks: dict[str, ArmIK] = {}
         self._lock = threading.Lock()
 
     def take(self, gap_m: float, settings: EnvSettings) -> GraspScene:
-        key = (gap_m, settings.timestep_s, settings.integrator, settings.visual, settings.arm)
+        key = (gap_m, settings.timestep_s, settings.integrator, settings.visual, settings.arm,
+               settings.params)
         with self._lock:
             free = self._free.get(key)
             if free:
                 return free.pop()
         return GraspScene(gap_m, visual=settings.visual, timestep_s=settings.timestep_s,
-                          integrator=settings.integrator, arm=settings.arm)
+                          integrator=settings.integrator, arm=settings.arm,
+                          params=settings.params)
 
     def give(self, scene: GraspScene, settings: EnvSettings) -> None:
         key = (scene.layout.gap_m, settings.timestep_s, settings.integrator, settings.visual,
-               settings.arm)
+               settings.arm, settings.params)
         with self._lock:
             self._free.setdefault(key, []).append(scene)
 
@@ -143,11 +147,11 @@ class GraspEnvironment(control.Environment):
         _POOL.give(self._physics.scene, self.settings)
 
 
-def _object(obj: str | GraspObject | None) -> GraspObject | None:
+def _object(obj: str | GraspObject | None, params: GripperParams) -> GraspObject | None:
     if obj is None or isinstance(obj, GraspObject):
         return obj
     if isinstance(obj, str):
-        return get_object(obj)
+        return get_object(obj, params)
     raise ConfigError(f"object={obj!r} must be a catalogue name or a GraspObject")
 
 
@@ -167,7 +171,8 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
         seed: Seed (or ``RandomState``) of the episodes: the same seed, the same episodes.
         control_timestep_ms: Control step [ms], a whole number of physics steps.
         time_limit_s: Episode time limit [s] (truncation, discount 1).
-        **settings: `EnvSettings` fields (``reward="sparse"``, ``hold_time_s``, ranges...).
+        **settings: `EnvSettings` fields (``reward="sparse"``, ``hold_time_s``, ranges...,
+            ``params``: a `GripperParams`, a calibration's name or a TOML file).
 
     Raises:
         ConfigError, InvalidNameError: On a bad value or an unknown setting.
@@ -180,6 +185,8 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
     if isinstance(seed, bool) or not (seed is None or isinstance(seed, np.random.RandomState)
                                       or (isinstance(seed, int) and seed >= 0)):
         raise ConfigError(f"seed={seed!r} must be None, a non-negative integer or a RandomState")
+    if "params" in settings:
+        settings = {**settings, "params": resolve(settings["params"])}
     st = EnvSettings.from_kwargs(settings)
     dt = check_finite("control_timestep_ms", control_timestep_ms, positive=True, unit="ms") * 1e-3
     n_sub = round(dt / st.timestep_s)
@@ -187,7 +194,7 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
         raise ConfigError(f"control_timestep_ms={control_timestep_ms:g} must be a whole "
                           f"number of physics steps ({st.timestep_s * 1e3:g} ms)")
     limit = check_finite("time_limit_s", time_limit_s, positive=True, unit="s")
-    fixed = _object(object)
+    fixed = _object(object, st.params)
     arm_ik = _POOL.arm_ik(st.arm)
     scene = _POOL.take(gap, st)
     try:
@@ -206,7 +213,8 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
                          circuit_variant=st.circuit_variant, air_fraction=st.air_fraction)
         grasp = GraspTask(st, mapper, q0, n_sub * st.timestep_s, fixed, randomize, seed)
         if scene.object is None:  # a fresh scene: the hydraulics need an object to bind
-            scene.place(fixed if fixed is not None else parametric_object("cylinder", gap - 0.01))
+            scene.place(fixed if fixed is not None
+                        else parametric_object("cylinder", gap - 0.01, params=st.params))
         physics = GraspPhysics.from_scene(scene, hyd)
         # Far from the object: no part can come within the trial's approach margin within
         # three control steps at the TCP's top speed (the servos' lag included).

@@ -12,11 +12,11 @@ outcome names and `hold_pressure_pa` is the mean circuit pressure while holding.
 The descent stops on the pressure signal, as a robot reading the paper's sensor would
 (``stop="pressure"``, the default): once ``circuit_pressure`` reaches
 `CONTACT_PRESSURE_PA` (the object is pushing the contact chamber), the TCP descends a
-planned `STROKE_M` more and stops. No pressure *level* marks "pushed through" for every
-object (at the trial's stop it is 4.5-7.6 kPa, depending on the object, and it dips and
-rises through the snap), so the onset starts a planned stroke instead. ``stop="stroke"``
-stops on the contact membrane's push read from ``membrane_x[2]``, the trial's own
-criterion.
+planned stroke (`ScriptedGraspPolicy.stroke`) more and stops. No pressure *level* marks
+"pushed through" for every object (at the trial's stop it is 4.5-7.6 kPa, depending on
+the object, and it dips and rises through the snap), so the onset starts a planned
+stroke instead. ``stop="stroke"`` stops on the contact membrane's push read from
+``membrane_x[2]``, the trial's own criterion.
 """
 
 from __future__ import annotations
@@ -30,12 +30,12 @@ from typing import Any, NamedTuple
 import dm_env
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.env.hydraulics import PAD_CONTACT_ON
 from bistable_gripper.env.ik import tcp_yaw
 from bistable_gripper.exceptions import ConfigError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.statemachine import GripperState
-from bistable_gripper.task.trial import DEPTH_LIMIT, ONSET_PRESSURE, PUSH_STROKE, TRIGGER_PUSH
+from bistable_gripper.task.trial import DEPTH_LIMIT, ONSET_PRESSURE, TRIGGER_PUSH, push_stroke
 
 #: Descent stops: ``pressure`` (what the paper's sensor gives: the circuit pressure's
 #: onset, then a planned stroke) or ``stroke`` (the contact membrane's push read from
@@ -44,9 +44,6 @@ STOPS = ("pressure", "stroke")
 #: Circuit pressure that says the contact chamber is being pushed [Pa]: the trial's
 #: pressure protocol's onset (`bistable_gripper.task.trial.ONSET_PRESSURE`).
 CONTACT_PRESSURE_PA = ONSET_PRESSURE
-#: How far the TCP descends after that onset [m]: the trial's pressure-protocol stroke
-#: (`bistable_gripper.task.trial.PUSH_STROKE`, the contact chamber's travel).
-STROKE_M = PUSH_STROKE
 
 __all__ = ["EpisodeSummary", "PolicyPhase", "ScriptedGraspPolicy", "run_scripted"]
 
@@ -86,6 +83,11 @@ class ScriptedGraspPolicy:
         lift_height_m: How far the TCP rises after the grasp [m].
         settle_timeout_s: Longest wait for the snap [s].
         acceleration_m_s2: Largest change of the commanded speed [m/s^2].
+        stroke_m: How far the TCP descends after the pressure onset [m] (None: the trial's
+            pressure-protocol stroke, `bistable_gripper.task.trial.push_stroke`, the
+            contact chamber's travel).
+        params: The gripper's model (its contact chamber's travel; ``for_env``: the
+            environment's).
     """
 
     def __init__(self, control_timestep_s: float = 0.02, *, approach_speed_m_s: float = 0.020,
@@ -93,13 +95,15 @@ class ScriptedGraspPolicy:
                  lift_height_m: float = 0.100, settle_timeout_s: float = 1.0,
                  acceleration_m_s2: float = 1.0, stop: str = "pressure",
                  contact_pressure_pa: float = CONTACT_PRESSURE_PA,
-                 stroke_m: float = STROKE_M) -> None:
+                 stroke_m: float | None = None, params: GripperParams = DEFAULT) -> None:
         if stop not in STOPS:
             raise ConfigError(f"stop={stop!r} is not one of {', '.join(STOPS)}")
         self.stop = stop
         self.contact_pressure = check_finite("contact_pressure_pa", contact_pressure_pa,
                                              positive=True, unit="Pa")
-        self.stroke = check_finite("stroke_m", stroke_m, positive=True, unit="m")
+        self.travel = params.CONTACT_TRAVEL
+        self.stroke = check_finite("stroke_m", push_stroke(params) if stroke_m is None
+                                   else stroke_m, positive=True, unit="m")
         self.dt = float(control_timestep_s)
         self.approach = approach_speed_m_s
         self.descent = descent_speed_m_s
@@ -111,7 +115,10 @@ class ScriptedGraspPolicy:
 
     @classmethod
     def for_env(cls, env: Any, **kwargs: Any) -> ScriptedGraspPolicy:
-        """A policy with ``env``'s control step."""
+        """A policy with ``env``'s control step and model."""
+        settings = getattr(env, "settings", None)
+        if settings is not None and "params" not in kwargs:
+            kwargs["params"] = settings.params
         return cls(float(env.control_timestep()), **kwargs)
 
     def reset(self) -> None:
@@ -160,7 +167,7 @@ class ScriptedGraspPolicy:
         top = float(obj[2] + 0.5 * size[2])
         if self._obj_z0 is None:
             self._obj_z0 = float(obj[2])
-        push = (params.CONTACT_TRAVEL - float(obs["membrane_x"][2])) / params.CONTACT_TRAVEL
+        push = (self.travel - float(obs["membrane_x"][2])) / self.travel
         state = GripperState(int(np.argmax(obs["gripper_state"])))
         pads = np.asarray(obs["pad_forces"])
         pads_on = bool(pads[0] >= PAD_CONTACT_ON and pads[1] >= PAD_CONTACT_ON)
@@ -171,7 +178,7 @@ class ScriptedGraspPolicy:
         xy_err = obj[:2] - pos[:2]
         target = np.zeros(3)
         yaw_rate = 0.0
-        near = top + params.CONTACT_TRAVEL + 0.005
+        near = top + self.travel + 0.005
         if timestep.last():
             self._end(obj, pads_on)
         ph = self.phase

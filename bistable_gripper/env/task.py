@@ -24,21 +24,14 @@ import numpy as np
 from dm_control.rl import control
 from dm_env import specs
 
-from bistable_gripper import params
 from bistable_gripper.env.ik import IK_METHODS, TcpVelocityMapper
 from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import GripperState
-from bistable_gripper.sim.scene import DEFAULT_ARM, OBJECT_XY, check_arm
+from bistable_gripper.sim.scene import OBJECT_XY
+from bistable_gripper.sim.settings import PhysicsSettings
 from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object
-from bistable_gripper.task.trial import (
-    APPROACH_STEP,
-    HOLD_STEP,
-    LIFTOFF_STEP,
-    check_physics_settings,
-    check_step_settings,
-)
 
 __all__ = ["ACTION_NAMES", "OBSERVATION_UNITS", "REWARDS", "EnvSettings", "GraspTask"]
 
@@ -72,8 +65,11 @@ def _range(name: str, value: tuple[float, float], lo: float, hi: float) -> tuple
 
 
 @dataclass(frozen=True)
-class EnvSettings:
-    """Settings of the grasp environment (SI units; `load` takes them as keywords).
+class EnvSettings(PhysicsSettings):
+    """Settings of the grasp environment (SI units; `load` takes them as keywords): the
+    physics settings (`PhysicsSettings`: ``params``, ``timestep_s``, ``integrator``,
+    ``circuit_variant``, ``air_fraction``, ``chamber_material``, ``tilt_deg``, ``law``,
+    ``arm``, the step policy and its steps) and the environment's own.
 
     Attributes:
         reward: ``dense`` (shaped, in [0, 1]) or ``sparse`` (1 at success, else 0).
@@ -91,20 +87,10 @@ class EnvSettings:
         friction: Object friction range [-].
         xy_range_m: Placement offset range from the table spot, each axis, ± [m].
         yaw_range_rad: Object yaw range, ± [rad].
-        timestep_s: Physics timestep [s].
-        integrator: MuJoCo integrator.
-        circuit_variant: ``tubes`` or ``single-node``.
-        air_fraction: Trapped air per chamber cavity [-].
-        chamber_material: Silicone of the chambers.
-        tilt_deg: Chamber tilt [deg].
         visual: Build the Panda's visual geoms (for recordings and rendering).
-        arm: Which Panda (``builtin``, the default, no download; or ``menagerie``).
-        step_policy: ``adaptive`` (the default: the trial's policy where it is safe, one
-            kind of step per control step, `GraspPhysics.set_step_policy`) or ``fixed``
-            (every step ``timestep_s``).
-        approach_step_s, liftoff_step_s, hold_step_s: The adaptive policy's steps far
-            from the object, and for the gripping pads while their forces change and once
-            they are steady [s] (`TrialConfig`'s, with their sources).
+
+    Under the ``adaptive`` step policy the environment takes one kind of step per control
+    step, where it is safe (`GraspPhysics.set_step_policy`).
     """
 
     reward: str = "dense"
@@ -121,23 +107,10 @@ class EnvSettings:
     friction: tuple[float, float] = (0.5, 1.0)
     xy_range_m: float = 0.010
     yaw_range_rad: float = 0.25
-    timestep_s: float = params.TIMESTEP
-    integrator: str = "implicitfast"
-    circuit_variant: str = "tubes"
-    air_fraction: float = params.TRIAL_AIR_FRACTION
-    chamber_material: str = "dragon-skin-30"
-    tilt_deg: float = params.DESIGN_TILT_DEG
     visual: bool = False
-    arm: str = DEFAULT_ARM
-    step_policy: str = "adaptive"
-    approach_step_s: float = APPROACH_STEP
-    liftoff_step_s: float = LIFTOFF_STEP
-    hold_step_s: float = HOLD_STEP
 
     def __post_init__(self) -> None:
-        check_arm(self.arm)
-        check_step_settings(self.step_policy, approach_step_s=self.approach_step_s,
-                            liftoff_step_s=self.liftoff_step_s, hold_step_s=self.hold_step_s)
+        super().__post_init__()
         if self.reward not in REWARDS:
             raise InvalidNameError("reward", self.reward, REWARDS)
         if self.ik not in IK_METHODS:
@@ -145,14 +118,10 @@ class EnvSettings:
         for name, lo, hi in (("hold_time_s", 0.0, 600.0), ("lift_success_m", 0.01, 0.3),
                              ("max_speed_m_s", 0.005, 0.5), ("max_yaw_rate_rad_s", 0.0, 5.0),
                              ("start_height_m", 0.15, 0.5), ("xy_range_m", 0.0, 0.05),
-                             ("yaw_range_rad", 0.0, math.pi / 2), ("tilt_deg", 1.0, 89.0)):
+                             ("yaw_range_rad", 0.0, math.pi / 2)):
             v = check_finite(name, getattr(self, name))
             if not lo <= v <= hi:
                 raise ConfigError(f"{name}={v:g} is outside [{lo:g}, {hi:g}]")
-        check_physics_settings(self.timestep_s, self.integrator, self.circuit_variant,
-                               self.air_fraction)
-        if self.chamber_material not in MATERIALS:
-            raise InvalidNameError("material", self.chamber_material, MATERIALS)
         if not self.shapes:
             raise ConfigError("shapes must name at least one shape")
         for s in self.shapes:
@@ -245,9 +214,10 @@ class GraspTask(control.Task):
             obj = parametric_object(shape, size,
                                     material=None if material == "rigid" else material,
                                     mass_kg=float(r.uniform(*st.mass_kg)),
-                                    friction=float(r.uniform(*st.friction)))
+                                    friction=float(r.uniform(*st.friction)),
+                                    params=st.params)
         elif obj is None:
-            obj = parametric_object("cylinder", gap_m - 0.010)
+            obj = parametric_object("cylinder", gap_m - 0.010, params=st.params)
         if self.randomize:
             dx, dy = (float(v) for v in r.uniform(-st.xy_range_m, st.xy_range_m, 2))
             yaw = float(r.uniform(-st.yaw_range_rad, st.yaw_range_rad))

@@ -3,9 +3,34 @@
 from __future__ import annotations
 
 import argparse
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
-__all__ = ["Parser"]
+if TYPE_CHECKING:
+    from bistable_gripper.params import GripperParams
+
+__all__ = ["Parser", "model_from_args", "params_flags"]
+
+
+def params_flags(p: argparse.ArgumentParser, *, sets: bool = True) -> None:
+    """``--params NAME|FILE.toml`` and repeatable ``--set NAME=VALUE`` (the run's model).
+
+    ``bistable-gripper`` (`bistable_gripper.interfaces.cli.main`) takes
+    ``BISTABLE_GRIPPER_PARAMS`` as their default.
+    """
+    p.add_argument("--params", metavar="NAME|FILE.toml",
+                   help="the model's constants: a calibration (default, strict) or a TOML "
+                        "file's [params] table (default: the default model; see `params`)")
+    if sets:
+        p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="change a constant of the model (NAME=VALUE or NAME*=FACTOR, "
+                            "comma-separated, repeatable; names: `params`)")
+
+
+def model_from_args(args: argparse.Namespace) -> GripperParams:
+    """The model a tool's ``--params`` and ``--set`` name (ConfigError on a bad one)."""
+    from bistable_gripper.params import from_cli
+
+    return from_cli(args.params, getattr(args, "set", []) or [])
 
 
 class Parser(argparse.ArgumentParser):

@@ -593,7 +593,7 @@ def blueprint() -> Any:
 
 
 # -- One recorded trial -----------------------------------------------------------------
-_VISUAL_SCENES: dict[tuple[float, str | None, str], GraspScene] = {}
+_VISUAL_SCENES: dict[tuple[Any, ...], GraspScene] = {}
 
 
 def visual_scene(config: TrialConfig) -> GraspScene:
@@ -606,12 +606,13 @@ def visual_scene(config: TrialConfig) -> GraspScene:
 
     obj = config.obj
     # Per gap and object geometry; a trial sets its own timestep and integrator on it.
-    key = (config.gap_m, scene_key(obj), config.arm)
+    key = (config.gap_m, scene_key(obj), config.arm, config.params)
     scene = _VISUAL_SCENES.get(key)
     if scene is None:
         scene = GraspScene(config.gap_m, visual=True, timestep_s=config.timestep_s,
                            integrator=config.integrator, source=obj.source,
-                           flex=obj if obj.soft_model == "flex" else None, arm=config.arm)
+                           flex=obj if obj.soft_model == "flex" else None, arm=config.arm,
+                           params=config.params)
         _VISUAL_SCENES[key] = scene
     return scene
 

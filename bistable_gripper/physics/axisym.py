@@ -34,13 +34,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import (
     ConfigError,
     DivergenceError,
     InvalidNameError,
     check_finite,
 )
+from bistable_gripper.params import DEFAULT, GripperParams
 
 __all__ = [
     "AXISYM_CODE_VERSION",
@@ -164,15 +164,17 @@ def _tilt(tilt_deg: float) -> float:
 GRIPPING_READINGS = ("diameter", "slant")
 
 
-def _wall(thickness_m: float | None, name: str = "thickness_m") -> float:
+def _wall(thickness_m: float | None, params: GripperParams, name: str = "thickness_m"
+          ) -> float:
     if thickness_m is None:
         return params.WALL_THICKNESS
     return check_finite(name, thickness_m, positive=True, unit="m")
 
 
-def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
+def gripping_profile(tilt_deg: float | None = None,
                      reading: str = "diameter", thickness_m: float | None = None,
-                     membrane_m: float | None = None) -> Profile:
+                     membrane_m: float | None = None, params: GripperParams = DEFAULT
+                     ) -> Profile:
     """The gripping chamber's wall from the paper's dimensions (README "Derived chamber law").
 
     ``diameter`` (the default): R = 30 mm and r = 13 mm are the outer and cap diameters, so
@@ -187,9 +189,11 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
     ``thickness_m`` replaces the paper's 2 mm wall (membrane, wall and cap) for design
     studies; ``membrane_m`` then gives the membrane and the cap their own thickness under
     that side wall (the diameter reading only); the outer dimensions stay the paper's.
+    The dimensions, the wall and the default tilt are the model's (``params``).
     """
-    t = _wall(thickness_m)
-    t_m = None if membrane_m is None else _wall(membrane_m, "membrane_m")
+    tilt_deg = params.DESIGN_TILT_DEG if tilt_deg is None else tilt_deg
+    t = _wall(thickness_m, params)
+    t_m = None if membrane_m is None else _wall(membrane_m, params, "membrane_m")
     if reading == "diameter":
         return _cone_chamber(0.5 * params.GRIPPING_R, 0.5 * params.GRIPPING_r,
                              params.GRIPPING_m, t, tilt_deg, "gripping", t_m)
@@ -214,19 +218,22 @@ def gripping_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
                     "tilt_deg": float(tilt_deg)})
 
 
-def contact_profile(tilt_deg: float = params.DESIGN_TILT_DEG,
+def contact_profile(tilt_deg: float | None = None,
                     thickness_m: float | None = None,
-                    membrane_m: float | None = None) -> Profile:
+                    membrane_m: float | None = None, params: GripperParams = DEFAULT
+                    ) -> Profile:
     """The contact chamber's wall, the gripping chamber's construction (``diameter``).
 
     a = 35 mm and b = 20 mm are the outer and cap diameters, c = 12 mm the cavity height; the
     depth d = (a/2 - t/2 - b/2) tan alpha is the one dimension that varies with the tilt, as
     the paper says. (The real contact chamber is a x b in plan; this is its axisymmetric
-    reading.) ``thickness_m`` and ``membrane_m`` as for `gripping_profile`.
+    reading.) ``thickness_m``, ``membrane_m`` and ``params`` as for `gripping_profile`.
     """
+    tilt_deg = params.DESIGN_TILT_DEG if tilt_deg is None else tilt_deg
     return _cone_chamber(0.5 * params.CONTACT_a, 0.5 * params.CONTACT_b, params.CONTACT_c,
-                         _wall(thickness_m), tilt_deg, "contact",
-                         None if membrane_m is None else _wall(membrane_m, "membrane_m"))
+                         _wall(thickness_m, params), tilt_deg, "contact",
+                         None if membrane_m is None else _wall(membrane_m, params,
+                                                               "membrane_m"))
 
 
 #: Edge conditions of a chamber's membrane: ``wall`` (it hangs from the cylindrical wall,
@@ -526,7 +533,7 @@ def _refine_peak(s: np.ndarray, p: np.ndarray, i: int) -> float:
 
 
 def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | None = None,
-               bulk_ratio: float = 1000.0, stop_factor: float = params.PV_STOP_FACTOR,
+               bulk_ratio: float = 1000.0, stop_factor: float = DEFAULT.PV_STOP_FACTOR,
                max_apex: float | None = None, max_volume: float | None = None,
                step: float = 0.05, max_step: float = 0.25, max_points: int = 600,
                tol: float = 1e-8) -> EquilibriumPath:

@@ -43,8 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 
 __all__ = [
     "BeamSegment",
@@ -277,11 +277,13 @@ def rectangular_second_moment(width_m: float, thickness_m: float) -> float:
     return b * h**3 / 12.0
 
 
-def default_fixture_beam(thickness_m: float | None = None) -> FixtureBeam:
-    """The clamping-fixture beam with the dimensions in `bistable_gripper.params`.
+def default_fixture_beam(thickness_m: float | None = None,
+                         params: GripperParams = DEFAULT) -> FixtureBeam:
+    """The clamping-fixture beam of a model (`GripperParams` ``BEAM_*``).
 
     Args:
         thickness_m: Override of the beam thickness [m] (calibration).
+        params: The model's beam.
     """
     t = params.BEAM_THICKNESS if thickness_m is None else thickness_m
     inertia = rectangular_second_moment(params.BEAM_WIDTH, t)

@@ -20,8 +20,8 @@ from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.materials import Material, get_material
 
 __all__ = [
@@ -101,8 +101,8 @@ class ChamberGeometry:
 CHAMBER_NAMES = ("gripping", "contact")
 
 
-def chamber_geometry(name: str) -> ChamberGeometry:
-    """The paper's geometry of the ``gripping`` or ``contact`` chamber."""
+def chamber_geometry(name: str, params: GripperParams = DEFAULT) -> ChamberGeometry:
+    """The geometry of the ``gripping`` or ``contact`` chamber of a model."""
     if name == "gripping":
         return ChamberGeometry(name, params.GRIPPING_TRAVEL, params.GRIPPING_SWEPT_AREA,
                                params.GRIPPING_CAVITY_VOLUME)
@@ -112,7 +112,7 @@ def chamber_geometry(name: str) -> ChamberGeometry:
     raise InvalidNameError("chamber", name, CHAMBER_NAMES)
 
 
-def tilt_weight(tilt_deg: float) -> float:
+def tilt_weight(tilt_deg: float, params: GripperParams = DEFAULT) -> float:
     """Weight of the bistable template at a tilt angle: (sin β / sin 45°)^n [-]."""
     beta = math.radians(tilt_deg)
     return (math.sin(beta) / math.sin(math.radians(45.0))) ** params.TILT_EXPONENT
@@ -214,13 +214,17 @@ class TemplateChamberLaw:
         geometry: The chamber's reduced geometry.
         c10_pa: Neo-Hookean C10 of the chamber's silicone [Pa].
         tilt_deg: Tilt angle of the snap-through membrane [deg], in (0, 90).
+        params: The model's constants (the templates, their tail, the tilt exponent and
+            the wall compliance factor).
     """
 
-    def __init__(self, geometry: ChamberGeometry, c10_pa: float, tilt_deg: float) -> None:
+    def __init__(self, geometry: ChamberGeometry, c10_pa: float, tilt_deg: float,
+                 params: GripperParams = DEFAULT) -> None:
         self.geometry = geometry
+        self.params = params
         self.c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
         self.tilt_deg = _validate_tilt(tilt_deg)
-        lam = tilt_weight(self.tilt_deg)
+        lam = tilt_weight(self.tilt_deg, params)
         b = np.asarray(params.TEMPLATE_BISTABLE, dtype=float)
         m = np.asarray(params.TEMPLATE_MONOSTABLE, dtype=float)
         if not np.array_equal(b[:, 0], m[:, 0]):
@@ -368,11 +372,12 @@ class TabulatedChamberLaw:
         pressure: Solver pressure at the knots [Pa] (for `elastic_pressure` where dV/dx
             is small), same knots as ``table``.
         dpressure: dp/dx at the knots [Pa/m].
+        params: The model it was derived for.
     """
 
     def __init__(self, table: HermiteTable, geometry: ChamberGeometry, c10_pa: float,
                  tilt_deg: float, travel_m: float, pressure: np.ndarray,
-                 dpressure: np.ndarray) -> None:
+                 dpressure: np.ndarray, params: GripperParams = DEFAULT) -> None:
         xk = np.asarray(table.x, dtype=float)
         if len(xk) < 2 or np.any(np.diff(xk) <= 0.0):
             raise ConfigError("a Hermite table needs at least two increasing knots")
@@ -382,6 +387,7 @@ class TabulatedChamberLaw:
                 raise ConfigError(f"Hermite table column {name!r} must be finite, one per knot")
         self._table = table
         self.geometry = geometry
+        self.params = params
         self.c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
         self.tilt_deg = _validate_tilt(tilt_deg)
         self._travel = check_finite("travel_m", travel_m, positive=True, unit="m")
@@ -467,13 +473,16 @@ class TabulatedChamberLaw:
 
 
 def make_law(chamber: str = "gripping", material: str | Material = "dragon-skin-30",
-             tilt_deg: float = params.DESIGN_TILT_DEG) -> TemplateChamberLaw:
+             tilt_deg: float | None = None, params: GripperParams = DEFAULT
+             ) -> TemplateChamberLaw:
     """Builds the reduced law of a named chamber in a named material.
 
     Args:
         chamber: ``gripping`` or ``contact``.
         material: A material name (see `bistable_gripper.physics.materials.MATERIALS`) or object.
-        tilt_deg: Tilt angle [deg] in (0, 90).
+        tilt_deg: Tilt angle [deg] in (0, 90) (None: the model's, ``DESIGN_TILT_DEG``).
+        params: The model's constants.
     """
     mat = get_material(material) if isinstance(material, str) else material
-    return TemplateChamberLaw(chamber_geometry(chamber), mat.c10_pa, tilt_deg)
+    tilt = params.DESIGN_TILT_DEG if tilt_deg is None else tilt_deg
+    return TemplateChamberLaw(chamber_geometry(chamber, params), mat.c10_pa, tilt, params)

@@ -31,9 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.choices import VARIANTS
 from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import ChamberLaw
 
@@ -42,23 +42,28 @@ __all__ = ["VARIANTS", "CircuitConfig", "LiquidCircuit", "circuit_record", "fill
 
 
 
-def hagen_poiseuille(length_m: float, diameter_m: float = params.TUBE_INNER_DIAMETER,
-                     viscosity_pa_s: float = params.WATER_VISCOSITY) -> float:
-    """Laminar tube resistance 128 mu L / (pi D^4) [Pa s/m^3]."""
+def hagen_poiseuille(length_m: float, diameter_m: float | None = None,
+                     viscosity_pa_s: float | None = None) -> float:
+    """Laminar tube resistance 128 mu L / (pi D^4) [Pa s/m^3] (None: `DEFAULT`'s)."""
+    diameter_m = DEFAULT.TUBE_INNER_DIAMETER if diameter_m is None else diameter_m
+    viscosity_pa_s = DEFAULT.WATER_VISCOSITY if viscosity_pa_s is None else viscosity_pa_s
     check_finite("length_m", length_m, nonnegative=True, unit="m")
     check_finite("diameter_m", diameter_m, positive=True, unit="m")
     check_finite("viscosity_pa_s", viscosity_pa_s, positive=True, unit="Pa s")
     return 128.0 * viscosity_pa_s * length_m / (math.pi * diameter_m**4)
 
 
-def tube_inertance(length_m: float, diameter_m: float = params.TUBE_INNER_DIAMETER,
-                   density_kg_m3: float = params.WATER_DENSITY) -> float:
-    """Inertance of the liquid column in a tube, rho L / A [kg/m^4] (plug flow).
+def tube_inertance(length_m: float, diameter_m: float | None = None,
+                   density_kg_m3: float | None = None) -> float:
+    """Inertance of the liquid column in a tube, rho L / A [kg/m^4] (plug flow; None:
+    `DEFAULT`'s).
 
     Laminar (Poiseuille) flow carries 4/3 of the plug-flow momentum flux; for a flow that
     starts from rest the plug value is the standard lumped inertance, and the difference
     lies within the tube-length uncertainty (the paper gives no length).
     """
+    diameter_m = DEFAULT.TUBE_INNER_DIAMETER if diameter_m is None else diameter_m
+    density_kg_m3 = DEFAULT.WATER_DENSITY if density_kg_m3 is None else density_kg_m3
     check_finite("length_m", length_m, nonnegative=True, unit="m")
     d = check_finite("diameter_m", diameter_m, positive=True, unit="m")
     rho = check_finite("density_kg_m3", density_kg_m3, positive=True, unit="kg/m^3")
@@ -73,20 +78,17 @@ class CircuitConfig:
         variant: ``tubes`` (a pressure per chamber, resistive tubes) or ``single-node``.
         air_fraction: Trapped air as a fraction of each chamber's rest cavity volume [-]
             (the paper could not purge all air, §III-D).
-        bulk_modulus_pa: Liquid bulk modulus [Pa].
-        tube_diameter_m: Tube inner diameter [m].
-        viscosity_pa_s: Liquid viscosity [Pa s].
         inertance: Give the tubes their water's inertance (True) or make them pure
             resistors (False: the resistive circuit before it had inertance, kept for
             comparisons).
+        params: The model's constants: the liquid's bulk modulus, viscosity and density,
+            the tubes' diameter and the atmosphere's pressure.
     """
 
     variant: str = "tubes"
     air_fraction: float = 0.0
-    bulk_modulus_pa: float = params.WATER_BULK_MODULUS
-    tube_diameter_m: float = params.TUBE_INNER_DIAMETER
-    viscosity_pa_s: float = params.WATER_VISCOSITY
     inertance: bool = True
+    params: GripperParams = DEFAULT
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -94,9 +96,8 @@ class CircuitConfig:
         frac = check_finite("air_fraction", self.air_fraction, nonnegative=True)
         if frac >= 1.0:
             raise ConfigError(f"air_fraction={self.air_fraction!r} must be < 1")
-        check_finite("bulk_modulus_pa", self.bulk_modulus_pa, positive=True, unit="Pa")
-        check_finite("tube_diameter_m", self.tube_diameter_m, positive=True, unit="m")
-        check_finite("viscosity_pa_s", self.viscosity_pa_s, positive=True, unit="Pa s")
+        if not isinstance(self.params, GripperParams):
+            raise ConfigError(f"params={self.params!r} is not a GripperParams")
 
 
 def fill_law(rec: Any, j: int, law: ChamberLaw) -> None:
@@ -154,8 +155,9 @@ def circuit_record(laws: Sequence[ChamberLaw], rest_volumes_m3: Sequence[float],
     p["magic"], p["version"] = K.MAGIC, K.LAYOUT_VERSION
     p["n"] = n
     p["single"] = int(cfg.variant == "single-node" or n == 1)
-    p["bulk"] = cfg.bulk_modulus_pa
-    p["patm"] = params.ATMOSPHERIC_PRESSURE
+    gp = cfg.params
+    p["bulk"] = gp.WATER_BULK_MODULUS
+    p["patm"] = gp.ATMOSPHERIC_PRESSURE
     p["p0"] = check_finite("initial_pressure_pa", initial_pressure_pa)
     p["inflow"] = check_finite("inflow_m3_s", inflow_m3_s)
     p["inflow_chamber"] = inflow_chamber
@@ -164,8 +166,9 @@ def circuit_record(laws: Sequence[ChamberLaw], rest_volumes_m3: Sequence[float],
         p["rest"][j] = rest
         p["air0"][j] = cfg.air_fraction * rest
         length = check_finite("tube_length_m", tube_lengths_m[j], nonnegative=True)
-        p["resistance"][j] = hagen_poiseuille(length, cfg.tube_diameter_m, cfg.viscosity_pa_s)
-        p["inertance"][j] = (tube_inertance(length, cfg.tube_diameter_m)
+        p["resistance"][j] = hagen_poiseuille(length, gp.TUBE_INNER_DIAMETER,
+                                              gp.WATER_VISCOSITY)
+        p["inertance"][j] = (tube_inertance(length, gp.TUBE_INNER_DIAMETER, gp.WATER_DENSITY)
                              if cfg.inertance else 0.0)
         p["x0"][j] = check_finite("initial_x_m", initial_x_m[j])
         p["sign"][j] = 1.0

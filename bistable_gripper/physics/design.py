@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.physics.pvcurve import PVCurve, pv_curve
@@ -41,7 +42,8 @@ class DesignRow(NamedTuple):
 def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[str], *,
                  law: str = "derived", n_thick: int = DEFAULT_N_THICK,
                  cache: bool = True, wall_m: float | None = None,
-                 edge: str = "wall", membrane_m: float | None = None) -> list[DesignRow]:
+                 edge: str = "wall", membrane_m: float | None = None,
+                 params: GripperParams = DEFAULT) -> list[DesignRow]:
     """Rows of the tilt and material study of one chamber.
 
     Args:
@@ -55,6 +57,7 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
         edge: The membrane's edge, ``wall`` or ``rim`` (derived law; `axisym.EDGES`).
         membrane_m: The membrane's and cap's own thickness [m] under the side wall
             (derived law; default the wall's).
+        params: The model's constants (its geometry, templates and stop factor).
     """
     if law not in DESIGN_LAWS:
         from bistable_gripper.exceptions import InvalidNameError
@@ -74,11 +77,11 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
             if law == "derived":
                 dc = derived_curve(chamber, mat, tilt, n_thick=n_thick, cache=cache,
                                    wall_m=wall_m, edge=edge, membrane_m=membrane_m,
-                                   samples=1501)
+                                   samples=1501, params=params)
                 curve, travel = dc.curve, dc.travel_m
                 seconds, hit = dc.path.seconds, dc.path.from_cache
             else:
-                lw = make_law(chamber, mat, tilt)
+                lw = make_law(chamber, mat, tilt, params)
                 curve, travel = pv_curve(lw, samples=1501), lw.travel
                 seconds, hit = time.perf_counter() - t0, False
             rows.append(DesignRow(float(tilt), mat, curve.peak_pressure_pa,

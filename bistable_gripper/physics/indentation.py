@@ -82,8 +82,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 
 __all__ = [
     "BONDED_CORRECTION",
@@ -565,23 +565,23 @@ def ring_pinch_stiffness_numeric(youngs_modulus_pa: float, wall_m: float, radius
 # --------------------------------------------------------------------------- the pad contact
 
 
-def pad_silicone_stiffness() -> float:
+def pad_silicone_stiffness(params: GripperParams = DEFAULT) -> float:
     """Stiffness of a gripping pad's own silicone under a rigid flat face [N/m].
 
     The pad is the paper's z = 7.5 mm Dragon Skin 30 block on the chamber's cap (bonded
     to it; the cap is the membrane coordinate), pressed over its face of radius
-    `params.PAD_CONTACT_RADIUS`: `punch_stiffness` with a bonded bottom. This is what a
-    rigid object meets.
+    ``PAD_CONTACT_RADIUS``: `punch_stiffness` with a bonded bottom. This is what a
+    rigid object meets. The pad is the model's (``params``).
     """
     return punch_stiffness(params.PAD_SILICONE_MODULUS, params.PAD_CONTACT_RADIUS,
                            params.GRIPPING_z, bottom="bonded")
 
 
 def solid_stiffness(youngs_modulus_pa: float, thickness_m: float, *,
-                    bottom: str = "bonded") -> float:
+                    bottom: str = "bonded", params: GripperParams = DEFAULT) -> float:
     """A solid object's (or block's) indentation stiffness under a pad's face [N/m].
 
-    `punch_stiffness` with the pad's contact disc (`params.PAD_CONTACT_RADIUS`).
+    `punch_stiffness` with the pad's contact disc (the model's ``PAD_CONTACT_RADIUS``).
 
     Args:
         youngs_modulus_pa: The object's modulus [Pa].
@@ -594,7 +594,8 @@ def solid_stiffness(youngs_modulus_pa: float, thickness_m: float, *,
                            bottom=bottom)
 
 
-def pad_contact_stiffness(object_stiffness_n_per_m: float) -> float:
+def pad_contact_stiffness(object_stiffness_n_per_m: float,
+                          params: GripperParams = DEFAULT) -> float:
     """The contact stiffness of a pad on an object [N/m]: the object's own stiffness
     under the pad (`solid_stiffness`, `ring_pinch_stiffness`, ... or ``math.inf`` for a
     rigid one) in series with the pad's silicone (`pad_silicone_stiffness`).
@@ -602,7 +603,7 @@ def pad_contact_stiffness(object_stiffness_n_per_m: float) -> float:
     The one law every pad contact uses, bench blocks and grasped objects alike.
     """
     k = float(object_stiffness_n_per_m)
-    pad = pad_silicone_stiffness()
+    pad = pad_silicone_stiffness(params)
     if k == math.inf:
         return pad
     k = check_finite("object_stiffness_n_per_m", k, positive=True, unit="N/m")

@@ -15,7 +15,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics.axisym import first_peak, first_valley, isochoric_jumps
 from bistable_gripper.physics.chamber import ChamberLaw
 
@@ -111,8 +111,10 @@ def pv_curve(law: PVLaw, samples: int = 4001) -> PVCurve:
                                if dp[peak_i + j] < 0.0 <= dp[peak_i + j + 1]), 0)
         valley = float(p[after])
         # Stop at 1.5 p_s after the valley.
+        # The law's own model says where (`GripperParams.PV_STOP_FACTOR`).
+        factor = getattr(law, "params", DEFAULT).PV_STOP_FACTOR
         stop = next((i for i in range(after, samples)
-                     if p[i] >= params.PV_STOP_FACTOR * float(p[peak_i])), samples - 1)
+                     if p[i] >= factor * float(p[peak_i])), samples - 1)
     else:
         stop = samples - 1
     sl = slice(0, stop + 1)

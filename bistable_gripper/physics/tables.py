@@ -30,8 +30,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper.choices import LAW_KINDS
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.axisym import (
     AXISYM_CODE_VERSION,
     EDGES,
@@ -110,7 +111,8 @@ def cache_dir() -> Path:
 
 
 def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = None,
-                    edge: str = "wall", membrane_m: float | None = None) -> Profile:
+                    edge: str = "wall", membrane_m: float | None = None,
+                    params: GripperParams = DEFAULT) -> Profile:
     """The axisymmetric wall of a named chamber at a tilt.
 
     Args:
@@ -120,23 +122,26 @@ def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = Non
         edge: ``wall`` (the paper's) or ``rim`` (`axisym.EDGES`).
         membrane_m: The membrane's and cap's thickness [m] under the side wall (default:
             the wall's).
+        params: The model's dimensions.
     """
     if edge not in EDGES:
         raise InvalidNameError("edge", edge, EDGES)
     if chamber == "gripping":
-        prof = gripping_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m)
+        prof = gripping_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m,
+                                params=params)
     elif chamber == "contact":
-        prof = contact_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m)
+        prof = contact_profile(tilt_deg, thickness_m=wall_m, membrane_m=membrane_m,
+                               params=params)
     else:
         raise InvalidNameError("chamber", chamber, CHAMBER_NAMES)
     return held_edge(prof) if edge == "rim" else prof
 
 
-def _key(profile: Profile, c10: float, n_thick: int) -> str:
+def _key(profile: Profile, c10: float, n_thick: int, stop: float) -> str:
     key: dict[str, Any] = {"points": [[round(v, 15) for v in p] for p in profile.points],
                            "thickness": profile.thickness, "support": profile.support,
                            "c10": c10, "n_thick": n_thick, "bulk_ratio": _BULK_RATIO,
-                           "stop": params.PV_STOP_FACTOR,
+                           "stop": stop,
                            "versions": [AXISYM_CODE_VERSION, TABLE_VERSION]}
     if profile.segment_thickness is not None:  # absent for one thickness: old keys hold
         key["segment_thickness"] = list(profile.segment_thickness)
@@ -147,7 +152,8 @@ def _key(profile: Profile, c10: float, n_thick: int) -> str:
 def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
                  n_thick: int = DEFAULT_N_THICK, cache: bool = True,
                  wall_m: float | None = None, edge: str = "wall",
-                 membrane_m: float | None = None) -> DerivedPath:
+                 membrane_m: float | None = None, params: GripperParams = DEFAULT
+                 ) -> DerivedPath:
     """The solver's equilibrium path of a chamber, from the disk cache when present.
 
     Args:
@@ -159,12 +165,15 @@ def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
         wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
         membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
+        params: The model's dimensions and the path's stop factor (``PV_STOP_FACTOR``).
     """
     import time
 
     mat = get_material(material) if isinstance(material, str) else material
-    prof = chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge, membrane_m=membrane_m)
-    path_file = cache_dir() / f"{chamber}-{_key(prof, mat.c10_pa, n_thick)}.npz"
+    prof = chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge, membrane_m=membrane_m,
+                           params=params)
+    stop = params.PV_STOP_FACTOR
+    path_file = cache_dir() / f"{chamber}-{_key(prof, mat.c10_pa, n_thick, stop)}.npz"
     if cache and path_file.is_file():
         try:
             with np.load(path_file) as z:
@@ -173,7 +182,8 @@ def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
         except (OSError, KeyError, ValueError):
             pass  # a broken entry is recomputed
     t0 = time.perf_counter()
-    path = trace_path(prof, mat.c10_pa, n_thick=n_thick, bulk_ratio=_BULK_RATIO)
+    path = trace_path(prof, mat.c10_pa, n_thick=n_thick, bulk_ratio=_BULK_RATIO,
+                      stop_factor=stop)
     cw = blocked_compliance(prof, mat.c10_pa, n_thick=n_thick, bulk_ratio=_BULK_RATIO)
     seconds = time.perf_counter() - t0
     out = DerivedPath(path.apex_m, path.pressure_pa, path.volume_m3, path.energy_j,
@@ -264,9 +274,10 @@ def _travel(table: HermiteTable, p: np.ndarray, depth: float) -> float:
 
 
 def derived_law(chamber: str = "gripping", material: str | Material = "dragon-skin-30",
-                tilt_deg: float = params.DESIGN_TILT_DEG, *, n_thick: int = DEFAULT_N_THICK,
+                tilt_deg: float | None = None, *, n_thick: int = DEFAULT_N_THICK,
                 cache: bool = True, wall_m: float | None = None,
-                edge: str = "wall", membrane_m: float | None = None) -> TabulatedChamberLaw:
+                edge: str = "wall", membrane_m: float | None = None,
+                params: GripperParams = DEFAULT) -> TabulatedChamberLaw:
     """The chamber law derived from the paper's geometry and the material (cached solver).
 
     Args:
@@ -278,26 +289,28 @@ def derived_law(chamber: str = "gripping", material: str | Material = "dragon-sk
         wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
         membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
+        params: The model's dimensions (and default tilt, ``DESIGN_TILT_DEG``).
     """
     if not isinstance(n_thick, int) or n_thick < 1:
         raise ConfigError(f"n_thick={n_thick!r} must be an integer >= 1")
+    tilt = params.DESIGN_TILT_DEG if tilt_deg is None else tilt_deg
     mat = get_material(material) if isinstance(material, str) else material
-    path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache, wall_m=wall_m,
-                        edge=edge, membrane_m=membrane_m)
-    return _law_of_path(path, chamber, mat, tilt_deg,
-                        chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
-                                        membrane_m=membrane_m))
+    path = derived_path(chamber, mat, tilt, n_thick=n_thick, cache=cache, wall_m=wall_m,
+                        edge=edge, membrane_m=membrane_m, params=params)
+    return _law_of_path(path, chamber, mat, tilt,
+                        chamber_profile(chamber, tilt, wall_m=wall_m, edge=edge,
+                                        membrane_m=membrane_m, params=params), params)
 
 
 def _law_of_path(path: DerivedPath, chamber: str, mat: Material, tilt_deg: float,
-                 profile: Profile) -> TabulatedChamberLaw:
+                 profile: Profile, params: GripperParams) -> TabulatedChamberLaw:
     """The reduced law of a solver path (`derived_law` once the path is at hand)."""
     table, p, dp = build_table(path)
     travel = _travel(table, p, profile.meta["depth_m"])
     if not math.isfinite(travel) or travel <= 0.0:
         raise ModelError(f"{chamber} chamber: no positive snapped position on the path")
-    return TabulatedChamberLaw(table, chamber_geometry(chamber), mat.c10_pa, tilt_deg, travel,
-                               p, dp)
+    return TabulatedChamberLaw(table, chamber_geometry(chamber, params), mat.c10_pa, tilt_deg,
+                               travel, p, dp, params)
 
 
 class DerivedCurve(NamedTuple):
@@ -312,7 +325,8 @@ class DerivedCurve(NamedTuple):
 def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
                   n_thick: int = DEFAULT_N_THICK, cache: bool = True,
                   wall_m: float | None = None, edge: str = "wall",
-                  membrane_m: float | None = None, samples: int = 4001) -> DerivedCurve:
+                  membrane_m: float | None = None, samples: int = 4001,
+                  params: GripperParams = DEFAULT) -> DerivedCurve:
     """The design curve of a derived chamber: from its law where one exists, else its path.
 
     Where the apex advances along the whole path the reduced law is built
@@ -322,15 +336,15 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     the apex goes on: walls of 1.3-1.4 mm at 45°), no law in the apex exists and the curve
     is read off the solver's path (`pvcurve.path_pv_curve`); the travel is then the apex
     where the pressure comes back up through zero after the onset (a stable state at zero
-    pressure: the snapped one), else at the first valley.
+    pressure: the snapped one), else at the first valley. ``params``: the model's dimensions.
     """
     mat = get_material(material) if isinstance(material, str) else material
     path = derived_path(chamber, mat, tilt_deg, n_thick=n_thick, cache=cache,
-                        wall_m=wall_m, edge=edge, membrane_m=membrane_m)
+                        wall_m=wall_m, edge=edge, membrane_m=membrane_m, params=params)
     if _has_apex_law(path):
         law = _law_of_path(path, chamber, mat, tilt_deg,
                            chamber_profile(chamber, tilt_deg, wall_m=wall_m, edge=edge,
-                                           membrane_m=membrane_m))
+                                           membrane_m=membrane_m, params=params), params)
         return DerivedCurve(pv_curve(law, samples=samples), law.travel, path, law)
     curve = path_pv_curve(path.apex_m, path.volume_m3, path.pressure_pa, path.energy_j)
     p, x = path.pressure_pa, path.apex_m
@@ -346,14 +360,14 @@ def derived_curve(chamber: str, material: str | Material, tilt_deg: float, *,
     return DerivedCurve(curve, travel, path, None)
 
 
-LAW_KINDS = ("template", "derived")
 
 
-def chamber_law(kind: str, chamber: str, material: str | Material, tilt_deg: float
-                ) -> TemplateChamberLaw | TabulatedChamberLaw:
-    """The ``template`` (calibrated) or ``derived`` (solver, cached) law of a chamber."""
+def chamber_law(kind: str, chamber: str, material: str | Material, tilt_deg: float,
+                params: GripperParams = DEFAULT) -> TemplateChamberLaw | TabulatedChamberLaw:
+    """The ``template`` (calibrated) or ``derived`` (solver, cached) law of a chamber of a
+    model."""
     if kind == "template":
-        return make_law(chamber, material, tilt_deg)
+        return make_law(chamber, material, tilt_deg, params)
     if kind == "derived":
-        return derived_law(chamber, material, tilt_deg)
+        return derived_law(chamber, material, tilt_deg, params=params)
     raise InvalidNameError("law", kind, LAW_KINDS)

@@ -198,11 +198,6 @@ class LocalPool:
                     else:
                         on_done(i, fail)
             return
-        from bistable_gripper import params
-
-        # The workers inherit the environment: a spawned one would import it afresh, so
-        # it must still say what this process imported (a forked one keeps the import).
-        params.workers_override_text()
         ctx = multiprocessing.get_context()
         if warm is not None and ctx.get_start_method() == "fork":
             # Forked workers inherit the scenes, the IK model and the compiled code
@@ -323,13 +318,8 @@ class RayBackend:
 
     def __init__(self, workers: int | None = None, address: str | None = None,
                  depth: int = 2, chunk: int | None = None) -> None:
-        from bistable_gripper import params
-
-        # The actors import the model with the driver's overrides (a calibration or a
-        # sensitivity's). An instance this process starts inherits its (checked)
-        # environment; one it joins, here or on a cluster, gets it as the actors' runtime
-        # env, also when empty, so that the instance's own value does not leak in.
-        env_vars = {params.PARAMS_ENV: params.workers_override_text()}
+        # The model's constants travel in each job (`TrialConfig.params`): an actor's
+        # environment says nothing about them.
         if address is None and "ray" not in sys.modules:
             # A local instance binds the loopback interface only: Ray reads this at import
             # (it is how Ray keeps a single-machine instance off the network on macOS and
@@ -348,8 +338,6 @@ class RayBackend:
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         t0 = time.perf_counter()
         self._owns = False
-        # Whether this process starts the instance (its workers inherit this environment).
-        starts_instance = address is None and not ray.is_initialized()
         if not ray.is_initialized():
             # ray.init installs its own SIGTERM handler (it logs and exits 15); the
             # caller's (the CLI's: stop the workers, keep the rows, say how to resume)
@@ -376,8 +364,6 @@ class RayBackend:
         self.chunk = auto_chunk(self.workers) if chunk is None else chunk
         self.actor_start_s = 0.0  # Time of the last run to create and warm its actors [s].
         options: dict[str, Any] = {"num_cpus": 1, "max_restarts": 0}
-        if not starts_instance:
-            options["runtime_env"] = {"env_vars": env_vars}
         self._actor_cls = ray.remote(**options)(_TrialActor)
         self._actors: list[Any] = []
 

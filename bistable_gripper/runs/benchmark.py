@@ -47,8 +47,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import DivergenceError
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.runs.suite import SuiteConfig, _run_one, run_suite
 from bistable_gripper.sim import callback
 from bistable_gripper.sim.scene import GraspScene
@@ -68,8 +68,10 @@ from bistable_gripper.task.trial import (
 
 __all__ = ["benchmark_page", "run_benchmarks"]
 
-def _default(name: str = "centrifuge-tube", **kw: Any) -> TrialConfig:
-    return TrialConfig(obj=get_object(name), gap_m=PAPER_GAPS[name], record=False, **kw)
+def _default(name: str = "centrifuge-tube", *, params: GripperParams = DEFAULT,
+             **kw: Any) -> TrialConfig:
+    return TrialConfig(obj=get_object(name, params), gap_m=PAPER_GAPS[name], record=False,
+                       params=params, **kw)
 
 
 def _save_state(m: mujoco.MjModel, d: mujoco.MjData) -> Callable[[], None]:
@@ -80,20 +82,21 @@ def _save_state(m: mujoco.MjModel, d: mujoco.MjData) -> Callable[[], None]:
     return lambda: mujoco.mj_setState(m, d, state, spec)
 
 
-def _mid_grasp(integrator: str, law: str = "template"
+def _mid_grasp(integrator: str, law: str = "template", params: GripperParams = DEFAULT
                ) -> tuple[GraspTrial, Callable[[], None]]:
     """A default trial stepped to the start of its hold (or its end); the state's saver.
 
     The saved integration state includes ``userdata``, so restoring it restores the
     hydraulics and the script with the arm.
     """
-    trial = GraspTrial(_default(integrator=integrator, law=law))
+    trial = GraspTrial(_default(params=params, integrator=integrator, law=law))
     while trial.phase not in (Phase.HOLD, Phase.DONE):
         trial.step()
     return trial, _save_state(trial.scene.model, trial.scene.data)
 
 
-def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
+def plugin_step_ratio(steps: int = 2000, repeats: int = 7, params: GripperParams = DEFAULT
+                      ) -> dict[str, float]:
     """Per-step cost of the compiled callback from a saved mid-grasp state (medians).
 
     For implicitfast and RK4 each, and implicitfast with the derived (tabulated) law:
@@ -104,7 +107,7 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
     out: dict[str, float] = {}
     for integrator, law, key in (("implicitfast", "template", ""), ("rk4", "template", "_rk4"),
                                  ("implicitfast", "derived", "_derived")):
-        trial, restore = _mid_grasp(integrator, law)
+        trial, restore = _mid_grasp(integrator, law, params)
         m, d = trial.scene.model, trial.scene.data
         times: dict[str, list[float]] = {"cb": [], "fixed": []}
 
@@ -135,13 +138,13 @@ def plugin_step_ratio(steps: int = 2000, repeats: int = 7) -> dict[str, float]:
     return out
 
 
-def rk4_and_observer(repeats: int = 5) -> dict[str, float]:
+def rk4_and_observer(repeats: int = 5, params: GripperParams = DEFAULT) -> dict[str, float]:
     """An RK4 trial over an implicitfast trial, and an observed trial over an unobserved one.
 
     The observer reads the `TrialState` every step (time, phase, circuit pressure, pad
     forces) and logs nothing, so its ratio is the cost of observing at all.
     """
-    base = _default()
+    base = _default(params=params)
     rk4 = dataclasses.replace(base, integrator="rk4")
 
     class Reader:
@@ -173,7 +176,7 @@ def rk4_and_observer(repeats: int = 5) -> dict[str, float]:
             "trial_wall_s_observed": med["observed"]}
 
 
-def recording_cost(repeats: int = 3) -> dict[str, float]:
+def recording_cost(repeats: int = 3, params: GripperParams = DEFAULT) -> dict[str, float]:
     """A recorded trial over the same trial unrecorded, both on the visual scene.
 
     The recorder is an observer of the compiled trial, so the difference is what the
@@ -183,7 +186,7 @@ def recording_cost(repeats: int = 3) -> dict[str, float]:
 
     from bistable_gripper.interfaces.recording import record_trial, visual_scene
 
-    cfg = dataclasses.replace(_default(), record=True)
+    cfg = dataclasses.replace(_default(params=params), record=True)
     scene = visual_scene(cfg)
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "bench.rrd")
@@ -203,7 +206,7 @@ def recording_cost(repeats: int = 3) -> dict[str, float]:
             "recording_added_s": med["recorded"] - med["plain"], "recording_bytes": size}
 
 
-def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
+def trial_vs_physics(repeats: int = 5, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """A whole trial (build, plan, simulate) over bare stepping of the same scene.
 
     ``trial_vs_physics_ratio`` reuses the worker's compiled scene and IK model, as the
@@ -214,7 +217,7 @@ def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
     fixed step policy, so that the bare steps take the trial's step (the adaptive
     policy's trial is `adaptive_speedup`'s).
     """
-    cfg = _default(step_policy="fixed")
+    cfg = _default(params=params, step_policy="fixed")
     run_trial(cfg)  # warm: scene, IK model, the compiled callback's and script's machine code
     walls, bares = [], []
     res = None
@@ -240,16 +243,16 @@ def trial_vs_physics(repeats: int = 5) -> dict[str, Any]:
             "realtime_factor_fixed": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
 
 
-def adaptive_speedup(repeats: int = 7) -> dict[str, Any]:
+def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """The default trial (adaptive policy, arm collisions off) over the fixed 0.25 ms trial.
 
     Also each change alone: the policy with the arm's collisions on, and the fixed step
     with them off. Interleaved repeats in one process; medians of the per-repeat ratios.
     """
-    cfgs = {"adaptive": _default(),
-            "adaptive_arm_collisions": _default(arm_collisions=True),
-            "fixed_no_arm_collisions": _default(step_policy="fixed"),
-            "fixed": _default(step_policy="fixed", arm_collisions=True)}
+    cfgs = {"adaptive": _default(params=params),
+            "adaptive_arm_collisions": _default(params=params, arm_collisions=True),
+            "fixed_no_arm_collisions": _default(params=params, step_policy="fixed"),
+            "fixed": _default(params=params, step_policy="fixed", arm_collisions=True)}
     for cfg in cfgs.values():
         run_trial(cfg)  # warm
     walls: dict[str, list[float]] = {k: [] for k in cfgs}
@@ -272,7 +275,8 @@ def adaptive_speedup(repeats: int = 7) -> dict[str, Any]:
     return out
 
 
-def phase_budget(name: str = "centrifuge-tube") -> dict[str, Any]:
+def phase_budget(name: str = "centrifuge-tube", params: GripperParams = DEFAULT
+                 ) -> dict[str, Any]:
     """Where a default trial's simulated time, steps and wall time go, per policy.
 
     The trial's own loop (`mujoco.mj_step`, then the compiled script), timed per step and
@@ -282,7 +286,7 @@ def phase_budget(name: str = "centrifuge-tube") -> dict[str, Any]:
     """
     out: dict[str, Any] = {}
     for policy in ("fixed", "adaptive"):
-        cfg = _default(name, step_policy=policy)
+        cfg = _default(name, params=params, step_policy=policy)
         run_trial(cfg)  # warm
         t_setup = time.perf_counter()
         trial = GraspTrial(cfg)
@@ -343,12 +347,12 @@ def startup(repeats: int = 5) -> dict[str, float]:
                 for _ in range(repeats))}
 
 
-def layout_cost(repeats: int = 7) -> dict[str, float]:
+def layout_cost(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[str, float]:
     """Milliseconds to derive and fully verify the layouts, and to check one bind."""
     from bistable_gripper.sim import native
 
-    scene = GraspScene(0.040)
-    scene.place(get_object("centrifuge-tube"))
+    scene = GraspScene(0.040, params=params)
+    scene.place(get_object("centrifuge-tube", params))
     m, d = scene.model, scene.data
     mujoco.mj_forward(m, d)
 
@@ -383,7 +387,7 @@ def _bare_step_s(scene: GraspScene, steps: int = 2000, repeats: int = 5) -> floa
     return t
 
 
-def skips(repeats: int = 3) -> list[dict[str, Any]]:
+def skips(repeats: int = 3, params: GripperParams = DEFAULT) -> list[dict[str, Any]]:
     """What a headless trial does not build or run, each measured without and with it.
 
     Rows: ``skip``, ``what`` (the measured quantity), ``with_s`` (the cost if it were not
@@ -397,8 +401,8 @@ def skips(repeats: int = 3) -> list[dict[str, Any]]:
 
     gap = PAPER_GAPS["centrifuge-tube"]
     row("visual meshes (headless)", "scene compile",
-        _median_time(lambda: GraspScene(gap, visual=True), repeats),
-        _median_time(lambda: GraspScene(gap), repeats))
+        _median_time(lambda: GraspScene(gap, visual=True, params=params), repeats),
+        _median_time(lambda: GraspScene(gap, params=params), repeats))
     code = "import time; t = time.perf_counter(); import {}; print(time.perf_counter() - t)"
     def imported(module: str) -> float:
         out = subprocess.run([sys.executable, "-c", code.format(module)], check=True,
@@ -408,7 +412,7 @@ def skips(repeats: int = 3) -> list[dict[str, Any]]:
         statistics.median(imported("rerun") for _ in range(repeats)), 0.0,
         imported_by_trials="rerun" in sys.modules)
     # Arm self-collisions: the same scene with the arm's geoms colliding with each other.
-    cfg = _default()
+    cfg = _default(params=params)
     trial = GraspTrial(cfg)
     sc = trial.scene
     m = sc.model
@@ -443,16 +447,18 @@ def skips(repeats: int = 3) -> list[dict[str, Any]]:
     return rows
 
 
-def suite_timing(quick: bool) -> dict[str, float]:
+def suite_timing(quick: bool, params: GripperParams = DEFAULT) -> dict[str, float]:
     """The standard suite on all cores, and the 1 -> 2 worker speed-up of a subset."""
     out: dict[str, float] = {}
     if not quick:
         t0 = time.perf_counter()
-        run_suite(SuiteConfig(workers=os.cpu_count() or 1))
+        run_suite(SuiteConfig(workers=os.cpu_count() or 1,
+                              base=TrialConfig(record=False, params=params)))
         out["suite_seconds"] = time.perf_counter() - t0
     # The 40 mm gap's rigid third of the standard suite (45 trials, ~5 s on one worker):
     # long enough that pool start-up is a small part of either run.
-    sub = SuiteConfig(gaps_m=(0.040,), materials=("rigid",))
+    sub = SuiteConfig(gaps_m=(0.040,), materials=("rigid",),
+                      base=TrialConfig(record=False, params=params))
     trials = sub.trials()
 
     warm_caches(trials)  # as run_suite does before forking its workers
@@ -484,7 +490,7 @@ def _rel(a: float | None, b: float | None) -> float | None:
     return abs(a - b) / abs(b)
 
 
-def work_precision(quick: bool) -> dict[str, Any]:
+def work_precision(quick: bool, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """Wall time and relative errors per setting against a 1/16-timestep reference.
 
     The reference runs the default integrator and circuit with the fixed policy at 1/16
@@ -494,12 +500,12 @@ def work_precision(quick: bool) -> dict[str, Any]:
     wall time and steps are the sums over the objects; its errors the worst over them.
     """
     names = ("centrifuge-tube", "paper-cup") if quick else tuple(PAPER_OBJECTS)
-    d0 = TrialConfig()
+    d0 = TrialConfig(params=params)
     h0 = d0.timestep_s
     ref: dict[str, dict[str, float | None]] = {}
     ref_outcome: dict[str, str] = {}
     for n in names:
-        ref[n], _, ref_outcome[n], _ = _figures(_default(n, timestep_s=h0 / 16,
+        ref[n], _, ref_outcome[n], _ = _figures(_default(n, params=params, timestep_s=h0 / 16,
                                                          step_policy="fixed"))
     timesteps: tuple[float, ...] = ((0.5e-3, 1e-3, 2e-3) if quick
                                     else (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3))
@@ -522,8 +528,8 @@ def work_precision(quick: bool) -> dict[str, Any]:
                 try:
                     for n in names:
                         fig, w, outcome, nstep = _figures(_default(
-                            n, timestep_s=h, integrator=integ, circuit_variant=variant,
-                            step_policy=policy))
+                            n, params=params, timestep_s=h, integrator=integ,
+                            circuit_variant=variant, step_policy=policy))
                         wall += w
                         steps += nstep
                         outcomes_match &= outcome == ref_outcome[n]
@@ -549,14 +555,14 @@ def work_precision(quick: bool) -> dict[str, Any]:
             "rows": rows, "default": default}
 
 
-def suite_outcomes(quick: bool) -> dict[str, Any]:
+def suite_outcomes(quick: bool, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """The standard suite (default settings: the adaptive policy) against the same suite
     with the fixed policy at 1/16 of the default timestep.
 
     Every trial must end with the reference's outcome; the mismatches are listed. Quick
     mode runs the 40 mm gap's rigid trials only.
     """
-    base = SuiteConfig()
+    base = SuiteConfig(base=TrialConfig(record=False, params=params))
     if quick:
         base = dataclasses.replace(base, gaps_m=(0.040,), materials=("rigid",))
     ref_base = dataclasses.replace(base.base, timestep_s=base.base.timestep_s / 16,
@@ -579,11 +585,11 @@ def suite_outcomes(quick: bool) -> dict[str, Any]:
 
 
 def hold_scaling(holds: tuple[float, ...] = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0),
-                 repeats: int = 3) -> dict[str, Any]:
+                 repeats: int = 3, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """Wall time of a trial against its simulated hold (median of repeats), least squares."""
     walls = []
     for hold in holds:
-        cfg = _default(hold_time_s=hold)
+        cfg = _default(params=params, hold_time_s=hold)
         run_trial(cfg)  # warm
         walls.append(_median_time(lambda cfg=cfg: run_trial(cfg), repeats))
     slope, intercept = np.polyfit(holds, walls, 1)
@@ -595,30 +601,32 @@ def hold_scaling(holds: tuple[float, ...] = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0),
             "residual_max_s": float(np.max(np.abs(np.asarray(walls) - pred)))}
 
 
-def run_benchmarks(quick: bool = False) -> dict[str, Any]:
+def run_benchmarks(quick: bool = False, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """Every benchmark; the JSON of ``bistable-gripper bench``."""
     t0 = time.perf_counter()
     out: dict[str, Any] = {}
-    out.update(plugin_step_ratio(steps=500 if quick else 2000, repeats=5 if quick else 7))
-    out.update(trial_vs_physics())
-    out.update(adaptive_speedup(repeats=3 if quick else 7))
-    out["phase_budget"] = phase_budget()
-    out.update(rk4_and_observer(repeats=3 if quick else 5))
-    out.update(recording_cost(repeats=2 if quick else 3))
+    out.update(plugin_step_ratio(steps=500 if quick else 2000, repeats=5 if quick else 7,
+                                 params=params))
+    out.update(trial_vs_physics(params=params))
+    out.update(adaptive_speedup(repeats=3 if quick else 7, params=params))
+    out["phase_budget"] = phase_budget(params=params)
+    out.update(rk4_and_observer(repeats=3 if quick else 5, params=params))
+    out.update(recording_cost(repeats=2 if quick else 3, params=params))
     from bistable_gripper.env.benchmark import measure as env_measure
 
     out["env"] = env_measure(episodes=1 if quick else 3)
-    out.update(suite_timing(quick))
-    out["work_precision"] = work_precision(quick)
-    out["suite_outcomes"] = suite_outcomes(quick)
-    out["skips"] = skips(repeats=2 if quick else 3)
+    out.update(suite_timing(quick, params=params))
+    out["work_precision"] = work_precision(quick, params=params)
+    out["suite_outcomes"] = suite_outcomes(quick, params=params)
+    out["skips"] = skips(repeats=2 if quick else 3, params=params)
     out["hold_scaling"] = hold_scaling((0.5, 2.0, 4.0, 8.0) if quick
-                                       else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0))
-    out["layout"] = layout_cost()
+                                       else (0.5, 1.0, 2.0, 4.0, 8.0, 16.0),
+                                       params=params)
+    out["layout"] = layout_cost(params=params)
     out["startup"] = startup(repeats=3 if quick else 5)
     out["quick"] = quick
     out["mujoco_version"] = mujoco.__version__
-    out["params_overrides"] = params.overrides_json()
+    out["params_overrides"] = params.overrides()
     out["bench_wall_s"] = time.perf_counter() - t0
     return {k: (round(v, 6) if isinstance(v, float) and math.isfinite(v) else v)
             for k, v in out.items()}

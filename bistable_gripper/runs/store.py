@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.params import GripperParams
 
 __all__ = ["FORMATS", "HASH_FIELD", "Column", "ResultStore", "config_hash", "read_rows"]
 
@@ -56,11 +57,16 @@ class Column(NamedTuple):
 
 
 def _canonical(value: Any) -> Any:
-    """A JSON-ready, order-independent form of a config value (floats kept exact)."""
+    """A JSON-ready, order-independent form of a config value (floats kept exact).
+
+    A `GripperParams` field is left out: `config_hash` keys the model by its difference
+    from the default instead.
+    """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {"__type__": type(value).__name__,
                 **{f.name: _canonical(getattr(value, f.name))
-                   for f in dataclasses.fields(value)}}
+                   for f in dataclasses.fields(value)
+                   if not isinstance(getattr(value, f.name), GripperParams)}}
     if isinstance(value, dict):
         return {str(k): _canonical(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -80,16 +86,16 @@ def config_hash(config: Any) -> str:
     Every dataclass field takes part (nested dataclasses too), so a field added to
     `TrialConfig` later changes the key of the configs that set it; Python's ``hash`` is
     not used (it is salted per process for strings). The model's constants take part too
-    where an override changed them (``BISTABLE_GRIPPER_PARAMS``, `params.OVERRIDES`), so a
-    file written under another calibration holds other trials (the runner refuses to
-    resume it) instead of mixing two models' rows; without overrides the key is the
-    config's alone, as before overrides existed.
+    where they differ from the default (the config's ``params``,
+    `GripperParams.overrides`), so a file written under another model holds other trials
+    (the runner refuses to resume it) instead of mixing two models' rows; for the default
+    model the key is the config's alone, as before the model was a value.
     """
-    from bistable_gripper import params
-
     payload = _canonical(config)
-    if params.OVERRIDES:
-        payload = {"config": payload, "params_overrides": _canonical(params.OVERRIDES)}
+    p = getattr(config, "params", None)
+    overrides = p.overrides() if isinstance(p, GripperParams) else {}
+    if overrides:
+        payload = {"config": payload, "params_overrides": _canonical(overrides)}
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

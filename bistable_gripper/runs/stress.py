@@ -39,13 +39,14 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper.choices import STEP_POLICIES
 from bistable_gripper.exceptions import (
     ConfigError,
     DivergenceError,
     InvalidNameError,
     check_finite,
 )
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.physics.statemachine import StateThresholds
 from bistable_gripper.runs.backends import BACKENDS, TaskFailure, make_backend
@@ -53,8 +54,6 @@ from bistable_gripper.sim.scene import DEFAULT_ARM, INTEGRATORS, OBJECT_XY, chec
 from bistable_gripper.sim.stability import StabilityError
 from bistable_gripper.task.objects import SHAPES, parametric_object
 from bistable_gripper.task.trial import (
-    PAD_SPEED_LIMIT,
-    STEP_POLICIES,
     GraspTrial,
     Phase,
     TrialConfig,
@@ -81,6 +80,7 @@ class StressConfig:
         ray_address: Ray cluster to join, or None to start a local instance.
         arm: Which Panda carries the gripper (``builtin`` or ``menagerie``).
         step_policy: The trials' step policy (``adaptive`` or ``fixed``, `TrialConfig`).
+        params: The model's constants (`bistable_gripper.params`).
     """
 
     trials: int = 100
@@ -91,9 +91,12 @@ class StressConfig:
     ray_address: str | None = None
     arm: str = DEFAULT_ARM
     step_policy: str = "adaptive"
+    params: GripperParams = DEFAULT
 
     def __post_init__(self) -> None:
         check_arm(self.arm)
+        if not isinstance(self.params, GripperParams):
+            raise ConfigError(f"params={self.params!r} is not a GripperParams")
         if self.step_policy not in STEP_POLICIES:
             raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
         if self.backend not in BACKENDS:
@@ -117,7 +120,8 @@ class StressConfig:
 
 
 def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
-                 arm: str = DEFAULT_ARM, step_policy: str = "adaptive") -> TrialConfig:
+                 arm: str = DEFAULT_ARM, step_policy: str = "adaptive",
+                 params: GripperParams = DEFAULT) -> TrialConfig:
     """Trial ``index`` of a stress run seeded ``seed`` (deterministic)."""
     rng = np.random.default_rng([seed, index])
     gap = float(rng.choice(STRESS_GAPS))
@@ -133,13 +137,13 @@ def random_trial(seed: int, index: int, hold_time_s: float = 1.0,
     mass = float(10 ** rng.uniform(-2.0, math.log10(0.5)))  # 10 g .. 500 g
     friction = float(rng.uniform(0.3, 1.2))
     obj = parametric_object(shape, size, material=material, stiffness_n_per_m=stiffness,
-                            mass_kg=mass, friction=friction)
+                            mass_kg=mass, friction=friction, params=params)
     return TrialConfig(
         obj=obj, gap_m=gap, seed=int(rng.integers(1 << 30)), placement_jitter_m=0.001,
         timestep_s=float(rng.uniform(0.5e-3, 4e-3)),
         integrator=str(rng.choice(list(INTEGRATORS))),
         approach_speed_m_s=float(rng.uniform(0.005, 0.040)), hold_time_s=hold_time_s,
-        record=False, arm=arm, step_policy=step_policy)
+        record=False, arm=arm, step_policy=step_policy, params=params)
 
 
 class _Watch:
@@ -198,10 +202,10 @@ def _chatter(transitions: tuple[tuple[float, str], ...],
     return n
 
 
-#: Fastest an object can physically move in a trial [m/s]: twice the pads' speed limit
-#: (a light pad striking a heavier body gives it at most twice its own speed), which is
-#: above the 1.4 m/s of a fall from the 100 mm lift and the arm's 0.5 m/s.
-OBJECT_SPEED_BOUND = 2.0 * PAD_SPEED_LIMIT
+#: Fastest an object can physically move in a trial, in the trial's pads' speed limits
+#: [-]: twice (a light pad striking a heavier body gives it at most twice its own speed),
+#: which is above the 1.4 m/s of a fall from the 100 mm lift and the arm's 0.5 m/s.
+OBJECT_SPEED_FACTOR = 2.0
 #: Displacement from the placement past which a finished trial's object is checked [m].
 OBJECT_TRAVEL_CHECK = 0.3
 
@@ -210,9 +214,9 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig, max_object_speed: float) -> st
     """Independent check of a finished trial; the failure it finds, or None.
 
     An object found far from where it was placed has diverged only if it moved faster than
-    anything in the scene could have driven it (`OBJECT_SPEED_BOUND`); slower, it rolled
-    or slid there (a sphere knocked by a snapping pad rolls on: MuJoCo's sphere on a plane
-    has no rolling resistance), which `_roll_note` reports.
+    anything in the scene could have driven it (`OBJECT_SPEED_FACTOR` x the pads' speed
+    limit); slower, it rolled or slid there (a sphere knocked by a snapping pad rolls on:
+    MuJoCo's sphere on a plane has no rolling resistance), which `_roll_note` reports.
     """
     d = trial.scene.data
     if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
@@ -225,9 +229,10 @@ def _recheck(trial: GraspTrial, cfg: TrialConfig, max_object_speed: float) -> st
     z = float(d.qpos[trial.scene.object_qadr + 2])
     if not -0.05 < z < 1.0:
         return f"object at z = {z:.3g} m, outside the workspace"
-    if _object_travel(trial) > OBJECT_TRAVEL_CHECK and max_object_speed > OBJECT_SPEED_BOUND:
+    bound = OBJECT_SPEED_FACTOR * cfg.pad_speed_limit_m_s
+    if _object_travel(trial) > OBJECT_TRAVEL_CHECK and max_object_speed > bound:
         return (f"object flew off the table (peak speed {max_object_speed:.3g} m/s > "
-                f"{OBJECT_SPEED_BOUND:.3g} m/s)")
+                f"{bound:.3g} m/s)")
     lift = z - trial.obj_z0
     if lift > cfg.lift_height_m + 0.03:
         return f"object rose {lift * 1e3:.1f} mm, more than the arm lifted"
@@ -265,7 +270,7 @@ def _base_row(index: int, cfg: TrialConfig) -> dict[str, Any]:
     }
 
 
-def _one(args: tuple[int, int, float, str, str]) -> dict[str, Any]:
+def _one(args: tuple[int, int, float, str, str, GripperParams]) -> dict[str, Any]:
     cfg = random_trial(*args)
     row = _base_row(args[1], cfg)
     watch = _Watch()
@@ -306,7 +311,8 @@ def _one(args: tuple[int, int, float, str, str]) -> dict[str, Any]:
     return row
 
 
-def _failed_row(job: tuple[int, int, float, str, str], message: str) -> dict[str, Any]:
+def _failed_row(job: tuple[int, int, float, str, str, GripperParams], message: str
+                ) -> dict[str, Any]:
     """A trial whose worker died twice in it (`bistable_gripper.runs.backends`): a crash."""
     row = _base_row(job[1], random_trial(*job))
     row.update(status="crash", reason=message)
@@ -324,7 +330,7 @@ def run_stress(config: StressConfig,
                progress: Callable[[int, int], None] | None = None) -> StressResult:
     """Runs the stress trials; rows come back in index order (worker-count independent)."""
     t0 = time.perf_counter()
-    jobs = [(config.seed, i, config.hold_time_s, config.arm, config.step_policy)
+    jobs = [(config.seed, i, config.hold_time_s, config.arm, config.step_policy, config.params)
             for i in range(config.trials)]
     got: dict[int, dict[str, Any]] = {}
 
@@ -355,18 +361,18 @@ def run_stress(config: StressConfig,
         "step_policy": config.step_policy,
         "mujoco_version": mujoco.__version__,
         "platform": platform.platform(),
-        "params_overrides": params.overrides_json(),
+        "params_overrides": config.params.overrides(),
         "wall_time_s": round(time.perf_counter() - t0, 3),
     }
     summary.pop("crash", None)
     return StressResult(rows, summary)
 
 
-def _soak_one(args: tuple[int, float, float, str]) -> dict[str, Any]:
-    seed, hold, window, policy = args
-    cfg = TrialConfig(obj=parametric_object("cylinder", 0.030), gap_m=0.040, seed=seed,
-                      placement_jitter_m=0.001, hold_time_s=hold, record=False,
-                      step_policy=policy)
+def _soak_one(args: tuple[int, float, float, str, GripperParams]) -> dict[str, Any]:
+    seed, hold, window, policy, params = args
+    cfg = TrialConfig(obj=parametric_object("cylinder", 0.030, params=params), gap_m=0.040,
+                      seed=seed, placement_jitter_m=0.001, hold_time_s=hold, record=False,
+                      step_policy=policy, params=params)
     marks: list[tuple[float, float, int, float]] = []  # (sim time, wall, steps, rss MB)
     state: dict[str, float] = {"next": 0.0}
 
@@ -388,11 +394,12 @@ def _soak_one(args: tuple[int, float, float, str]) -> dict[str, Any]:
 
 
 def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,
-         workers: int = 1, step_policy: str = "adaptive") -> dict[str, Any]:
+         workers: int = 1, step_policy: str = "adaptive", params: GripperParams = DEFAULT
+         ) -> dict[str, Any]:
     """Long holds: per seed, step time and peak memory per ``window_s`` of the hold."""
     if step_policy not in STEP_POLICIES:
         raise InvalidNameError("step policy", step_policy, STEP_POLICIES)
-    jobs = [(s, hold_time_s, window_s, step_policy) for s in range(seeds)]
+    jobs = [(s, hold_time_s, window_s, step_policy, params) for s in range(seeds)]
     if workers == 1:
         rows = [_soak_one(j) for j in jobs]
     else:
@@ -401,7 +408,7 @@ def soak(seeds: int = 20, hold_time_s: float = 60.0, window_s: float = 10.0,
     first = [r["step_us"][0] for r in rows if r["step_us"]]
     last = [r["step_us"][-1] for r in rows if r["step_us"]]
     return {"seeds": seeds, "hold_time_s": hold_time_s, "window_s": window_s,
-            "step_policy": step_policy, "rows": rows,
+            "step_policy": step_policy, "params_overrides": params.overrides(), "rows": rows,
             "median_step_us_first_window": float(np.median(first)) if first else None,
             "median_step_us_last_window": float(np.median(last)) if last else None,
             "rss_growth_mb": max((r["rss_mb"][-1] - r["rss_mb"][0]) for r in rows

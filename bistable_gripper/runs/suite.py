@@ -30,8 +30,8 @@ from typing import Any, NamedTuple
 
 import mujoco
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.runs.backends import BACKENDS, Backend, make_backend
 from bistable_gripper.runs.runner import ERROR, run_trials
 from bistable_gripper.runs.store import HASH_FIELD, Column
@@ -149,7 +149,8 @@ class SuiteConfig:
         for gap in self.gaps_m:
             for shape, mat, size in itertools.product(self.shapes, self.materials,
                                                       self.sizes_for(gap)):
-                obj = parametric_object(shape, size, material=object_material(mat))
+                obj = parametric_object(shape, size, material=object_material(mat),
+                                        params=self.base.params)
                 out.append(replace(self.base, obj=obj, gap_m=gap))
         return out
 
@@ -186,6 +187,7 @@ class SuiteResult(NamedTuple):
     backend: str = "local"
     resumed: int = 0
     start_time_s: float = 0.0
+    params: GripperParams = DEFAULT  # The model the trials ran.
 
     def to_json(self) -> dict[str, Any]:
         """The ``suite --json`` object."""
@@ -197,7 +199,7 @@ class SuiteResult(NamedTuple):
             "backend_start_s": round(self.start_time_s, 3),
             "mujoco_version": mujoco.__version__,
             "platform": platform.platform(),
-            "params_overrides": params.overrides_json(),
+            "params_overrides": self.params.overrides(),
             "wall_time_s": round(self.wall_time_s, 3),
             "outcomes": _count(self.rows),
             "edges": [{"gap_mm": round(e.gap_m * 1e3, 6), "shape": e.shape,
@@ -328,7 +330,7 @@ def run_suite(config: SuiteConfig,
         if own:
             backend.close()
     return SuiteResult(res.rows, measure_edges(res.rows), res.wall_time_s, backend.workers,
-                       backend.name, res.resumed, backend.start_time_s)
+                       backend.name, res.resumed, backend.start_time_s, config.base.params)
 
 
 def progress_bar(stream: Any = None, label: str = "trials") -> Callable[[int, int], None]:

@@ -21,30 +21,41 @@ A spec file::
     hold_s = 2.0
     integrator = "implicitfast"
 
+    [params]               # model constants (bistable-gripper params), axes like the above
+    BEAM_THICKNESS = [0.0015, 0.002, 0.0025]
+    TUBE_LENGTH_GRIPPING = {start = 0.04, stop = 0.12, num = 3}
+
 In random mode a list is sampled uniformly and a range uniformly in [start, stop]
 (log-uniformly with ``log = true``; ``num`` is not needed). Axes not given take the
 trial defaults (gap 40 mm, a 30 mm rigid cylinder, 30 g, friction 0.8, Dragon Skin 30,
-the fitted air fraction, the default timestep, seed 0). Identical points run once. The
-swept axes are the ones with more than one value, in the file's order; `plot_sweep`
-maps the outcome over the first two.
+the model's air fraction and timestep, seed 0). A ``[params]`` axis sets a constant of the
+run's model (`GripperParams`: the command line's ``--params`` and ``--set``, else the
+default), crossed with the other axes; each row carries its parameters' values (a column
+per ``[params]`` axis, and ``params``: the point's model as its difference from the
+default, JSON). Identical points run once. The swept axes are the ones with more than one
+value, in the file's order (``[params]`` last); `plot_sweep` maps the outcome over the
+first two.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
+import json
 import math
 import os
 import platform
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
+from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.runs.backends import make_backend
 from bistable_gripper.runs.runner import ERROR, run_trials
@@ -53,7 +64,6 @@ from bistable_gripper.task.objects import (
     DEFAULT_FRICTION,
     DEFAULT_MASS,
     RIGID,
-    RIGID_STIFFNESS,
     SHAPES,
     parametric_object,
 )
@@ -77,8 +87,8 @@ AXES: dict[str, tuple[str, Any]] = {
     "mass_g": ("float", DEFAULT_MASS * 1e3),
     "friction": ("float", DEFAULT_FRICTION),
     "chamber_material": ("str", "dragon-skin-30"),
-    "air_fraction": ("float", TrialConfig.air_fraction),
-    "timestep_ms": ("float", TrialConfig.timestep_s * 1e3),
+    "air_fraction": ("float", None),  # None: the model's TRIAL_AIR_FRACTION
+    "timestep_ms": ("float", None),  # None: the model's TIMESTEP
     "seed": ("int", 0),
 }
 #: Fixed trial settings of the ``[settings]`` table and their TrialConfig fields.
@@ -94,7 +104,7 @@ SETTINGS: dict[str, tuple[str, str, float]] = {  # key: (kind, field, scale to S
     "arm": ("str", "arm", 1.0),
     "step_policy": ("str", "step_policy", 1.0),
 }
-TOP_KEYS = ("samples", "sample_seed", "axes", "settings")
+TOP_KEYS = ("samples", "sample_seed", "axes", "settings", "params")
 RANGE_KEYS = ("start", "stop", "num", "log")
 _NAMES = {"shape": SHAPES, "material": (RIGID, *MATERIALS), "chamber_material": MATERIALS}
 
@@ -103,8 +113,9 @@ _RESULT_FIELDS = ("outcome", "grasped", "triggered", "lift_height_mm", "hold_pre
                   "volume_error_rel", "sim_time_s", "steps", "wall_time_s", "error")
 _KINDS = {"outcome": "str", "grasped": "bool", "triggered": "bool", "steps": "int",
           "error": "str"}
-#: Columns of a sweep's output file: the point, the result, the error, the key.
-SWEEP_COLUMNS = (*(Column(k, AXES[k][0]) for k in AXES),
+#: Columns of a sweep's output file: the point, its model, the result, the error, the key
+#: (a spec with ``[params]`` axes adds a column for each, `SweepSpec.columns`).
+SWEEP_COLUMNS = (*(Column(k, AXES[k][0]) for k in AXES), Column("params", "str"),
                  *(Column(k, _KINDS.get(k, "float")) for k in _RESULT_FIELDS),
                  Column(HASH_FIELD, "str"))
 
@@ -129,6 +140,8 @@ class SweepSpec:
         samples: Random points, or None for the product.
         sample_seed: Seed of the random points.
         source: Where the spec came from (messages).
+        params_axes: ``[params]`` axes: a model constant's name to its values or a `Range`.
+        params: The model the points change (the run's: ``--params``, ``--set``).
     """
 
     axes: dict[str, tuple[Any, ...] | Range]
@@ -136,25 +149,37 @@ class SweepSpec:
     samples: int | None = None
     sample_seed: int = 0
     source: str = "spec"
+    params_axes: dict[str, tuple[Any, ...] | Range] = field(default_factory=dict)
+    params: GripperParams = DEFAULT
+
+    def _all_axes(self) -> dict[str, tuple[Any, ...] | Range]:
+        return {**self.axes, **self.params_axes}
 
     def swept(self) -> list[str]:
-        """Axes with more than one value, in the file's order."""
-        return [k for k, v in self.axes.items() if isinstance(v, Range) or len(v) > 1]
+        """Axes with more than one value, in the file's order (``[params]`` last)."""
+        return [k for k, v in self._all_axes().items()
+                if isinstance(v, Range) or len(v) > 1]
+
+    def columns(self) -> tuple[Column, ...]:
+        """The output file's columns: `SWEEP_COLUMNS` and one per ``[params]`` axis."""
+        return (*SWEEP_COLUMNS[:-1], *(Column(k, "float") for k in self.params_axes),
+                SWEEP_COLUMNS[-1])
 
     def points(self) -> list[dict[str, Any]]:
         """Every point (axis name to value, every axis present)."""
         fixed = {k: d for k, (_, d) in AXES.items()}
+        every = self._all_axes()
         if self.samples is None:
-            names = list(self.axes)
-            values = [_grid(self.axes[k], AXES[k][0]) for k in names]
+            names = list(every)
+            values = [_grid(every[k], AXES.get(k, ("float",))[0]) for k in names]
             return [{**fixed, **dict(zip(names, combo, strict=True))}
                     for combo in itertools.product(*values)]
         rng = np.random.default_rng(self.sample_seed)
         out = []
         for _ in range(self.samples):
             p = dict(fixed)
-            for k, v in self.axes.items():
-                p[k] = _draw(rng, v, AXES[k][0])
+            for k, v in every.items():
+                p[k] = _draw(rng, v, AXES.get(k, ("float",))[0])
             out.append(p)
         return out
 
@@ -165,19 +190,23 @@ class SweepSpec:
     def config(self, p: dict[str, Any]) -> TrialConfig:
         """The trial of one point."""
         try:
+            gp = (self.params.replace(**{k: p[k] for k in self.params_axes})
+                  if self.params_axes else self.params)
             mat = p["material"]
             obj = parametric_object(
                 p["shape"], p["size_mm"] * 1e-3,
                 material=None if mat == RIGID or p["stiffness_n_per_m"] is not None else mat,
                 stiffness_n_per_m=p["stiffness_n_per_m"], mass_kg=p["mass_g"] * 1e-3,
-                friction=p["friction"])
+                friction=p["friction"], params=gp)
+            # An axis left at None takes the model's value.
+            kw = {k: v for k, v in (("air_fraction", p["air_fraction"]),
+                                    ("timestep_s", None if p["timestep_ms"] is None
+                                     else p["timestep_ms"] * 1e-3)) if v is not None}
             return TrialConfig(obj=obj, gap_m=p["gap_mm"] * 1e-3, seed=p["seed"],
-                               chamber_material=p["chamber_material"],
-                               air_fraction=p["air_fraction"],
-                               timestep_s=p["timestep_ms"] * 1e-3, record=False,
-                               **self.settings)
+                               chamber_material=p["chamber_material"], record=False,
+                               params=gp, **kw, **self.settings)
         except ConfigError as exc:
-            point = ", ".join(f"{k}={p[k]!r}" for k in self.axes)
+            point = ", ".join(f"{k}={p[k]!r}" for k in self._all_axes())
             raise ConfigError(f"{self.source}: the point {point}: {exc}") from None
 
 
@@ -217,8 +246,9 @@ def _value(src: str, key: str, kind: str, v: Any) -> Any:
     return v
 
 
-def _axis(src: str, key: str, raw: Any, sampled: bool) -> tuple[Any, ...] | Range:
-    kind = AXES[key][0]
+def _axis(src: str, key: str, raw: Any, sampled: bool, kind: str | None = None
+          ) -> tuple[Any, ...] | Range:
+    kind = AXES[key][0] if kind is None else kind
     if isinstance(raw, dict):
         if kind == "str":
             raise ConfigError(f"{src}: {key} takes a list of names, not a range")
@@ -282,6 +312,17 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
         axes[k] = _axis(src, k, v, samples is not None)
     if "stiffness_n_per_m" in axes and "material" in axes:
         raise ConfigError(f"{src}: give material or stiffness_n_per_m, not both")
+    raw_params = data.get("params", {})
+    if not isinstance(raw_params, dict):
+        raise ConfigError(f"{src}: params must be a table of model constants "
+                          "(bistable-gripper params lists them)")
+    params_axes = {}
+    for k, v in raw_params.items():
+        if k not in overridable_names() or isinstance(getattr(DEFAULT, k), tuple):
+            scalar = [n for n in overridable_names() if not isinstance(getattr(DEFAULT, n),
+                                                                         tuple)]
+            raise InvalidNameError(f"scalar model constant in [params] of {src}", k, scalar)
+        params_axes[k] = _axis(src, k, v, samples is not None, "float")
     raw_settings = data.get("settings", {})
     if not isinstance(raw_settings, dict):
         raise ConfigError(f"{src}: settings must be a table of {', '.join(SETTINGS)}")
@@ -292,7 +333,7 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
         kind, fld, scale = SETTINGS[k]
         v = _value(src, k, kind, v)
         settings[fld] = v * scale if kind == "float" else v
-    spec = SweepSpec(axes, settings, samples, seed, source)
+    spec = SweepSpec(axes, settings, samples, seed, source, params_axes)
     try:
         TrialConfig(**settings)  # validates the settings once, with their names
     except ConfigError as exc:
@@ -300,8 +341,9 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
     return spec
 
 
-def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
-    """Reads and validates a spec file (see the module docstring).
+def load_spec(path: str | os.PathLike[str], params: GripperParams = DEFAULT) -> SweepSpec:
+    """Reads and validates a spec file (see the module docstring); its points change the
+    model ``params``.
 
     Raises:
         ConfigError: A missing, unreadable or malformed file, or a bad key or value.
@@ -317,7 +359,12 @@ def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
         raise ConfigError(f"--spec {str(path)!r}: cannot read it ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"--spec {str(path)!r}: not valid TOML ({exc})") from None
-    return parse_spec(data, p.name)
+    spec = parse_spec(data, p.name)
+    if params != DEFAULT:
+        from dataclasses import replace
+
+        spec = replace(spec, params=params)
+    return spec
 
 
 def _point(cfg: TrialConfig) -> dict[str, Any]:
@@ -326,25 +373,28 @@ def _point(cfg: TrialConfig) -> dict[str, Any]:
     return {"gap_mm": round(cfg.gap_m * 1e3, 6), "shape": obj.shape,
             "size_mm": round(obj.size_m * 1e3, 6),
             # A stiffness given instead of a material: no material name.
-            "material": obj.material or (RIGID if obj.stiffness_n_per_m == RIGID_STIFFNESS
-                                         else None),
+            "material": obj.material or (
+                RIGID if obj.stiffness_n_per_m == pad_silicone_stiffness(cfg.params) else None),
             "stiffness_n_per_m": round(obj.stiffness_n_per_m, 6),
             "mass_g": round(obj.mass_kg * 1e3, 6), "friction": obj.friction,
             "chamber_material": cfg.chamber_material, "air_fraction": cfg.air_fraction,
-            "timestep_ms": round(cfg.timestep_s * 1e3, 9), "seed": cfg.seed}
+            "timestep_ms": round(cfg.timestep_s * 1e3, 9), "seed": cfg.seed,
+            "params": json.dumps(cfg.params.overrides(), sort_keys=True)}
 
 
-def sweep_row(cfg: TrialConfig) -> dict[str, Any]:
-    """One sweep row: the point and the trial's result (picklable, for the workers)."""
+def sweep_row(cfg: TrialConfig, params_names: tuple[str, ...] = ()) -> dict[str, Any]:
+    """One sweep row: the point, its ``[params]`` values and the trial's result
+    (picklable, for the workers)."""
     res: TrialResult = run_trial(cfg)
     j = res.to_json()
-    return {**_point(cfg), **{k: j.get(k) for k in _RESULT_FIELDS if k != "error"},
-            "error": None}
+    return {**_point(cfg), **{k: getattr(cfg.params, k) for k in params_names},
+            **{k: j.get(k) for k in _RESULT_FIELDS if k != "error"}, "error": None}
 
 
-def _error_row(cfg: TrialConfig, message: str) -> dict[str, Any]:
-    return {**_point(cfg), **dict.fromkeys(_RESULT_FIELDS), "outcome": ERROR,
-            "error": message}
+def _error_row(cfg: TrialConfig, message: str, params_names: tuple[str, ...] = ()
+               ) -> dict[str, Any]:
+    return {**_point(cfg), **{k: getattr(cfg.params, k) for k in params_names},
+            **dict.fromkeys(_RESULT_FIELDS), "outcome": ERROR, "error": message}
 
 
 class SweepResult(NamedTuple):
@@ -357,6 +407,7 @@ class SweepResult(NamedTuple):
     backend: str
     resumed: int
     start_time_s: float
+    params: GripperParams = DEFAULT  # The model the points change.
 
     def to_json(self) -> dict[str, Any]:
         """The ``sweep --json`` object."""
@@ -367,7 +418,7 @@ class SweepResult(NamedTuple):
                 "outcomes": {o: sum(r["outcome"] == o for r in self.rows)
                              for o in (*OUTCOMES, ERROR)},
                 "mujoco_version": mujoco.__version__, "platform": platform.platform(),
-                "params_overrides": params.overrides_json(), "rows": self.rows}
+                "params_overrides": self.params.overrides(), "rows": self.rows}
 
 
 def run_sweep(spec: SweepSpec, backend: str = "local", workers: int | None = None,
@@ -378,15 +429,17 @@ def run_sweep(spec: SweepSpec, backend: str = "local", workers: int | None = Non
     trials = spec.trials()
     be = make_backend(backend, workers, ray_address)
     try:
-        res = run_trials(trials, sweep_row, _error_row, SWEEP_COLUMNS, be, out=out,
-                         resume=resume, progress=progress)
+        names = tuple(spec.params_axes)
+        res = run_trials(trials, functools.partial(sweep_row, params_names=names),
+                         functools.partial(_error_row, params_names=names), spec.columns(),
+                         be, out=out, resume=resume, progress=progress)
     finally:
         be.close()
     seen: dict[str, dict[str, Any]] = {}
     for r in res.rows:  # identical points ran once: one row each
         seen.setdefault(r[HASH_FIELD], r)
     return SweepResult(list(seen.values()), spec.swept(), res.wall_time_s, be.workers,
-                       be.name, res.resumed, be.start_time_s)
+                       be.name, res.resumed, be.start_time_s, spec.params)
 
 
 def sweep_table(result: SweepResult) -> str:
@@ -441,7 +494,7 @@ def plot_sweep(result: SweepResult, path: str | os.PathLike[str]) -> None:
         cells.setdefault((r[x_name], r[y_name] if y_name else 0), []).append(r["outcome"])
 
     def coord(name: str | None, values: Sequence[Any]) -> dict[Any, float]:
-        if name is not None and AXES[name][0] == "str":
+        if name is not None and AXES.get(name, ("float",))[0] == "str":
             return {v: float(i) for i, v in enumerate(sorted(set(values)))}
         return {v: float(v) for v in values}
 
@@ -461,7 +514,7 @@ def plot_sweep(result: SweepResult, path: str | os.PathLike[str]) -> None:
         if name is None:
             continue
         setter(name)
-        if AXES[name][0] == "str":
+        if AXES.get(name, ("float",))[0] == "str":
             ticks(list(mapping.values()), list(mapping))
         else:
             vals = [v for v in mapping.values() if v > 0]

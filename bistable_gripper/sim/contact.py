@@ -18,19 +18,19 @@ import math
 
 import mujoco
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ModelError, check_finite
 
 __all__ = ["direct_solref", "effective_mass", "resolvable_stiffness", "solimp"]
 
 
-def solimp(d: float = params.CONTACT_SOLIMP_D) -> tuple[float, float, float, float, float]:
-    """Constant-impedance solimp (d0 = dmax = d) so the contact is a linear spring."""
+def solimp(d: float) -> tuple[float, float, float, float, float]:
+    """Constant-impedance solimp (d0 = dmax = d) so the contact is a linear spring (d: the
+    model's ``CONTACT_SOLIMP_D``)."""
     return (d, d, 0.001, 0.5, 2.0)
 
 
 def resolvable_stiffness(effective_mass_kg: float, timestep_s: float,
-                         d: float = params.CONTACT_SOLIMP_D) -> float:
+                         d: float) -> float:
     """The stiffest contact a row of mass m_eff resolves at a timestep [N/m].
 
     MuJoCo's own rule (``refsafe``, applied to its positive solref): a constraint row's
@@ -44,10 +44,12 @@ def resolvable_stiffness(effective_mass_kg: float, timestep_s: float,
 
 
 def direct_solref(stiffness_n_per_m: float, effective_mass_kg: float,
-                  damping_ratio: float = params.CONTACT_DAMPING_RATIO,
-                  d: float = params.CONTACT_SOLIMP_D,
+                  damping_ratio: float, d: float,
                   timestep_s: float | None = None) -> tuple[float, float]:
     """Direct (negative) solref for a physical stiffness [N/m] on a row of mass m_eff [kg].
+
+    ``damping_ratio`` and ``d`` are the model's ``CONTACT_DAMPING_RATIO`` and
+    ``CONTACT_SOLIMP_D`` (the constant impedance of `solimp`).
 
     With ``timestep_s`` a stiffness beyond what the step resolves is limited to
     `resolvable_stiffness` (MuJoCo's refsafe rule, which its direct solref skips): used

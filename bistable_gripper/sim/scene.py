@@ -31,9 +31,9 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.choices import ARMS, DEFAULT_ARM, INTEGRATOR_NAMES
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.sim import callback
@@ -199,11 +199,14 @@ def _load_spec(path: Path, what: str) -> mujoco.MjSpec:
         raise ModelError(f"the {what} file {str(path)!r} is malformed: {first}") from None
 
 
-def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None) -> mujoco.MjSpec:
-    """models/bistable_gripper.xml laid out for ``gap_m``, with the beam stiffness k_b."""
+def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None,
+                 params: GripperParams = DEFAULT) -> mujoco.MjSpec:
+    """models/bistable_gripper.xml laid out for ``gap_m``, with the beam stiffness k_b and
+    the masses and damping of the model ``params`` (the file holds none of these)."""
     layout = gripper_layout(gap_m)
     spec = _load_spec(GRIPPER_XML, "gripper model")
-    k_b = (default_fixture_beam().stiffness_n_per_m if beam_stiffness_n_per_m is None
+    k_b = (default_fixture_beam(params=params).stiffness_n_per_m
+           if beam_stiffness_n_per_m is None
            else check_finite("beam_stiffness", beam_stiffness_n_per_m, positive=True,
                              unit="N/m"))
     half = 0.5 * layout.gap_m
@@ -283,14 +286,17 @@ def scene_key(obj: GraspObject) -> str | None:
     return None
 
 
-def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.TIMESTEP,
+def assemble(gap_m: float, *, visual: bool = False, timestep_s: float | None = None,
              integrator: str = "implicitfast",
              beam_stiffness_n_per_m: float | None = None,
              source: ObjectSource | None = None,
-             flex: GraspObject | None = None, arm: str = DEFAULT_ARM) -> mujoco.MjSpec:
+             flex: GraspObject | None = None, arm: str = DEFAULT_ARM,
+             params: GripperParams = DEFAULT) -> mujoco.MjSpec:
     """The full grasp scene as a spec (not compiled).
 
     Args:
+        timestep_s: Physics timestep [s] (None: the model's ``TIMESTEP``).
+        params: The model's constants (masses, damping, beam).
         arm: Which Panda (`ARMS`): ``builtin`` or ``menagerie``.
         source: A file object whose geoms the object body gets (`add_file_object`).
         flex: A ``soft_model='flex'`` object, added as a deformable (`sim.flex`).
@@ -300,10 +306,11 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float = params.T
         InvalidNameError: On an unknown integrator.
         ModelError: If the Panda cannot be loaded.
     """
-    h = check_finite("timestep", timestep_s, positive=True, unit="s")
+    h = check_finite("timestep", params.TIMESTEP if timestep_s is None else timestep_s,
+                     positive=True, unit="s")
     if integrator not in INTEGRATORS:
         raise InvalidNameError("integrator", integrator, INTEGRATORS)
-    gripper = gripper_spec(gap_m, beam_stiffness_n_per_m)
+    gripper = gripper_spec(gap_m, beam_stiffness_n_per_m, params)
     arm_spec = panda_spec(visual, arm)
     scene = _load_spec(SCENE_XML, "grasp scene")
     scene.option.timestep = h
@@ -371,13 +378,19 @@ class GraspScene:
         source: A file object this scene can place besides the built-in shapes.
         flex: A flex object (``soft_model='flex'``) this scene can place.
         arm: Which Panda (`ARMS`): ``builtin`` (no download) or ``menagerie``.
+        params: The model's constants: the pads' and chambers' masses and damping, the
+            beam, the contacts' impedance (the object's stiffness is the object's).
     """
 
     def __init__(self, gap_m: float, *, visual: bool = False,
-                 timestep_s: float = params.TIMESTEP, integrator: str = "implicitfast",
+                 timestep_s: float | None = None, integrator: str = "implicitfast",
                  beam_stiffness_n_per_m: float | None = None,
                  source: ObjectSource | None = None,
-                 flex: GraspObject | None = None, arm: str = DEFAULT_ARM) -> None:
+                 flex: GraspObject | None = None, arm: str = DEFAULT_ARM,
+                 params: GripperParams = DEFAULT) -> None:
+        if not isinstance(params, GripperParams):
+            raise ConfigError(f"params={params!r} is not a GripperParams")
+        self.params = params
         self.arm = check_arm(arm)
         self.layout = gripper_layout(gap_m)
         self.source = source
@@ -386,12 +399,12 @@ class GraspScene:
             scene_key(flex))
         self.visual = visual
         self.integrator = integrator
-        self.beam_stiffness_n_per_m = (default_fixture_beam().stiffness_n_per_m
+        self.beam_stiffness_n_per_m = (default_fixture_beam(params=params).stiffness_n_per_m
                                        if beam_stiffness_n_per_m is None
                                        else beam_stiffness_n_per_m)
         spec = assemble(gap_m, visual=visual, timestep_s=timestep_s, integrator=integrator,
                         beam_stiffness_n_per_m=beam_stiffness_n_per_m, source=source,
-                        flex=flex, arm=arm)
+                        flex=flex, arm=arm, params=params)
         try:
             self.model = spec.compile()
         except ValueError as exc:
@@ -522,7 +535,7 @@ class GraspScene:
         m = self.model
         q = m.qpos0.copy()
         q[self.arm_qadr] = PANDA_HOME
-        q[self.pad_qadr[2]] = params.CONTACT_TRAVEL  # contact chamber primed (snapped)
+        q[self.pad_qadr[2]] = self.params.CONTACT_TRAVEL  # contact chamber primed (snapped)
         q[self.object_qadr:self.object_qadr + 3] = (*OBJECT_XY, 0.05)
         q[self.object_qadr + 3:self.object_qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         # Keep it in the model too, as Menagerie does, for viewers and users.
@@ -597,7 +610,7 @@ class GraspScene:
                           (self.core_geoms[obj.shape], core_k,
                            1 if obj.axial_stiffness_n_per_m is not None else rows)):
             if k is not None and m.geom_contype[gid]:
-                m.geom_solref[gid] = direct_solref(k / n, m_eff)
+                m.geom_solref[gid] = self._solref(k / n, m_eff)
         self.object = obj
         self._reset_home()
 
@@ -647,11 +660,11 @@ class GraspScene:
         m_eff = effective_mass(m, GRIPPER_PREFIX + "left_pad", "object")
         rows = 1 if src.pads == "strip" else 2
         for gid in self.file_geoms:
-            m.geom_solref[gid] = direct_solref(obj.stiffness_n_per_m / rows, m_eff)
+            m.geom_solref[gid] = self._solref(obj.stiffness_n_per_m / rows, m_eff)
         if split:
             assert obj.axial_stiffness_n_per_m is not None
             for gid in self.file_twins:
-                m.geom_solref[gid] = direct_solref(obj.axial_stiffness_n_per_m, m_eff)
+                m.geom_solref[gid] = self._solref(obj.axial_stiffness_n_per_m, m_eff)
         self.object = obj
         self._reset_home()
 
@@ -685,7 +698,7 @@ class GraspScene:
         m.geom_conaffinity[gid] = conaffinity
         m.geom_rgba[gid, 3] = 1.0
         m.geom_friction[gid] = (friction, 0.005, 0.0001)
-        m.geom_solimp[gid] = solimp()
+        m.geom_solimp[gid] = solimp(self.params.CONTACT_SOLIMP_D)
 
     def _set_geom(self, gid: int, shape: str, size: float, depth: float, half_h: float,
                   friction: float, conaffinity: int) -> None:
@@ -710,7 +723,8 @@ class GraspScene:
         m.geom_conaffinity[gid] = conaffinity
         m.geom_rgba[gid, 3] = 1.0
         m.geom_friction[gid] = (friction, 0.005, 0.0001)
-        m.geom_solimp[gid] = solimp()  # solref is set after mj_setConst (effective mass)
+        # solref is set after mj_setConst (effective mass)
+        m.geom_solimp[gid] = solimp(self.params.CONTACT_SOLIMP_D)
 
     def reset(self) -> None:
         """Back to home with the current object."""
@@ -727,12 +741,18 @@ class GraspScene:
         limited to what the timestep resolves on the pad's mass.
         """
         m = self.model
-        k = pad_silicone_stiffness()
+        k = pad_silicone_stiffness(self.params)
         for j in self.pad_joints:
             jid = self._id(mujoco.mjtObj.mjOBJ_JOINT, j)
             m_eff = 1.0 / float(m.dof_invweight0[m.jnt_dofadr[jid]])
-            m.jnt_solref[jid] = direct_solref(k, m_eff, timestep_s=m.opt.timestep)
-            m.jnt_solimp[jid] = solimp()
+            m.jnt_solref[jid] = self._solref(k, m_eff, m.opt.timestep)
+            m.jnt_solimp[jid] = solimp(self.params.CONTACT_SOLIMP_D)
+
+    def _solref(self, k: float, m_eff: float, timestep_s: float | None = None
+                ) -> tuple[float, float]:
+        """`direct_solref` with the model's contact impedance and damping ratio."""
+        return direct_solref(k, m_eff, self.params.CONTACT_DAMPING_RATIO,
+                             self.params.CONTACT_SOLIMP_D, timestep_s)
 
     def _reset_home(self) -> None:
         mujoco.mj_resetData(self.model, self.data)

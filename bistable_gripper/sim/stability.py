@@ -23,8 +23,8 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.sim.contact import direct_solref, solimp
 
 __all__ = [
@@ -101,15 +101,16 @@ class StabilityReport(NamedTuple):
 
 
 def probe(stiffness_n_per_m: float, timestep_s: float, integrator: str,
-          duration_s: float = 0.3) -> tuple[bool, float]:
-    """Runs the grid's probe model; returns (stable, S)."""
+          duration_s: float = 0.3, params: GripperParams = DEFAULT) -> tuple[bool, float]:
+    """Runs the grid's probe model (a pad of the model ``params``); returns (stable, S)."""
     xml = _PROBE.format(h=timestep_s, integ=_XML_NAMES[integrator], c=params.PAD_DAMPING,
                         m=params.PAD_MASS)
     m = mujoco.MjModel.from_xml_string(xml)
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     m_eff = 1.0 / float(m.body_invweight0[1, 0])
-    m.geom_solimp[0] = solimp()
-    m.geom_solref[0] = direct_solref(stiffness_n_per_m, m_eff)
+    m.geom_solimp[0] = solimp(params.CONTACT_SOLIMP_D)
+    m.geom_solref[0] = direct_solref(stiffness_n_per_m, m_eff, params.CONTACT_DAMPING_RATIO,
+                                     params.CONTACT_SOLIMP_D)
     s = -float(m.geom_solref[0, 0]) * timestep_s**2
     d = mujoco.MjData(m)
     d.qpos[0] = 0.0005
@@ -150,9 +151,11 @@ def flex_number(model: mujoco.MjModel, f: int) -> tuple[float, str]:
     return young / (density * spacing * spacing), name
 
 
-def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.PAD_MASS,
+def assess(model: mujoco.MjModel, laws: tuple = (), params: GripperParams = DEFAULT,
            ) -> StabilityReport:
-    """The worst stability ratio of the colliding geoms (and RK4 hydraulics) of a model."""
+    """The worst stability ratio of the colliding geoms (and RK4 hydraulics) of a model
+    whose pads are those of ``params`` (``PAD_MASS``, ``PAD_DAMPING``)."""
+    pad_mass_kg = params.PAD_MASS
     h = float(model.opt.timestep)
     integ = {v: k for k, v in {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
@@ -220,7 +223,8 @@ def assess(model: mujoco.MjModel, laws: tuple = (), pad_mass_kg: float = params.
     return StabilityReport(worst[0], worst[1], safe)
 
 
-def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False) -> str | None:
+def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False,
+                    params: GripperParams = DEFAULT) -> str | None:
     """Refuses (or, forced, warns about) a model past the measured stable limit.
 
     Returns:
@@ -230,7 +234,7 @@ def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False
         StabilityError: Past a limit and not forced; the message gives the largest safe
             timestep.
     """
-    rep = assess(model, laws)
+    rep = assess(model, laws, params)
     if rep.ratio <= 1.0:
         return None
     h = float(model.opt.timestep)

@@ -36,10 +36,11 @@ from pathlib import Path
 from typing import Any
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.params import DEFAULT, GripperParams
+from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.task.objects import (
     DEFAULT_FRICTION,
     RIGID,
-    RIGID_STIFFNESS,
     SHAPES,
     GraspObject,
     axial_stiffness,
@@ -125,7 +126,8 @@ def _num(where: str, entry: dict[str, Any], key: str, required: bool) -> float |
     return float(v)
 
 
-def _entry(where: str, entry: Any, base: Path) -> tuple[GraspObject, str]:
+def _entry(where: str, entry: Any, base: Path, params: GripperParams
+           ) -> tuple[GraspObject, str]:
     if not isinstance(entry, dict):
         raise ConfigError(f"{where} must be a table/object")
     for key in entry:
@@ -146,9 +148,10 @@ def _entry(where: str, entry: Any, base: Path) -> tuple[GraspObject, str]:
         raise ConfigError(f"{where} needs exactly one of shape or file")
     try:
         if has_file:
-            return _file_entry(where, entry, base, name, material, mass_g, friction,
+            return _file_entry(where, entry, base, name, material, mass_g, friction, params,
                                source), source
-        return _shape_entry(where, entry, name, material, mass_g, friction, source), source
+        return (_shape_entry(where, entry, name, material, mass_g, friction, source, params),
+                source)
     except InvalidNameError:
         raise
     except ConfigError as exc:
@@ -158,7 +161,7 @@ def _entry(where: str, entry: Any, base: Path) -> tuple[GraspObject, str]:
 
 def _file_entry(where: str, entry: dict[str, Any], base: Path, name: str,
                 material: str | None, mass_g: float | None, friction: float | None,
-                source: str) -> GraspObject:
+                params: GripperParams, source: str) -> GraspObject:
     from bistable_gripper.task.object_files import load_object_file
 
     for key in ("width_mm", "depth_mm", "height_mm"):
@@ -174,11 +177,12 @@ def _file_entry(where: str, entry: dict[str, Any], base: Path, name: str,
     src = load_object_file(base / f, None if quat is None else tuple(quat))
     return file_object(src, name=name, material=material,
                        mass_kg=None if mass_g is None else mass_g * 1e-3, friction=friction,
-                       description=source)
+                       description=source, params=params)
 
 
 def _shape_entry(where: str, entry: dict[str, Any], name: str, material: str | None,
-                 mass_g: float | None, friction: float | None, source: str) -> GraspObject:
+                 mass_g: float | None, friction: float | None, source: str,
+                 params: GripperParams) -> GraspObject:
     shape = entry["shape"]
     if shape not in SHAPES:
         raise InvalidNameError(f"shape in {where}", shape, SHAPES)
@@ -193,9 +197,10 @@ def _shape_entry(where: str, entry: dict[str, Any], name: str, material: str | N
     if shape == "sphere" and abs(w - h) > _ROUND_TOL * w:
         raise ConfigError(f"{where}: a sphere has height_mm = width_mm (got {h:g}, {w:g})")
     size, depth, height = w * 1e-3, d * 1e-3, h * 1e-3
-    k = RIGID_STIFFNESS if material is None else material_stiffness(material, size)
+    k = (pad_silicone_stiffness(params) if material is None
+         else material_stiffness(material, size, params))
     axial = (None if material is None
-             else axial_stiffness(material, shape, size, height, depth))
+             else axial_stiffness(material, shape, size, height, depth, params))
     return GraspObject(name=name, shape=shape, size_m=size, height_m=height, depth_m=depth,
                        mass_kg=mass_g * 1e-3,
                        friction=DEFAULT_FRICTION if friction is None else friction,
@@ -203,8 +208,9 @@ def _shape_entry(where: str, entry: dict[str, Any], name: str, material: str | N
                        description=source)
 
 
-def load_object_set(path: str | Path) -> ObjectSet:
-    """Reads and checks an object-set file (`.toml` or `.json`).
+def load_object_set(path: str | Path, params: GripperParams = DEFAULT) -> ObjectSet:
+    """Reads and checks an object-set file (`.toml` or `.json`); the objects' contact
+    stiffnesses are against the pads of ``params``.
 
     Raises:
         ConfigError: On a missing or malformed file or a bad entry (one line naming it).
@@ -223,7 +229,7 @@ def load_object_set(path: str | Path) -> ObjectSet:
         raise ConfigError(f"object-set file {str(p)!r}: name and description are strings")
     objs, sources, seen = [], [], set()
     for i, entry in enumerate(objects):
-        obj, src = _entry(f"{p.name}: object {i + 1}", entry, p.parent)
+        obj, src = _entry(f"{p.name}: object {i + 1}", entry, p.parent, params)
         if obj.name in seen:
             raise ConfigError(f"{p.name}: object {i + 1}: name {obj.name!r} is used twice")
         seen.add(obj.name)

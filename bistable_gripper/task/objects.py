@@ -18,13 +18,14 @@ object (printed plastic, glass, hard cardboard edges) meets the pad's silicone a
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from bistable_gripper import params
 from bistable_gripper.choices import SHAPES
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.beam import series_stiffness
 from bistable_gripper.physics.indentation import (
     MAX_RATIO,
@@ -50,12 +51,15 @@ __all__ = [
     "SHAPES",
     "GraspObject",
     "axial_stiffness",
+    "biscuit_wrapper_stiffness",
     "catalogue",
     "file_object",
     "flex_object",
     "get_object",
     "material_stiffness",
     "object_material",
+    "paper_cup_wall_stiffness",
+    "paper_objects",
     "parametric_object",
 ]
 
@@ -86,9 +90,11 @@ FLEX_DOFS = ("trilinear", "quadratic")
 #: The shape of an object read from a file (its geometry is `GraspObject.source`).
 FILE_SHAPE = "file"
 
-#: Contact stiffness of a rigid object against a pad [N/m]: the pad's own silicone
-#: (indentation.pad_silicone_stiffness: the 7.5 mm Dragon Skin 30 pad under its 6.5 mm face).
-RIGID_STIFFNESS = pad_silicone_stiffness()
+#: Contact stiffness of a rigid object against a pad of the default model [N/m]: the pad's
+#: own silicone (indentation.pad_silicone_stiffness: the 7.5 mm Dragon Skin 30 pad under its
+#: 6.5 mm face). Another model's is ``pad_silicone_stiffness(params)``: the objects below
+#: are built for a model (`catalogue`, `get_object`, `parametric_object` take ``params``).
+RIGID_STIFFNESS = pad_silicone_stiffness(DEFAULT)
 #: Friction of silicone pads on a parametric object unless given (chosen: silicone on
 #: plastic, dry, 0.8; the pad's own friction 1.0 mixes by max in MuJoCo, so the object's
 #: value is used when it is higher only).
@@ -96,13 +102,20 @@ DEFAULT_FRICTION = 0.8
 #: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
 #: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
 DEFAULT_MASS = 0.030
-#: Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (derived).
-BISCUIT_WRAPPER_STIFFNESS = pad_contact_stiffness(ring_pinch_stiffness(
-    params.BISCUIT_FILM_MODULUS, params.BISCUIT_FILM_THICKNESS, 0.017,
-    2.0 * params.PAD_CONTACT_RADIUS))
-#: Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (derived).
-PAPER_CUP_WALL_STIFFNESS = pad_contact_stiffness(pinched_cylinder_stiffness(
-    params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL, 0.043, 0.095))
+
+
+def biscuit_wrapper_stiffness(params: GripperParams = DEFAULT) -> float:
+    """Stiffness of the biscuit pack's slack film wrapper against a pad [N/m] (derived)."""
+    return pad_contact_stiffness(ring_pinch_stiffness(
+        params.BISCUIT_FILM_MODULUS, params.BISCUIT_FILM_THICKNESS, 0.017,
+        2.0 * params.PAD_CONTACT_RADIUS), params)
+
+
+def paper_cup_wall_stiffness(params: GripperParams = DEFAULT) -> float:
+    """Radial stiffness of the water-soaked paper cup's wall against a pad [N/m] (derived)."""
+    return pad_contact_stiffness(pinched_cylinder_stiffness(
+        params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL, 0.043, 0.095), params)
+
 #: Height of parametric cylinders and boxes: twice their width, within these bounds [m]
 #: (chosen: like the paper's tubes and bottles, and a soft column short enough that its
 #: top can press the contact chamber home).
@@ -112,7 +125,7 @@ MAX_SIZE = 0.200
 MAX_MASS = 2.0
 
 
-def material_stiffness(material: str, size_m: float) -> float:
+def material_stiffness(material: str, size_m: float, params: GripperParams = DEFAULT) -> float:
     """Contact stiffness of an object of ``material`` and width ``size_m`` on a pad [N/m].
 
     Each pad compresses half the object, down to its plane of symmetry (a roller base).
@@ -120,11 +133,12 @@ def material_stiffness(material: str, size_m: float) -> float:
     mat = get_material(material)
     size = check_finite("size", size_m, positive=True, unit="m")
     return pad_contact_stiffness(solid_stiffness(
-        mat.youngs_modulus_pa, layer_thickness_for_width(size), bottom="roller"))
+        mat.youngs_modulus_pa, layer_thickness_for_width(size), bottom="roller",
+        params=params), params)
 
 
 def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
-                    depth_m: float | None = None) -> float:
+                    depth_m: float | None = None, params: GripperParams = DEFAULT) -> float:
     """Stiffness of an object's top under the contact chamber, on the table [N/m].
 
     The same law as across the width: a layer of the object's height bonded to the table
@@ -139,10 +153,10 @@ def axial_stiffness(material: str, shape: str, size_m: float, height_m: float,
     half = 0.5 * min(size_m, size_m if depth_m is None else depth_m)
     a = params.PAD_CONTACT_RADIUS
     if half >= a and a / height_m <= MAX_RATIO:
-        k = solid_stiffness(mat.youngs_modulus_pa, height_m, bottom="bonded")
+        k = solid_stiffness(mat.youngs_modulus_pa, height_m, bottom="bonded", params=params)
     else:
         k = mat.youngs_modulus_pa * area / height_m
-    return pad_contact_stiffness(k)
+    return pad_contact_stiffness(k, params)
 
 
 @dataclass(frozen=True)
@@ -293,8 +307,10 @@ class GraspObject:
 def parametric_object(shape: str, size_m: float, *, material: str | None = None,
                       stiffness_n_per_m: float | None = None, mass_kg: float | None = None,
                       height_m: float | None = None, friction: float | None = None,
-                      ) -> GraspObject:
+                      params: GripperParams = DEFAULT) -> GraspObject:
     """A cylinder, box or sphere of any size, rigid unless a material or stiffness is given.
+
+    Its contact stiffness is against the pads of ``params``.
 
     Raises:
         ConfigError: If both a material and a stiffness are given, or a value is bad.
@@ -310,12 +326,12 @@ def parametric_object(shape: str, size_m: float, *, material: str | None = None,
               min(max(2.0 * size, lo), hi) if height_m is None else height_m)
     axial = None
     if material is not None:
-        k = material_stiffness(material, size)
-        axial = axial_stiffness(material, shape, size, height)
+        k = material_stiffness(material, size, params)
+        axial = axial_stiffness(material, shape, size, height, params=params)
     elif stiffness_n_per_m is not None:
         k = stiffness_n_per_m
     else:
-        k = RIGID_STIFFNESS
+        k = pad_silicone_stiffness(params)
     label = material or ("rigid" if stiffness_n_per_m is None else f"k{stiffness_n_per_m:g}")
     return GraspObject(
         name=f"{shape}-{size * 1e3:g}mm-{label}", shape=shape, size_m=size, height_m=height,
@@ -326,7 +342,8 @@ def parametric_object(shape: str, size_m: float, *, material: str | None = None,
 
 def file_object(source: ObjectSource, *, name: str | None = None, material: str | None = None,
                 stiffness_n_per_m: float | None = None, mass_kg: float | None = None,
-                friction: float | None = None, description: str = "") -> GraspObject:
+                friction: float | None = None, description: str = "",
+                params: GripperParams = DEFAULT) -> GraspObject:
     """An object read from a file (`object_files.load_object_file`), measured on its geometry.
 
     Its width across the grasp axis, depth and height are its collision geometry's box;
@@ -341,6 +358,7 @@ def file_object(source: ObjectSource, *, name: str | None = None, material: str 
         mass_kg: Mass; None: the file's (an MJCF body's), required for a bare mesh.
         friction: Friction against silicone; None: `DEFAULT_FRICTION`.
         description: Why these numbers.
+        params: The model whose pads the contact stiffness is against.
 
     Raises:
         ConfigError: On a bad value, a missing mass, or an object too big or small to place.
@@ -364,14 +382,14 @@ def file_object(source: ObjectSource, *, name: str | None = None, material: str 
                 f"placeable range [5, {MAX_SIZE * 1e3:g}] mm (bare meshes are read in mm)")
     axial = None
     if material is not None:
-        k = material_stiffness(material, width)
+        k = material_stiffness(material, width, params)
         area = source.footprint_m2 if source.footprint_m2 > 0 else width * depth
         axial = series_stiffness(get_material(material).youngs_modulus_pa * area / height,
-                                 RIGID_STIFFNESS)
+                                 pad_silicone_stiffness(params))
     elif stiffness_n_per_m is not None:
         k = stiffness_n_per_m
     else:
-        k = RIGID_STIFFNESS
+        k = pad_silicone_stiffness(params)
     return GraspObject(
         name=name or Path(source.path).stem, shape=FILE_SHAPE, size_m=width, height_m=height,
         depth_m=depth, mass_kg=mass_kg,
@@ -385,21 +403,24 @@ def flex_object(obj: GraspObject, dof: str = "trilinear") -> GraspObject:
     return replace(obj, soft_model="flex", flex_dof=dof, name=obj.name + "-flex")
 
 
-def _paper_objects() -> dict[str, GraspObject]:
+def _paper_objects(params: GripperParams) -> dict[str, GraspObject]:
+    rigid = pad_silicone_stiffness(params)
     objs = (
         GraspObject(
             "centrifuge-tube", "cylinder", 0.029, 0.115, 0.029, 0.020, friction=0.6,
+            stiffness_n_per_m=rigid,
             description="50 mL conical centrifuge tube (polypropylene): 29 mm diameter, "
                         "115 mm tall, ~14 g empty plus a cap and a little content; rigid "
                         "wall, PP on silicone ~0.6."),
         GraspObject(
             "effervescent-tube", "cylinder", 0.028, 0.100, 0.028, 0.035, friction=0.6,
+            stiffness_n_per_m=rigid,
             description="effervescent-tablet tube (PP with 10 tablets): 28 mm diameter, "
                         "100 mm tall, ~35 g; rigid."),
         GraspObject(
             "biscuit-pack", "box", 0.034, 0.060, 0.060, 0.040, friction=0.9,
-            stiffness_n_per_m=BISCUIT_WRAPPER_STIFFNESS, core_size_m=0.025,
-            core_stiffness_n_per_m=RIGID_STIFFNESS,
+            stiffness_n_per_m=biscuit_wrapper_stiffness(params), core_size_m=0.025,
+            core_stiffness_n_per_m=rigid,
             description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
                         "around a firm stack of biscuits (25 mm): the 30 um BOPP wrapper's "
                         "4.5 mm of slack per side bends like a film ring (next to no "
@@ -407,12 +428,13 @@ def _paper_objects() -> dict[str, GraspObject]:
                         "stack (rigid against silicone); 40 g; film on silicone ~0.9."),
         GraspObject(
             "black-box", "box", 0.088, 0.090, 0.060, 0.040, friction=0.6,
+            stiffness_n_per_m=rigid,
             description="empty black cardboard box, 88 x 60 x 90 mm, ~40 g; its folded "
                         "edges make it stiff at the pads (rigid)."),
         GraspObject(
             "paper-cup", "cylinder", 0.086, 0.095, 0.086, 0.020, friction=1.0,
-            stiffness_n_per_m=PAPER_CUP_WALL_STIFFNESS, core_size_m=0.070,
-            core_stiffness_n_per_m=RIGID_STIFFNESS, core_height_m=0.095,
+            stiffness_n_per_m=paper_cup_wall_stiffness(params), core_size_m=0.070,
+            core_stiffness_n_per_m=rigid, core_height_m=0.095,
             description="water-soaked paper cup, 86 mm diameter, 95 mm tall, ~20 g wet. Its "
                         "soaked 0.4 mm wall (0.2 GPa wet, estimated) is a shell held round "
                         "by its bottom and rim, pinched by the pads "
@@ -422,13 +444,15 @@ def _paper_objects() -> dict[str, GraspObject]:
                         "chamber); wet paper on silicone ~1.0."),
         GraspObject(
             "fish-oil-bottle", "cylinder", 0.086, 0.120, 0.086, 0.060, friction=0.6,
+            stiffness_n_per_m=rigid,
             description="fish-oil capsule bottle (HDPE), 86 mm diameter, 120 mm tall, "
                         "~60 g partly filled; rigid."),
     )
     return {o.name: o for o in objs}
 
 
-PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects()
+#: The six paper objects of the default model (`paper_objects` for another's).
+PAPER_OBJECTS: dict[str, GraspObject] = _paper_objects(DEFAULT)
 #: The gap of each paper object's group [m] (docs/facts.md "Grasping experiments": 4 cm for the
 #: tubes and the biscuit pack, 10 cm for the box, the cup and the bottle).
 PAPER_GAPS: dict[str, float] = {
@@ -439,35 +463,50 @@ PAPER_GAPS: dict[str, float] = {
 PAPER_STIFF = ("centrifuge-tube", "effervescent-tube", "black-box", "fish-oil-bottle")
 
 
-def _block_objects() -> dict[str, GraspObject]:
+def _block_objects(params: GripperParams) -> dict[str, GraspObject]:
     sx, sy, sz = params.BENCH_BLOCK_SIZE
     out = {}
     for name in BLOCK_NAMES:
         mat = get_material(name)
         out[name] = GraspObject(
             name, "box", sz, sy, sx, mat.density_kg_m3 * sx * sy * sz,
-            friction=1.0, stiffness_n_per_m=material_stiffness(name, sz), material=name,
-            axial_stiffness_n_per_m=axial_stiffness(name, "box", sz, sy, sx),
+            friction=1.0, stiffness_n_per_m=material_stiffness(name, sz, params),
+            material=name, axial_stiffness_n_per_m=axial_stiffness(name, "box", sz, sy, sx,
+                                                                   params=params),
             description=f"the bench's {sx * 1e3:g} x {sy * 1e3:g} x {sz * 1e3:g} mm block of "
                         f"{name}, grasped across its 20 mm side; silicone on silicone ~1.0.")
     return out
 
 
-BLOCK_OBJECTS: dict[str, GraspObject] = _block_objects()
+#: The five bench blocks as objects, of the default model.
+BLOCK_OBJECTS: dict[str, GraspObject] = _block_objects(DEFAULT)
 
 
-def catalogue() -> dict[str, GraspObject]:
-    """Every named object: the six paper objects, then the five silicone blocks."""
-    return {**PAPER_OBJECTS, **BLOCK_OBJECTS}
+@functools.lru_cache(maxsize=16)
+def _catalogue(params: GripperParams) -> dict[str, GraspObject]:
+    if params == DEFAULT:
+        return {**PAPER_OBJECTS, **BLOCK_OBJECTS}
+    return {**_paper_objects(params), **_block_objects(params)}
 
 
-def get_object(name: str) -> GraspObject:
-    """Returns the named object.
+def paper_objects(params: GripperParams = DEFAULT) -> dict[str, GraspObject]:
+    """The six paper objects, their contact stiffnesses against the pads of ``params``."""
+    return {n: o for n, o in _catalogue(params).items() if n in PAPER_OBJECTS}
+
+
+def catalogue(params: GripperParams = DEFAULT) -> dict[str, GraspObject]:
+    """Every named object: the six paper objects, then the five silicone blocks, their
+    contact stiffnesses against the pads of ``params``."""
+    return dict(_catalogue(params))
+
+
+def get_object(name: str, params: GripperParams = DEFAULT) -> GraspObject:
+    """Returns the named object, its contact stiffness against the pads of ``params``.
 
     Raises:
         InvalidNameError: If the name is unknown; the message lists the valid names.
     """
-    cat = catalogue()
+    cat = _catalogue(params)
     try:
         return cat[name]
     except KeyError:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from bistable_gripper.exceptions import ConfigError, ModelError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.task.objects import parametric_object
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
@@ -28,7 +29,8 @@ class PayloadLimit(NamedTuple):
 
 
 def payload_limit(size_m: float = 0.030, gap_m: float = 0.040, *, shape: str = "cylinder",
-                  light_kg: float = 0.03, bisections: int = 5) -> PayloadLimit:
+                  light_kg: float = 0.03, bisections: int = 5,
+                  params: GripperParams = DEFAULT) -> PayloadLimit:
     """Bisects the mass at which a rigid object of this size stops being lifted.
 
     The bracket starts at ``light_kg`` (must be grasped) and twice the closed form (must
@@ -40,6 +42,7 @@ def payload_limit(size_m: float = 0.030, gap_m: float = 0.040, *, shape: str = "
         shape: ``cylinder``, ``box`` or ``sphere``.
         light_kg: A mass the grasp holds [kg].
         bisections: Halvings of the bracket.
+        params: The model's constants.
 
     Returns:
         The limit, its final bracket, the closed form and the trials run.
@@ -55,8 +58,8 @@ def payload_limit(size_m: float = 0.030, gap_m: float = 0.040, *, shape: str = "
         raise ConfigError(f"bisections={bisections!r} must be an integer >= 0")
 
     def trial(mass: float) -> TrialResult:
-        obj = parametric_object(shape, size_m, mass_kg=mass)
-        return run_trial(TrialConfig(obj=obj, gap_m=gap_m, record=False))
+        obj = parametric_object(shape, size_m, mass_kg=mass, params=params)
+        return run_trial(TrialConfig(obj=obj, gap_m=gap_m, record=False, params=params))
 
     light = trial(light_kg)
     if light.outcome != "grasped" or light.grip_force_n is None:

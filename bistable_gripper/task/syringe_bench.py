@@ -17,8 +17,8 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
 from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.chamber import TabulatedChamberLaw, TemplateChamberLaw
 from bistable_gripper.physics.circuit import CircuitConfig
@@ -51,20 +51,34 @@ class BenchConfig:
         tilt_deg: Membrane tilt [deg].
         timestep_s: Physics timestep [s].
         air_fraction: Trapped air fraction of the cavity [-].
+        beam_thickness_m: The fixture beam's thickness [m] (calibration).
+        law: Chamber law (`LAW_KINDS`).
+        params: The model's constants. Each field left None above takes the model's
+            value when the config is made (``BENCH_GAP``, ``BENCH_FLOW``, ``BENCH_VOLUME``,
+            ``DESIGN_TILT_DEG``, ``BENCH_TIMESTEP``, ``BEAM_THICKNESS``).
     """
 
     block: str | None = None
-    gap_m: float = params.BENCH_GAP
-    flow_m3_s: float = params.BENCH_FLOW
-    volume_m3: float = params.BENCH_VOLUME
+    gap_m: float = None  # type: ignore[assignment]  # None: the model's (see params)
+    flow_m3_s: float = None  # type: ignore[assignment]
+    volume_m3: float = None  # type: ignore[assignment]
     chamber_material: str = "dragon-skin-30"
-    tilt_deg: float = params.DESIGN_TILT_DEG
-    timestep_s: float = params.BENCH_TIMESTEP
+    tilt_deg: float = None  # type: ignore[assignment]
+    timestep_s: float = None  # type: ignore[assignment]
     air_fraction: float = 0.0
-    beam_thickness_m: float = params.BEAM_THICKNESS
+    beam_thickness_m: float = None  # type: ignore[assignment]
     law: str = "template"
+    params: GripperParams = DEFAULT
 
     def __post_init__(self) -> None:
+        if not isinstance(self.params, GripperParams):
+            raise ConfigError(f"params={self.params!r} is not a GripperParams")
+        for name, constant in (("gap_m", "BENCH_GAP"), ("flow_m3_s", "BENCH_FLOW"),
+                               ("volume_m3", "BENCH_VOLUME"), ("tilt_deg", "DESIGN_TILT_DEG"),
+                               ("timestep_s", "BENCH_TIMESTEP"),
+                               ("beam_thickness_m", "BEAM_THICKNESS")):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, getattr(self.params, constant))
         if self.block is not None and self.block not in MATERIALS:
             raise InvalidNameError("block", self.block, BLOCK_NAMES)
         if self.chamber_material not in MATERIALS:
@@ -118,30 +132,31 @@ class _Bench(NamedTuple):
 
 def build_bench(config: BenchConfig) -> _Bench:
     """Assembles and compiles the bench scene with MjSpec."""
-    law = chamber_law(config.law, "gripping", config.chamber_material, config.tilt_deg)
+    gp = config.params
+    law = chamber_law(config.law, "gripping", config.chamber_material, config.tilt_deg, gp)
     spec = mujoco.MjSpec.from_file(str(SCENE))
     spec.option.timestep = config.timestep_s
-    beam_k = default_fixture_beam(config.beam_thickness_m).stiffness_n_per_m
+    beam_k = default_fixture_beam(config.beam_thickness_m, gp).stiffness_n_per_m
     spec.joint("chamber_base_joint").stiffness[0] = beam_k
-    # Masses and damping from params (the scene file's values are placeholders).
-    spec.body("chamber_base").mass = params.BEAM_BODY_MASS
-    spec.body("membrane_pad").mass = params.PAD_MASS
-    spec.joint("membrane_pad_joint").damping[0] = params.PAD_DAMPING
-    spec.joint("chamber_base_joint").damping[0] = params.BEAM_DAMPING
+    # Masses and damping from the model (the scene file holds none).
+    spec.body("chamber_base").mass = gp.BEAM_BODY_MASS
+    spec.body("membrane_pad").mass = gp.PAD_MASS
+    spec.joint("membrane_pad_joint").damping[0] = gp.PAD_DAMPING
+    spec.joint("chamber_base_joint").damping[0] = gp.BEAM_DAMPING
     block_k: float | None = None
     block_alone: float | None = None
     if config.block is not None:
         mat = get_material(config.block)
-        sx, sy, sz = params.BENCH_BLOCK_SIZE
+        sx, sy, sz = gp.BENCH_BLOCK_SIZE
         # The block on the bench table under the pad's face (one law: indentation.py).
-        block_alone = solid_stiffness(mat.youngs_modulus_pa, sz, bottom="bonded")
-        block_k = pad_contact_stiffness(block_alone)
+        block_alone = solid_stiffness(mat.youngs_modulus_pa, sz, bottom="bonded", params=gp)
+        block_k = pad_contact_stiffness(block_alone, gp)
         pad = spec.geom("membrane_pad")
         pad_face = pad.pos[0] + pad.size[0]
         body = spec.worldbody.add_body(name="block", pos=[pad_face + config.gap_m + sz / 2, 0, 0])
         body.add_geom(name="block", type=mujoco.mjtGeom.mjGEOM_BOX,
                       size=[sz / 2, sx / 2, sy / 2], priority=1, condim=1,
-                      solimp=list(solimp()), rgba=[0.6, 0.7, 0.9, 1.0], group=3)
+                      solimp=list(solimp(gp.CONTACT_SOLIMP_D)), rgba=[0.6, 0.7, 0.9, 1.0], group=3)
     callback.reserve(spec)
     model = spec.compile()
     data = mujoco.MjData(model)
@@ -149,7 +164,8 @@ def build_bench(config: BenchConfig) -> _Bench:
         assert block_k is not None
         m_eff = effective_mass(model, "membrane_pad")
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "block")
-        model.geom_solref[gid] = direct_solref(block_k, m_eff)
+        model.geom_solref[gid] = direct_solref(block_k, m_eff, gp.CONTACT_DAMPING_RATIO,
+                                               gp.CONTACT_SOLIMP_D)
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     return _Bench(model, data, law, block_k, beam_k, block_alone)
 
@@ -161,7 +177,8 @@ def run_bench(config: BenchConfig) -> BenchResult:
     mujoco.mj_resetDataKeyframe(model, data, 0)
     chamber = callback.Chamber("bench", law, "membrane_pad_joint", "membrane_force",
                                law.geometry.cavity_volume_m3)
-    callback.configure(model, [chamber], CircuitConfig(air_fraction=config.air_fraction),
+    callback.configure(model, [chamber], CircuitConfig(air_fraction=config.air_fraction,
+                                                       params=config.params),
                        inflow_m3_s=config.flow_m3_s)
     callback.bind(model, data)
     hyd = callback.hydraulic_state(data)[0]
@@ -211,7 +228,7 @@ def run_bench(config: BenchConfig) -> BenchResult:
     block_read = pad_read = None
     if bench.block_alone is not None:
         block_read = f_read / bench.block_alone
-        pad_read = f_read / pad_silicone_stiffness()
+        pad_read = f_read / pad_silicone_stiffness(config.params)
     return BenchResult(config, injected, pressure, x, deflection, force, phases, p_read,
                        float(hyd["max_volume_error"]), bench.block_k, bench.beam_k, law,
                        beam_read, block_read, pad_read, bench.block_alone)

@@ -39,8 +39,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
-from bistable_gripper.choices import ENGINES, PROTOCOLS, STEP_POLICIES
+from bistable_gripper.choices import ENGINES, PROTOCOLS
 from bistable_gripper.exceptions import (
     ConfigError,
     DivergenceError,
@@ -48,28 +47,31 @@ from bistable_gripper.exceptions import (
     ModelError,
     check_finite,
 )
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import TabulatedChamberLaw, TemplateChamberLaw
-from bistable_gripper.physics.circuit import VARIANTS, CircuitConfig
-from bistable_gripper.physics.materials import MATERIALS
+from bistable_gripper.physics.circuit import CircuitConfig
 from bistable_gripper.physics.statemachine import (
     GripperState,
     StateThresholds,
     machine_params,
 )
-from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
+from bistable_gripper.physics.tables import chamber_law
 from bistable_gripper.sim import callback, native
 from bistable_gripper.sim.scene import (
     DEFAULT_ARM,
     GRIPPER_PREFIX,
-    INTEGRATORS,
     OBJECT_XY,
     PANDA_HOME,
     GraspScene,
-    check_arm,
     gripper_layout,
     panda_spec,
     scene_key,
+)
+from bistable_gripper.sim.settings import (
+    OTHER_STEP_FACTOR,
+    POLICY_INTEGRATORS,
+    PhysicsSettings,
 )
 from bistable_gripper.sim.stability import assess, check_stability
 from bistable_gripper.task import script as S
@@ -98,21 +100,33 @@ OUTCOMES = ("grasped", "too_small", "too_large", "slipped", "not_triggered")
 # (see its docstring for their sources); a trial can vary each.
 #: Contact push fraction at which the membrane protocol stops [-] (TrialConfig.trigger_push).
 TRIGGER_PUSH = 0.90
-#: Planned push of the depth protocol [m] (TrialConfig.push_depth_m): the primed contact
-#: pad's face is driven this far below the object's top. chosen: the contact chamber's
-#: travel (press it home) plus 5 mm for a top that gives (the biscuit pack's wrapper has
-#: 4.5 mm of slack); on a firm top the arm's force limit ends the push once it is home.
-PUSH_DEPTH = params.CONTACT_TRAVEL + 0.005
+
+
+def push_depth(params: GripperParams = DEFAULT) -> float:
+    """Planned push of the depth protocol [m] (TrialConfig.push_depth_m): the primed
+    contact pad's face is driven this far below the object's top. chosen: the contact
+    chamber's travel (press it home) plus 5 mm for a top that gives (the biscuit pack's
+    wrapper has 4.5 mm of slack); on a firm top the arm's force limit ends the push once it
+    is home."""
+    return params.CONTACT_TRAVEL + 0.005
+
+
 #: Circuit pressure that says the object is pushing the contact chamber [Pa]
 #: (TrialConfig.onset_pressure_pa; chosen: above the primed circuit's and the approach's
 #: few pascals, below the 6-7 kPa snap onset). The pressure protocol's stroke starts here,
 #: and the pressure-signal timings (`TrialResult.pressure_trigger_time_s`) count from it.
 ONSET_PRESSURE = 1500.0
-#: How far the pressure protocol descends after the onset [m] (TrialConfig.push_stroke_m):
-#: the contact chamber's travel (by construction: the program presses it home; the arm's
-#: force limit ends the push once it is, and a shorter stroke leaves it short of its
-#: latch, so near the gap it snaps back out at the lift and the object slips).
-PUSH_STROKE = params.CONTACT_TRAVEL
+
+
+def push_stroke(params: GripperParams = DEFAULT) -> float:
+    """How far the pressure protocol descends after the onset [m]
+    (TrialConfig.push_stroke_m): the contact chamber's travel (by construction: the program
+    presses it home; the arm's force limit ends the push once it is, and a shorter stroke
+    leaves it short of its latch, so near the gap it snaps back out at the lift and the
+    object slips)."""
+    return params.CONTACT_TRAVEL
+
+
 #: Band around the plateau in which the pressure signal has reached it [-] and its floor [Pa]
 #: (`TrialResult.response_time_s`; chosen: 10 % of the plateau, at least 200 Pa, the
 #: paper's sensor's resolution scale on a 1-7 kPa signal).
@@ -126,13 +140,21 @@ TRACKING_LAG = 0.3
 #: Kinetic energy of the whole scene above which a trial has diverged [J] (chosen: the
 #: arm moving at its trial speeds carries ~0.02 J; 1 J is a 100 g object at 4.5 m/s).
 KINETIC_ENERGY_LIMIT = 1.0
-#: Fastest a membrane pad may move [m/s]. A chamber's snap releases at most the energy
-#: between its law's peak and valley: 0.8 mJ for a gripping chamber, ~2.5 mJ for the
-#: larger contact chamber snapping home on its own (1.5 x the pressure over 1.75 x the
-#: area, 1.2 x the travel); twice that, 5 mJ, on the lightest pad (2.9 g) is 1.9 m/s,
-#: energy no snap can supply: a contact or the hydraulics made it up (an over-stiff
-#: contact rings the pads with no NaN and no MuJoCo warning). Trials measure <= 1.5 m/s.
-PAD_SPEED_LIMIT = math.sqrt(2.0 * 5.0e-3 / min(params.PAD_MASS, params.CONTACT_PAD_MASS))
+
+
+def pad_speed_limit(params: GripperParams = DEFAULT) -> float:
+    """Fastest a membrane pad may move [m/s] (TrialConfig.pad_speed_limit_m_s).
+
+    A chamber's snap releases at most the energy between its law's peak and valley: 0.8 mJ
+    for a gripping chamber, ~2.5 mJ for the larger contact chamber snapping home on its own
+    (1.5 x the pressure over 1.75 x the area, 1.2 x the travel); twice that, 5 mJ, on the
+    lightest pad (2.9 g) is 1.9 m/s, energy no snap can supply: a contact or the hydraulics
+    made it up (an over-stiff contact rings the pads with no NaN and no MuJoCo warning).
+    Trials measure <= 1.5 m/s.
+    """
+    return math.sqrt(2.0 * 5.0e-3 / min(params.PAD_MASS, params.CONTACT_PAD_MASS))
+
+
 #: Deepest contact penetration a trial accepts [m] (chosen: a soft object's legitimate
 #: dent under the contact pad stays below 15 mm in the suite).
 PENETRATION_LIMIT = 0.030
@@ -142,25 +164,8 @@ PAD_CONTACT_ON = 0.05
 PAD_CONTACT_OFF = 0.01
 #: The adaptive policy's kinds of step (script.STEP_*: their indices).
 STEP_KINDS = S.STEP_KINDS
-#: The adaptive policy's steps and thresholds (TrialConfig fields of the same meaning).
-#: Measured on the six paper objects against the 1/16-step reference
-#: (`bistable-gripper bench`, work-precision table; issue 24's study): 2 ms while no
-#: gripper part is within 0.5 mm of the object (nothing but the arm and the resting
-#: object moves; 2 ms is the scene's stable limit on the tube's 33.7 kN/m contact,
-#: `sim.stability`); the base step through contact, trigger and snap (the 3 g pads on
-#: 33.7 kN/m contacts need 0.25 ms while they press: 0.5 ms there flips 3 of 180 suite
-#: outcomes); 0.5 ms for the gripping pads while their forces change (the lift-off: 1 ms
-#: there lets the fish-oil bottle slip and the pads chatter); 1 ms once all three pad
-#: forces changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the
-#: biscuit pack's hold by 14.5 % or lets it slip).
-APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1e-3
-#: The integrators those steps were measured for; under the others the policy's steps
-#: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
-#: hold, against the fixed 0.25 ms run: RK4 at 1 ms in the hold is 6 % low, Euler at 1 ms
-#: in the approach moves the snap by 9 %; at 2x the base step RK4, Euler and discrete
-#: stay within 0.3 % hold and 1 % snap).
-POLICY_INTEGRATORS = ("implicitfast", "implicit")
-OTHER_STEP_FACTOR = 2.0
+#: The adaptive policy's thresholds (TrialConfig fields of the same meaning; measured with
+#: its steps, `bistable_gripper.sim.settings.APPROACH_STEP`).
 APPROACH_MARGIN = 0.5e-3
 STEADY_FORCE_REL, STEADY_FORCE_ABS, STEADY_TIME = 0.02, 2e-3, 0.05
 
@@ -249,46 +254,22 @@ class Phase(enum.IntEnum):
     DONE = 4
 
 
-def check_physics_settings(timestep_s: float, integrator: str, circuit_variant: str,
-                           air_fraction: float) -> None:
-    """Validates the settings a trial and an environment share (ConfigError, one line)."""
-    h = check_finite("timestep", timestep_s, positive=True, unit="s")
-    if not 1e-5 <= h <= 0.01:
-        raise ConfigError(f"timestep={h * 1e3:g} ms is outside [0.01, 10] ms")
-    if integrator not in INTEGRATORS:
-        raise InvalidNameError("integrator", integrator, INTEGRATORS)
-    if circuit_variant not in VARIANTS:
-        raise InvalidNameError("circuit variant", circuit_variant, VARIANTS)
-    frac = check_finite("air_fraction", air_fraction, nonnegative=True)
-    if frac >= 0.5:
-        raise ConfigError(f"air_fraction={frac:g} must be below 0.5")
-
-
-def check_step_settings(step_policy: str, **steps_s: float) -> None:
-    """Validates a step policy and its steps [s] (a trial's and an environment's)."""
-    if step_policy not in STEP_POLICIES:
-        raise InvalidNameError("step policy", step_policy, STEP_POLICIES)
-    for name, value in steps_s.items():
-        h = check_finite(name, value, positive=True, unit="s")
-        if not 1e-5 <= h <= 0.01:
-            raise ConfigError(f"{name}={h * 1e3:g} ms is outside [0.01, 10] ms")
-
-
 @dataclass(frozen=True)
-class TrialConfig:
-    """Everything a trial depends on (SI units).
+class TrialConfig(PhysicsSettings):
+    """Everything a trial depends on (SI units): the physics settings (`PhysicsSettings`:
+    ``params``, ``timestep_s``, ``integrator``, ``circuit_variant``, ``air_fraction``,
+    ``chamber_material``, ``tilt_deg``, ``law``, ``arm`` and the step policy) and the
+    trial's own.
+
+    A field left None takes the model's value when the config is made (``obj``: the
+    centrifuge tube against the model's pads; ``push_depth_m``, ``push_stroke_m``,
+    ``pad_speed_limit_m_s``: `push_depth`, `push_stroke`, `pad_speed_limit`).
 
     Attributes:
         obj: The object (`bistable_gripper.task.objects`).
         gap_m: Fixture gap [m].
         seed: Seeds the placement jitter.
         placement_jitter_m: Uniform placement error of the object, each axis [m].
-        timestep_s: Physics timestep [s].
-        integrator: MuJoCo integrator name.
-        circuit_variant: ``tubes`` or ``single-node``.
-        air_fraction: Trapped air per chamber cavity [-] (the paper could not purge it).
-        chamber_material: Silicone of the three chambers.
-        tilt_deg: Chamber tilt [deg].
         approach_speed_m_s: TCP speed of the final descent onto the object [m/s].
         fast_speed_m_s: TCP speed of the pre-grasp descent and of the lift [m/s].
         lift_height_m: How far the TCP rises after the grasp [m].
@@ -332,21 +313,9 @@ class TrialConfig:
         penetration_limit_m: Deepest contact penetration a trial accepts [m] (chosen: a
             soft object's legitimate dent under the contact pad stays below 15 mm).
         thresholds: The bistable state machine's hysteresis bands.
-        law: Chamber law: ``template`` (calibrated, the default) or ``derived`` (the
-            axisymmetric solver's table, `bistable_gripper.physics.tables`).
-        arm: Which Panda carries the gripper (`scene.ARMS`): ``builtin`` (the
-            project's own model, no download) or ``menagerie`` (Menagerie's, with meshes).
         arm_collisions: Let the arm's links collide with the table and the object
             (off by default: a trial's motion keeps them clear, and off makes a step
             cheaper; `GraspScene.set_arm_collisions`).
-        step_policy: `STEP_POLICIES`: ``adaptive`` (the default: the step follows the
-            phase, ``timestep_s`` only through the contact window) or ``fixed`` (every
-            step ``timestep_s``).
-        approach_step_s: The adaptive policy's step before any gripper part is near the
-            object [s] (`APPROACH_STEP`). Each of the policy's steps is at least
-            ``timestep_s`` and at most the scene's stable limit (`sim.stability`).
-        liftoff_step_s: Its step while the gripping pads' forces change [s].
-        hold_step_s: Its step while they are steady [s].
         approach_margin_m: How near a gripper part may come to the object before the
             contact window's step starts [m] (`APPROACH_MARGIN`).
         steady_force_rel, steady_force_abs_n: A pad force is steady while it changes by
@@ -355,16 +324,10 @@ class TrialConfig:
             step [s].
     """
 
-    obj: GraspObject = field(default_factory=lambda: get_object("centrifuge-tube"))
+    obj: GraspObject = None  # type: ignore[assignment]  # None: the centrifuge tube
     gap_m: float = 0.040
     seed: int = 0
     placement_jitter_m: float = 0.0
-    timestep_s: float = params.TIMESTEP
-    integrator: str = "implicitfast"
-    circuit_variant: str = "tubes"
-    air_fraction: float = params.TRIAL_AIR_FRACTION
-    chamber_material: str = "dragon-skin-30"
-    tilt_deg: float = params.DESIGN_TILT_DEG
     approach_speed_m_s: float = 0.020
     fast_speed_m_s: float = 0.050
     lift_height_m: float = 0.100
@@ -375,32 +338,33 @@ class TrialConfig:
     force_unstable: bool = False
     engine: str = "auto"
     protocol: str = "pressure"
-    push_depth_m: float = PUSH_DEPTH
+    push_depth_m: float = None  # type: ignore[assignment]  # None: push_depth(params)
     onset_pressure_pa: float = ONSET_PRESSURE
-    push_stroke_m: float = PUSH_STROKE
+    push_stroke_m: float = None  # type: ignore[assignment]  # None: push_stroke(params)
     trigger_push: float = TRIGGER_PUSH
     depth_limit_m: float = DEPTH_LIMIT
     tracking_lag_s: float = TRACKING_LAG
     pad_contact_on_n: float = PAD_CONTACT_ON
     pad_contact_off_n: float = PAD_CONTACT_OFF
     kinetic_energy_limit_j: float = KINETIC_ENERGY_LIMIT
-    pad_speed_limit_m_s: float = PAD_SPEED_LIMIT
+    pad_speed_limit_m_s: float = None  # type: ignore[assignment]  # None: pad_speed_limit
     penetration_limit_m: float = PENETRATION_LIMIT
     thresholds: StateThresholds = field(default_factory=StateThresholds)
-    law: str = "template"
-    arm: str = DEFAULT_ARM
     arm_collisions: bool = False
-    step_policy: str = "adaptive"
-    approach_step_s: float = APPROACH_STEP
-    liftoff_step_s: float = LIFTOFF_STEP
-    hold_step_s: float = HOLD_STEP
     approach_margin_m: float = APPROACH_MARGIN
     steady_force_rel: float = STEADY_FORCE_REL
     steady_force_abs_n: float = STEADY_FORCE_ABS
     steady_time_s: float = STEADY_TIME
 
     def __post_init__(self) -> None:
-        check_arm(self.arm)
+        super().__post_init__()
+        p = self.params
+        for name, default in (("obj", lambda: get_object("centrifuge-tube", p)),
+                              ("push_depth_m", lambda: push_depth(p)),
+                              ("push_stroke_m", lambda: push_stroke(p)),
+                              ("pad_speed_limit_m_s", lambda: pad_speed_limit(p))):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, default())
         if not isinstance(self.obj, GraspObject):
             raise ConfigError(f"obj={self.obj!r} is not a GraspObject")
         gripper_layout(self.gap_m)
@@ -412,10 +376,6 @@ class TrialConfig:
         if self.placement_jitter_m > 0.005:
             raise ConfigError(f"placement_jitter={self.placement_jitter_m * 1e3:g} mm must be at "
                               "most 5 mm")
-        check_physics_settings(self.timestep_s, self.integrator, self.circuit_variant,
-                               self.air_fraction)
-        check_step_settings(self.step_policy, approach_step_s=self.approach_step_s,
-                            liftoff_step_s=self.liftoff_step_s, hold_step_s=self.hold_step_s)
         for name, lo, hi in (("approach_margin_m", 1e-5, 0.01), ("steady_force_rel", 0.0, 1.0),
                              ("steady_force_abs_n", 0.0, 1.0), ("steady_time_s", 0.0, 1.0)):
             v = check_finite(name, getattr(self, name), nonnegative=True)
@@ -445,10 +405,6 @@ class TrialConfig:
         if not self.pad_contact_off_n < self.pad_contact_on_n:
             raise ConfigError(f"pad_contact_off_n={self.pad_contact_off_n:g} must be below "
                               f"pad_contact_on_n={self.pad_contact_on_n:g} [N]")
-        if self.law not in LAW_KINDS:
-            raise InvalidNameError("law", self.law, LAW_KINDS)
-        if self.chamber_material not in MATERIALS:
-            raise InvalidNameError("material", self.chamber_material, MATERIALS)
         for name, lo, hi in (("approach_speed_m_s", 1e-3, 0.2), ("fast_speed_m_s", 1e-3, 0.5),
                              ("lift_height_m", 0.0, 0.3), ("hold_time_s", 0.0, 600.0),
                              ("force_limit_n", 1.0, 200.0), ("settle_timeout_s", 0.05, 10.0)):
@@ -552,9 +508,9 @@ class TrialResult(NamedTuple):
                                 else round(self.response_time_s, 6)),
             "transitions": [{"time_s": round(t, 6), "state": s} for t, s in self.transitions],
             "warnings": list(self.warnings),
-            # The constants an override changed in this process (BISTABLE_GRIPPER_PARAMS,
-            # e.g. the strict calibration); {} for the default model.
-            "params_overrides": params.overrides_json(),
+            # The constants that differ from the default model's (--params, --set; the
+            # strict calibration's three); {} for the default model.
+            "params_overrides": cfg.params.overrides(),
             "mujoco_version": mujoco.__version__,
             "platform": platform.platform(),
         }
@@ -564,19 +520,19 @@ class _Workspace:
     """Compiled scene and IK model that a worker keeps across trials."""
 
     def __init__(self) -> None:
-        self.scenes: dict[tuple[float, str | None, str], GraspScene] = {}
+        self.scenes: dict[tuple[float, str | None, str, GripperParams], GraspScene] = {}
         self.iks: dict[str, ArmIK] = {}
 
     def scene(self, cfg: TrialConfig) -> GraspScene:
-        # One compiled scene per gap (a trial sets its timestep and integrator on it); a
-        # file or flex object's scene holds its geometry: one per object and gap.
-        key = (cfg.gap_m, scene_key(cfg.obj), cfg.arm)
+        # One compiled scene per gap and model (a trial sets its timestep and integrator on
+        # it); a file or flex object's scene holds its geometry: one per object and gap.
+        key = (cfg.gap_m, scene_key(cfg.obj), cfg.arm, cfg.params)
         sc = self.scenes.get(key)
         if sc is None:
             sc = GraspScene(cfg.gap_m, timestep_s=cfg.timestep_s, integrator=cfg.integrator,
                             source=cfg.obj.source,
                             flex=cfg.obj if cfg.obj.soft_model == "flex" else None,
-                            arm=cfg.arm)
+                            arm=cfg.arm, params=cfg.params)
             self.scenes[key] = sc
         return sc
 
@@ -797,10 +753,11 @@ GripperLaw = TemplateChamberLaw | TabulatedChamberLaw
 PRIMED_FORCE_TOLERANCE = 0.01
 
 
-def primed_force_warning(contact: GripperLaw, law_name: str) -> str | None:
+def primed_force_warning(contact: GripperLaw, law_name: str,
+                         params: GripperParams = DEFAULT) -> str | None:
     """A warning if the contact chamber's law has no rest state where the scene primes it.
 
-    The scene primes the contact membrane at ``params.CONTACT_TRAVEL`` (snapped). A
+    The scene primes the contact membrane at the model's ``CONTACT_TRAVEL`` (snapped). A
     bistable law has a zero of its elastic force there; a monostable one (the derived law
     today) pushes its liquid into the gripping chambers at once, so the pressure
     protocol's onset fires before any contact and the gripper never latches.
@@ -817,9 +774,10 @@ def primed_force_warning(contact: GripperLaw, law_name: str) -> str | None:
             "so the primed membrane pushes liquid into the gripping chambers at once")
 
 
-def gripper_chambers(laws: tuple[GripperLaw, GripperLaw, GripperLaw]
-                     ) -> tuple[callback.Chamber, ...]:
-    """The gripper's three chambers (left, right, contact) as the callback maps them."""
+def gripper_chambers(laws: tuple[GripperLaw, GripperLaw, GripperLaw],
+                     params: GripperParams = DEFAULT) -> tuple[callback.Chamber, ...]:
+    """The gripper's three chambers (left, right, contact) as the callback maps them, on
+    the model's tubes."""
     grip, _, contact = laws
     g = GRIPPER_PREFIX
     return (
@@ -853,16 +811,18 @@ class GripperBinding:
                  descent_end_s: float = 0.0, max_sim_time_s: float = math.inf) -> None:
         self.scene = sc = scene
         m, d = sc.model, sc.data
-        grip = chamber_law(cfg.law, "gripping", cfg.chamber_material, cfg.tilt_deg)
-        contact = chamber_law(cfg.law, "contact", cfg.chamber_material, cfg.tilt_deg)
+        gp = cfg.params
+        grip = chamber_law(cfg.law, "gripping", cfg.chamber_material, cfg.tilt_deg, gp)
+        contact = chamber_law(cfg.law, "contact", cfg.chamber_material, cfg.tilt_deg, gp)
         self.laws = (grip, grip, contact)
-        self.chambers = gripper_chambers(self.laws)
+        self.chambers = gripper_chambers(self.laws, gp)
         callback.configure(m, self.chambers, CircuitConfig(variant=cfg.circuit_variant,
-                                                           air_fraction=cfg.air_fraction))
+                                                           air_fraction=cfg.air_fraction,
+                                                           params=gp))
         # Refuse (or, forced, warn about) a setting past the measured stable limit.
-        warning = check_stability(m, self.laws, force=cfg.force_unstable)
+        warning = check_stability(m, self.laws, force=cfg.force_unstable, params=gp)
         self.warnings: list[str] = [] if warning is None else [warning]
-        primed = primed_force_warning(contact, cfg.law)
+        primed = primed_force_warning(contact, cfg.law, gp)
         if primed is not None:
             self.warnings.append(primed)
         self.hydraulics = callback.hydraulic_state(d)
@@ -886,7 +846,7 @@ class GripperBinding:
         role[[gg["left_fixture"], gg["right_fixture"], gg["palm"]]] = -1
         self._role = role
         # The largest step every stability limit allows (any caller's coarser step).
-        self.safe_step_s = assess(m, self.laws).safe_timestep_s
+        self.safe_step_s = assess(m, self.laws, gp).safe_timestep_s
         if cfg.integrator not in POLICY_INTEGRATORS:
             self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
         self._parts = np.flatnonzero(role >= -1).astype(np.int64)
@@ -1116,11 +1076,12 @@ class GraspTrial:
         # -- Plan (IK per waypoint, before any physics step) ------------------------------
         x, y = OBJECT_XY
         pre = np.array([x, y, self.obj_top + layout.fixture_depth_m + 0.010])
-        near = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL + 0.005])
+        travel = cfg.params.CONTACT_TRAVEL
+        near = np.array([x, y, self.obj_top + travel + 0.005])
         if cfg.protocol == "depth":
             # The program: the primed pad's face (CONTACT_TRAVEL below the palm, where the
             # TCP is) to push_depth below the object's known top.
-            deep = np.array([x, y, self.obj_top + params.CONTACT_TRAVEL - cfg.push_depth_m])
+            deep = np.array([x, y, self.obj_top + travel - cfg.push_depth_m])
         else:
             deep = np.array([x, y, self.obj_top - cfg.depth_limit_m])
         ik = self.ik

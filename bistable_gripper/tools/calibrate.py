@@ -16,7 +16,7 @@ Then the predictions: the other blocks' pressures (docs/facts.md: 2-4 kPa for th
 where the membrane's travel went (the beam's deflection against the block's and the
 pad's indentation) and the ends of the phases.
 
-Usage: bistable-gripper calibrate [--fit]
+Usage: bistable-gripper calibrate [--fit] [--params NAME|FILE.toml] [--set NAME=VALUE]
 """
 
 from __future__ import annotations
@@ -27,49 +27,55 @@ from collections.abc import Sequence
 
 from scipy.optimize import brentq
 
-from bistable_gripper import params
-from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 TARGET = ("dragon-skin-30", 14.0)  # [kPa] docs/facts.md: about 14 kPa for stiff blocks.
 
 
-def bench_kpa(block: str, thickness: float) -> float:
-    return run_bench(BenchConfig(block=block, beam_thickness_m=thickness)
+def bench_kpa(block: str, thickness: float, params: GripperParams = DEFAULT) -> float:
+    return run_bench(BenchConfig(block=block, beam_thickness_m=thickness, params=params)
                      ).pressure_at_reading_pa / 1e3
 
 
-def fit_beam_thickness(xtol: float = 1e-6) -> float:
+def fit_beam_thickness(xtol: float = 1e-6, params: GripperParams = DEFAULT) -> float:
     """The beam thickness [m] at which the `TARGET` block reads its pressure, for the model
-    this process imported (bistable-gripper strict-calibration fits it at each swept area). The
-    stiff block's pressure rises monotonically with the beam's stiffness (t^3)."""
+    ``params`` (bistable-gripper strict-calibration fits it at each swept area). The stiff
+    block's pressure rises monotonically with the beam's stiffness (t^3)."""
     block, target = TARGET
-    return float(brentq(lambda t: bench_kpa(block, t) - target, 1.0e-3, 4.5e-3, xtol=xtol))
+    return float(brentq(lambda t: bench_kpa(block, t, params) - target, 1.0e-3, 4.5e-3,
+                        xtol=xtol))
 
 
 def build_parser() -> argparse.ArgumentParser:
     """``bistable-gripper calibrate``'s arguments."""
     ap = Parser(prog="bistable-gripper calibrate", description=__doc__.splitlines()[0])
-    ap.add_argument("--fit", action="store_true", help="refit instead of reporting params.py")
+    ap.add_argument("--fit", action="store_true",
+                    help="refit instead of reporting the model's value")
+    params_flags(ap)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    model = model_from_args(args)
     target = TARGET[1]
-    thickness = params.BEAM_THICKNESS
+    thickness = model.BEAM_THICKNESS
     if args.fit:
-        thickness = fit_beam_thickness()
-    print(f"BEAM_THICKNESS = {thickness * 1e3:.3f} mm (params: "
-          f"{params.BEAM_THICKNESS * 1e3:g} mm)")
+        thickness = fit_beam_thickness(params=model)
+    print(f"BEAM_THICKNESS = {thickness * 1e3:.3f} mm (the model's: "
+          f"{model.BEAM_THICKNESS * 1e3:g} mm)")
     print("\nbench at 3500 mm^3 injected:")
     print(f"{'block':16s} {'p [kPa]':>8s} {'FACTS':>10s} {'k_contact':>10s} {'beam [mm]':>10s} "
           f"{'block [mm]':>10s} {'pad [mm]':>9s} {'II end [mm^3]':>14s}")
     for name in reversed(BLOCK_NAMES):
-        r = run_bench(BenchConfig(block=name, beam_thickness_m=thickness))
+        r = run_bench(BenchConfig(block=name, beam_thickness_m=thickness, params=model))
         p = r.pressure_at_reading_pa / 1e3
         facts = {"dragon-skin-30": "14 (fit)", "dragon-skin-20": "~14"}.get(name, "2-4")
         end2 = r.phase_end_volume_m3[1]
@@ -81,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if name == "dragon-skin-30":
             print(f"{'':16s} residual {p - target:+.3f} kPa; beam k_b = "
                   f"{r.beam_stiffness_n_per_m:.0f} N/m")
-    law = make_law("gripping", "dragon-skin-30", 45.0)
+    law = make_law("gripping", "dragon-skin-30", 45.0, model)
     pv = pv_curve(law)
     peak = (pv.peak_pressure_pa or float("nan")) / 1e3
     print(f"\nsnap-through onset, gripping, DS30, 45°: {peak:.3f} kPa (FACTS: about 6; "

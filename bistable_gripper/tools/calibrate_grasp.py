@@ -13,6 +13,7 @@ If no air fraction in [0, 0.4] reaches the target, the fit sits on its bound (0)
 script says so: the shortfall is then the model's prediction, not a fit.
 
 Usage: bistable-gripper calibrate-grasp [--target-kpa 6.0] [--tol-kpa 0.02]
+       [--params NAME|FILE.toml] [--set NAME=VALUE]
 """
 
 from __future__ import annotations
@@ -22,24 +23,29 @@ import sys
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 
-from bistable_gripper.interfaces.parser import Parser
-from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF
+from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
+from bistable_gripper.params import GripperParams
+from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF, get_object
 from bistable_gripper.task.trial import TrialConfig, run_trial
+
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 
 Row = tuple[str, float | None, float | None, float, float | None, float | None]
 
 
-def _trial(args: tuple[str, float]) -> tuple[str, Row]:
-    name, air = args
-    r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name], air_fraction=air,
-                              record=False))
+def _trial(args: tuple[str, float, GripperParams]) -> tuple[str, Row]:
+    name, air, model = args
+    r = run_trial(TrialConfig(obj=get_object(name, model), gap_m=PAPER_GAPS[name],
+                              air_fraction=air, record=False, params=model))
     hold = None if r.hold_pressure_pa is None else r.hold_pressure_pa / 1e3
     return name, (r.outcome, hold, r.snap_duration_s, r.peak_pressure_pa / 1e3,
                   r.pressure_trigger_time_s, r.response_time_s)
 
 
-def run_all(pool: ProcessPoolExecutor, air: float, names: tuple[str, ...]) -> dict[str, Row]:
-    return dict(pool.map(_trial, [(n, air) for n in names]))
+def run_all(pool: ProcessPoolExecutor, air: float, names: tuple[str, ...],
+            model: GripperParams) -> dict[str, Row]:
+    return dict(pool.map(_trial, [(n, air, model) for n in names]))
 
 
 def mean_stiff(res: dict[str, Row]) -> float:
@@ -54,15 +60,17 @@ def build_parser() -> argparse.ArgumentParser:
     ap = Parser(prog="bistable-gripper calibrate-grasp", description=__doc__.splitlines()[0])
     ap.add_argument("--target-kpa", type=float, default=6.0)
     ap.add_argument("--tol-kpa", type=float, default=0.02)
+    params_flags(ap)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    model = model_from_args(args)
     lo, hi = 0.0, 0.4
     with ProcessPoolExecutor() as pool:
-        f_lo = mean_stiff(run_all(pool, lo, PAPER_STIFF)) - args.target_kpa
-        f_hi = mean_stiff(run_all(pool, hi, PAPER_STIFF)) - args.target_kpa
+        f_lo = mean_stiff(run_all(pool, lo, PAPER_STIFF, model)) - args.target_kpa
+        f_hi = mean_stiff(run_all(pool, hi, PAPER_STIFF, model)) - args.target_kpa
         print(f"air 0.000: mean stiff hold {f_lo + args.target_kpa:.3f} kPa")
         print(f"air {hi:.3f}: mean stiff hold {f_hi + args.target_kpa:.3f} kPa")
         mid = lo
@@ -76,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise SystemExit("the target is not bracketed by air fractions 0 and 0.4")
         for _ in range(30 if f_lo * f_hi < 0 else 0):
             mid = 0.5 * (lo + hi)
-            f = mean_stiff(run_all(pool, mid, PAPER_STIFF)) - args.target_kpa
+            f = mean_stiff(run_all(pool, mid, PAPER_STIFF, model)) - args.target_kpa
             print(f"air {mid:.4f}: mean stiff hold {f + args.target_kpa:.3f} kPa")
             if abs(f) < args.tol_kpa:
                 break
@@ -86,7 +94,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 hi = mid
         air = round(mid, 3)
         print(f"\nfitted TRIAL_AIR_FRACTION = {air} (target mean {args.target_kpa} kPa)\n")
-        res = run_all(pool, air, tuple(PAPER_OBJECTS))
+        res = run_all(pool, air, tuple(PAPER_OBJECTS), model)
     nan = float("nan")
     print(f"{'object':18s} {'outcome':10s} {'hold kPa':>9s} {'peak kPa':>9s} {'snap s':>7s} "
           f"{'response s':>10s}  role")

@@ -8,13 +8,14 @@ bisection (`task.payload.payload_limit`, as tests/test_trial.py). The labels (fi
 construction, predicted) are the README's and params.py's; the met/missed verdicts are
 computed against the paper's figures (docs/facts.md) with the tolerances the tests use.
 
-The model is the one this process imported: the default, or with
-``BISTABLE_GRIPPER_PARAMS=strict`` the strict calibration (params.STRICT_CALIBRATION: the
-template's peak from the solver, the swept area and the beam fitted on the bench), whose
-labels differ where its fits do; other overrides are refused (their labels are unknown).
+The model is a calibration: the default, or ``--params strict`` the strict calibration
+(`bistable_gripper.params.STRICT`: the template's peak from the solver, the swept area and
+the beam fitted on the bench), whose labels differ where its fits do; other models are
+refused (their labels are unknown). ``--calibrations default strict`` measures both side
+by side in this one process (one pool), a table each.
 
-Usage: [BISTABLE_GRIPPER_PARAMS=strict] bistable-gripper figures [--workers 2]
-       (about 1 min on 2 cores)
+Usage: bistable-gripper figures [--params strict | --calibrations default strict]
+       [--workers 2] [--doc FILE.md ...]   (about 1 min per model on 2 cores)
 """
 
 from __future__ import annotations
@@ -28,20 +29,27 @@ from typing import Any
 
 import numpy as np
 
-from bistable_gripper import params
-from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
+from bistable_gripper.params import CALIBRATIONS, GripperParams
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
-from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF, parametric_object
+from bistable_gripper.task.objects import (
+    PAPER_GAPS,
+    PAPER_OBJECTS,
+    PAPER_STIFF,
+    get_object,
+    parametric_object,
+)
 from bistable_gripper.task.payload import payload_limit
 from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
-STRICT = params.OVERRIDES == params.calibration("strict")
 
 
 def window_sizes(points: int = 9) -> list[tuple[float, float]]:
@@ -50,18 +58,22 @@ def window_sizes(points: int = 9) -> list[tuple[float, float]]:
             for f in np.linspace(0.1, 0.9, points)]
 
 
-def _paper(name: str) -> TrialResult:
-    return run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name], record=False))
+def _paper(job: tuple[str, GripperParams]) -> TrialResult:
+    name, model = job
+    return run_trial(TrialConfig(obj=get_object(name, model), gap_m=PAPER_GAPS[name],
+                                 record=False, params=model))
 
 
-def _cylinder(args: tuple[float, float, float]) -> TrialResult:
-    gap, size, mass = args
-    return run_trial(TrialConfig(obj=parametric_object("cylinder", size, mass_kg=mass),
-                                 gap_m=gap, record=False))
+def _cylinder(args: tuple[float, float, float, GripperParams]) -> TrialResult:
+    gap, size, mass, model = args
+    return run_trial(TrialConfig(obj=parametric_object("cylinder", size, mass_kg=mass,
+                                                       params=model),
+                                 gap_m=gap, record=False, params=model))
 
 
-def _bench(block: str) -> BenchResult:
-    return run_bench(BenchConfig(block=block))
+def _bench(job: tuple[str, GripperParams]) -> BenchResult:
+    block, model = job
+    return run_bench(BenchConfig(block=block, params=model))
 
 
 def _signed(value: float, digits: int = 2, plus: bool = False) -> str:
@@ -80,24 +92,37 @@ def _verdict(ok: bool) -> str:
     return "met" if ok else "**missed**"
 
 
-def measure(workers: int) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    law = make_law("gripping", "dragon-skin-30", 45.0)
-    out["pv"] = {t: pv_curve(make_law("gripping", "dragon-skin-30", t))
+def measure(workers: int, model: GripperParams, pool: ProcessPoolExecutor | None = None
+            ) -> dict[str, Any]:
+    """Every figure of the table for ``model`` (on ``pool``, else a pool of its own)."""
+    out: dict[str, Any] = {"strict": model.name() == "strict"}
+    law = make_law("gripping", "dragon-skin-30", 45.0, model)
+    out["pv"] = {t: pv_curve(make_law("gripping", "dragon-skin-30", t, model))
                  for t in (25.0, 30.0, 35.0, 40.0, 45.0)}
     out["onset_kpa"] = (pv_curve(law).peak_pressure_pa or float("nan")) / KPA
-    with ProcessPoolExecutor(workers) as pool:
-        out["bench"] = dict(zip(BLOCK_NAMES, pool.map(_bench, BLOCK_NAMES), strict=True))
-        out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, PAPER_OBJECTS), strict=True))
-        jobs = [(gap, size, 0.030) for gap, size in window_sizes()]
-        out["plateau"] = list(zip(jobs, pool.map(_cylinder, jobs), strict=True))
-    out["suite"] = run_suite(SuiteConfig(workers=workers))
-    res = payload_limit()  # tests/test_trial.py's bisection
+    own = pool is None
+    pool = pool or ProcessPoolExecutor(workers)
+    try:
+        out["bench"] = dict(zip(BLOCK_NAMES, pool.map(_bench, [(b, model) for b in BLOCK_NAMES]),
+                                strict=True))
+        out["paper"] = dict(zip(PAPER_OBJECTS, pool.map(_paper, [(n, model)
+                                                                 for n in PAPER_OBJECTS]),
+                                strict=True))
+        jobs = [(gap, size, 0.030, model) for gap, size in window_sizes()]
+        out["plateau"] = [(job[:3], r) for job, r in zip(jobs, pool.map(_cylinder, jobs),
+                                                         strict=True)]
+    finally:
+        if own:
+            pool.shutdown()
+    out["suite"] = run_suite(SuiteConfig(workers=workers,
+                                         base=TrialConfig(record=False, params=model)))
+    res = payload_limit(params=model)  # tests/test_trial.py's bisection
     out["payload"] = (res.limit_kg, res.predicted_kg)
     return out
 
 
 def table(m: dict[str, Any]) -> str:
+    STRICT = m["strict"]
     rows: list[tuple[str, str, str]] = []
     pv = m["pv"]
     c45, c40 = pv[45.0], pv[40.0]
@@ -234,48 +259,88 @@ def build_parser() -> argparse.ArgumentParser:
     """``bistable-gripper figures``'s arguments."""
     ap = Parser(prog="bistable-gripper figures", description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    ap.add_argument("--doc", metavar="FILE.md",
-                    help="write the table as a result page (how it was made on top) instead "
-                         "of printing it; docs/figures_default.md and docs/figures_strict.md "
-                         "are the documentation's")
+    ap.add_argument("--calibrations", nargs="+", metavar="NAME",
+                    help="measure these calibrations side by side in this process "
+                         f"({', '.join(CALIBRATIONS)}; default: the --params model alone)")
+    ap.add_argument("--doc", metavar="FILE.md", nargs="+",
+                    help="write each model's table as a result page (how it was made on top) "
+                         "instead of printing it, one file per model in their order; "
+                         "docs/figures_default.md and docs/figures_strict.md are the "
+                         "documentation's")
+    params_flags(ap)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if params.OVERRIDES and not STRICT:
-        print(f"bistable-gripper figures: error: {params.PARAMS_ENV} sets "
-              f"{sorted(params.OVERRIDES)}; the table's labels are known for the default "
-              "model and for 'strict' only", file=sys.stderr)
-        return 2
+    err = "bistable-gripper figures: error:"
+    if args.calibrations is not None:
+        if args.params is not None or args.set:
+            print(f"{err} --calibrations goes without --params and --set", file=sys.stderr)
+            return 2
+        bad = [c for c in args.calibrations if c not in CALIBRATIONS]
+        if bad:
+            print(f"{err} unknown calibration {bad[0]!r}; valid choices: "
+                  f"{', '.join(CALIBRATIONS)}", file=sys.stderr)
+            return 2
+        models = [CALIBRATIONS[c] for c in args.calibrations]
+    else:
+        try:
+            models = [model_from_args(args)]
+        except Exception as exc:  # a ConfigError: one line
+            print(f"{err} {exc}", file=sys.stderr)
+            return 2
+    for model in models:
+        if model.name() == "custom":
+            print(f"{err} the model changes {sorted(model.overrides())}; the table's labels "
+                  f"are known for the calibrations only ({', '.join(CALIBRATIONS)})",
+                  file=sys.stderr)
+            return 2
     if args.workers < 1:
-        print(f"bistable-gripper figures: error: --workers {args.workers} must be >= 1",
-              file=sys.stderr)
+        print(f"{err} --workers {args.workers} must be >= 1", file=sys.stderr)
         return 2
-    doc = None
+    docs = None
     if args.doc is not None:
         from bistable_gripper.interfaces.paths import check_output_path
 
-        doc = check_output_path("--doc", args.doc, (".md",))
+        if len(args.doc) != len(models):
+            print(f"{err} --doc takes one file per model ({len(models)}), got "
+                  f"{len(args.doc)}", file=sys.stderr)
+            return 2
+        docs = [check_output_path("--doc", d, (".md",)) for d in args.doc]
     t0 = time.perf_counter()
-    text = table(measure(args.workers))
+    texts = []
+    walls = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        for model in models:
+            t1 = time.perf_counter()
+            texts.append(table(measure(args.workers, model, pool)))
+            walls.append(time.perf_counter() - t1)
     wall = time.perf_counter() - t0
-    if doc is None:
-        print(text)
+    if docs is None:
+        for model, text in zip(models, texts, strict=True):
+            if len(models) > 1:
+                print(f"\n## {model.name()}\n")
+            print(text)
         print(f"({wall:.0f} s)", file=sys.stderr)
         return 0
     from bistable_gripper.tools.pages import write_page
 
-    which = "strict calibration" if STRICT else "default model"
-    command = ((f"{params.PARAMS_ENV}=strict " if STRICT else "")
-               + f"bistable-gripper figures --workers {args.workers} --doc {args.doc}")
-    write_page(doc, f"Figures table: the {which}", command,
-               "Every simulated cell measured in that one run (P–V curves, bench, the six "
-               "paper objects, rigid cylinders across both windows, the standard suite, "
-               "the payload bisection); the met/missed verdicts use the tests' tolerances. "
-               "What the labels mean and why the misses miss: [Figures it reproduces]"
-               "(figures.md).\n\n" + text, wall)
-    print(f"bistable-gripper figures: wrote {doc} ({wall:.0f} s)", file=sys.stderr)
+    for model, text, doc, took in zip(models, texts, docs, walls, strict=True):
+        which = "strict calibration" if model.name() == "strict" else "default model"
+        command = ("bistable-gripper figures --workers "
+                   f"{args.workers} " + (f"--calibrations {' '.join(args.calibrations)} "
+                                         if args.calibrations else
+                                         "--params strict " if model.name() == "strict"
+                                         else "")
+                   + f"--doc {' '.join(args.doc)}")
+        write_page(doc, f"Figures table: the {which}", command,
+                   "Every simulated cell measured in that one run (P–V curves, bench, the six "
+                   "paper objects, rigid cylinders across both windows, the standard suite, "
+                   "the payload bisection); the met/missed verdicts use the tests' tolerances. "
+                   "What the labels mean and why the misses miss: [Figures it reproduces]"
+                   "(figures.md).\n\n" + text, took)
+        print(f"bistable-gripper figures: wrote {doc} ({took:.0f} s)", file=sys.stderr)
     return 0
 
 

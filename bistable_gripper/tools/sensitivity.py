@@ -1,8 +1,10 @@
 """Sensitivity of the headline figures to every chosen and fitted constant (-20 % / +20 %).
 
-For each parameter and factor (0.8, 1.2) a fresh process runs with
-``BISTABLE_GRIPPER_PARAMS=NAME*=FACTOR`` (`bistable_gripper.params`, applied at import, the
-derived constants re-evaluated) and computes the headline figures; the baseline runs once:
+For each parameter and factor (0.8, 1.2) the model is the base model with ``NAME*=FACTOR``
+(`GripperParams.with_overrides`: what is derived from it follows) and the headline figures
+are computed; the baseline runs once. The rows run as jobs on the project's backends (a
+local process pool, or Ray with ``--backend ray``), in this one process's pool: the model
+travels in each job, no subprocess per row.
 
   - each paper object at its gap: hold pressure, peak pressure, snap duration;
   - the syringe bench: the pressure at the 3500 mm^3 reading, Dragon Skin 30 and Ecoflex
@@ -12,11 +14,11 @@ derived constants re-evaluated) and computes the headline figures; the baseline 
     above, as `bistable_gripper.runs.suite.measure_edges` defines them) to ``--edge-tol-mm``,
     from brackets of +-4 mm around the nominal edges (gap - 20 mm, gap), widened if needed.
 
-The parameters are discovered from ``params.py``: every float (or tuple of floats)
-constant whose source tag is ``chosen`` or ``fitted`` (the same-line comment first, else
-the comment block above), except the derived constants and `EXCLUDED`; `DECLARED` names
-come first, and a declared name that no longer exists is skipped with a note. ``--params``
-picks names (an unknown one is an error, exit 2).
+The parameters are discovered from `GripperParams`: every float (or tuple of floats)
+constant labelled ``chosen`` or ``fitted``, except `EXCLUDED`; `DECLARED` names come
+first (derived ones among them are pinned: varied as themselves), and a declared name the
+model no longer has is skipped with a note. ``--names`` picks names (an unknown one is an
+error, exit 2); ``--params`` and ``--set`` give the base model (default: the default).
 
 The table: rows = parameter (value, source), columns = figure, cells = the relative change
 [%] at -20 % / +20 % (window edges: the absolute change [mm]); ``*`` (Markdown: bold) marks
@@ -24,41 +26,32 @@ the largest |effect| per column; a cell shows an outcome instead when the trial 
 grasped. ``--out`` keeps every raw number (JSON).
 
 Usage:
-  bistable-gripper sensitivity [--params A,B] [--jobs 2] [--out FILE.json] [--markdown]
+  bistable-gripper sensitivity [--names A,B] [--jobs 2] [--backend local|ray]
+                               [--params NAME|FILE.toml] [--out FILE.json] [--markdown]
   bistable-gripper sensitivity --quick       # 2 parameters, 2 objects, no bench, 1 mm edges
-  bistable-gripper sensitivity --worker NAME FACTOR [...]   # one JSON line (internal)
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
 import difflib
-import io
 import json
 import math
-import os
-import re
-import subprocess
 import sys
 import time
-import tokenize
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
-from pathlib import Path
 from typing import Any
 
-from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
+from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
 
-ENV = "BISTABLE_GRIPPER_PARAMS"  # = bistable_gripper.params.PARAMS_ENV (not imported here:
-# the worker must set it before the package is imported).
-MODULE = "bistable_gripper.tools.sensitivity"
-ROOT = Path(__file__).resolve().parents[2]  # the repository (docs/ is there)
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 BASELINE = "baseline"
 FACTORS = (0.8, 1.2)
 
 #: Parameters studied first, in this order (the physics' shaping constants); a name that
-#: params.py no longer defines is skipped with a note. Discovered chosen/fitted constants
+#: the model no longer has is skipped with a note. Discovered chosen/fitted constants
 #: not listed here follow in file order.
 DECLARED = (
     "TUBE_LENGTH_CONTACT", "TUBE_LENGTH_GRIPPING", "PAD_MASS", "CONTACT_PAD_MASS",
@@ -87,71 +80,24 @@ WINDOW_WIDTH_M = 0.020  # nominal window (gap - 20 mm, gap) (README, suite)
 BRACKET_M = 0.004  # half-width of the first bracket around a nominal edge
 MAX_WIDEN = 3  # times a bracket is moved outward by BRACKET_M before giving up
 
-TAG_RE = re.compile(r"paper §|docs/facts\.md|datasheet|\bfitted\b|\bchosen\b")
-
-
 class UsageError(Exception):
     """A bad command line: one line on stderr, exit code 2."""
 
 
-# --- Discovery (parent) ------------------------------------------------------------------
+# --- Discovery ---------------------------------------------------------------------------
 
 
-def source_tags(path: Path) -> dict[str, str]:
-    """The source tag of each top-level constant of a params file, by name.
-
-    The tag is the first of ``paper``, ``docs/facts.md``, ``datasheet``, ``fitted``, ``chosen``
-    in the assignment's own comments, else in the comment block right above it, else
-    ``?``.
-    """
-    text = path.read_text(encoding="utf-8")
-    lines = text.splitlines()
-    comments: dict[int, str] = {}
-    for tok in tokenize.generate_tokens(io.StringIO(text).readline):
-        if tok.type == tokenize.COMMENT:
-            comments[tok.start[0]] = tok.string
-    tags: dict[str, str] = {}
-    for node in ast.parse(text).body:
-        target = (node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1
-                  else node.target if isinstance(node, ast.AnnAssign) else None)
-        if not isinstance(target, ast.Name):
-            continue
-        end = node.end_lineno or node.lineno
-        own = " ".join(comments.get(i, "") for i in range(node.lineno, end + 1))
-        above: list[str] = []
-        i = node.lineno - 1
-        while i >= 1 and lines[i - 1].lstrip().startswith("#"):
-            above.insert(0, lines[i - 1])
-            i -= 1
-        m = TAG_RE.search(own) or TAG_RE.search(" ".join(above))
-        value = getattr(node, "value", None)
-        computed = value is not None and any(isinstance(n, ast.Name) and n.id[:1].isupper()
-                                             for n in ast.walk(value))
-        tags[target.id] = (m.group().replace(" §", "") if m is not None
-                           else "derived" if computed else "?")
-    return tags
-
-
-def load_params() -> Any:
-    """The unperturbed `bistable_gripper.params` (an override in this process is dropped)."""
-    if os.environ.pop(ENV, None) is not None:
-        print(f"note: {ENV} ignored here (each run sets its own)", file=sys.stderr)
-    from bistable_gripper import params
-
-    return params
-
-
-def candidates(params: Any) -> tuple[dict[str, str], list[str], list[str]]:
-    """(tag by overridable name, default parameter list, notes)."""
-    tags = source_tags(Path(params.__file__))
-    valid = set(params.overridable_names())
-    names = {n: tags.get(n, "?") for n in params.overridable_names()}
-    notes = [f"skipped {n}: declared, but params.py no longer defines it as a float or "
-             "tuple of floats" for n in DECLARED if n not in valid]
-    chosen = [n for n in names if names[n] in ("chosen", "fitted")]
-    default = [n for n in DECLARED if n in valid]
-    for n in chosen:
-        if n in default:
+def candidates(model: GripperParams = DEFAULT) -> tuple[dict[str, str], list[str], list[str]]:
+    """(label by overridable name, default parameter list, notes), from the fields'
+    labels (`GripperParams.describe`)."""
+    labels = {i.name: i.label for i in model.describe()}
+    valid = overridable_names()
+    names = {n: labels[n] for n in valid}
+    notes = [f"skipped {n}: declared, but the model has no such float or tuple of floats"
+             for n in DECLARED if n not in names]
+    default = [n for n in DECLARED if n in names]
+    for n in names:
+        if names[n] not in ("chosen", "fitted") or n in default:
             continue
         if n in EXCLUDED:
             notes.append(f"skipped {n}: {EXCLUDED[n]}")
@@ -166,18 +112,18 @@ def pick_params(text: str | None, names: dict[str, str], default: list[str]) -> 
         return list(default)
     out = [s.strip() for s in text.split(",") if s.strip()]
     if not out:
-        raise UsageError("--params is empty")
+        raise UsageError("--names is empty")
     for n in out:
         if n not in names:
             close = difflib.get_close_matches(n, list(names), n=5, cutoff=0.5)
             order = close + [m for m in default if m not in close]
             raise UsageError(f"unknown parameter {n!r}; valid (closest first, then the "
                              f"default list): {', '.join(order)} (or any float constant of "
-                             "params.py)")
+                             "the model: bistable-gripper params)")
     return out
 
 
-# --- Worker (fresh process, perturbed model) ---------------------------------------------
+# --- One row (a job: any worker, any model) ----------------------------------------------
 
 
 def _kpa(v: float | None) -> float | None:
@@ -234,17 +180,18 @@ def find_edge(grasped: Callable[[float], tuple[bool, str]], inside_m: float,
 
 
 def compute_figures(objects: Sequence[str], bench_blocks: Sequence[str],
-                    edge_gaps_m: Sequence[float], edge_tol_m: float) -> dict[str, Any]:
-    """The headline figures of the model this process imported (its overrides applied)."""
+                    edge_gaps_m: Sequence[float], edge_tol_m: float,
+                    model: GripperParams = DEFAULT) -> dict[str, Any]:
+    """The headline figures of ``model``."""
     from bistable_gripper.exceptions import BistableGripperError
-    from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, parametric_object
+    from bistable_gripper.task.objects import PAPER_GAPS, get_object, parametric_object
     from bistable_gripper.task.trial import TrialConfig, run_trial
 
     out: dict[str, Any] = {"objects": {}, "bench": {}, "edges": {}}
     for name in objects:
         try:
-            r = run_trial(TrialConfig(obj=PAPER_OBJECTS[name], gap_m=PAPER_GAPS[name],
-                                      record=False))
+            r = run_trial(TrialConfig(obj=get_object(name, model), gap_m=PAPER_GAPS[name],
+                                      record=False, params=model))
             out["objects"][name] = {
                 "outcome": r.outcome, "hold_kpa": _kpa(r.hold_pressure_pa),
                 "peak_kpa": _kpa(r.peak_pressure_pa), "snap_s": r.snap_duration_s}
@@ -255,15 +202,15 @@ def compute_figures(objects: Sequence[str], bench_blocks: Sequence[str],
 
         for block in bench_blocks:
             try:
-                b = run_bench(BenchConfig(block=block))
+                b = run_bench(BenchConfig(block=block, params=model))
                 out["bench"][block] = {"reading_kpa": _kpa(b.pressure_at_reading_pa)}
             except BistableGripperError as e:
                 out["bench"][block] = {"error": f"{type(e).__name__}: {e}"}
     for gap in edge_gaps_m:
         def grasped(size: float, gap: float = gap) -> tuple[bool, str]:
             try:
-                r = run_trial(TrialConfig(obj=parametric_object("cylinder", size), gap_m=gap,
-                                          record=False))
+                r = run_trial(TrialConfig(obj=parametric_object("cylinder", size, params=model),
+                                          gap_m=gap, record=False, params=model))
             except BistableGripperError as e:
                 return False, f"error ({type(e).__name__})"
             return r.grasped, r.outcome
@@ -274,76 +221,59 @@ def compute_figures(objects: Sequence[str], bench_blocks: Sequence[str],
     return out
 
 
-def worker_main(name: str, factor: float, objects: Sequence[str], bench_blocks: Sequence[str],
-                edge_gaps_m: Sequence[float], edge_tol_m: float) -> dict[str, Any]:
-    """One worker's result: the perturbed value it saw and its figures."""
-    t0 = time.perf_counter()
-    expected = None if name == BASELINE else f"{name}*={factor!r}"
-    if os.environ.get(ENV) != expected:
-        if expected is None:
-            os.environ.pop(ENV, None)
-        else:
-            os.environ[ENV] = expected
-        if "bistable_gripper.params" in sys.modules:
-            raise RuntimeError(f"{ENV} must be set before bistable_gripper is imported")
-    from bistable_gripper import params
+def row_model(name: str, factor: float, base: GripperParams = DEFAULT) -> GripperParams:
+    """The model of one row: ``base`` with ``NAME*=FACTOR`` (the baseline: ``base``)."""
+    return base if name == BASELINE else base.with_overrides(f"{name}*={factor!r}")
 
-    if expected is not None and name not in params.OVERRIDES:
-        raise RuntimeError(f"the override {expected!r} was not applied")
-    value = getattr(params, name) if name != BASELINE else None
-    res = compute_figures(objects, bench_blocks, edge_gaps_m, edge_tol_m)
+
+def run_row(job: tuple[str, float, GripperParams, tuple[str, ...], tuple[str, ...],
+                       tuple[float, ...], float]) -> dict[str, Any]:
+    """One row's result: the perturbed value and the figures (a backend's job).
+
+    A failure comes back as ``{"name", "factor", "error"}``, never as an exception.
+    """
+    name, factor, base, objects, blocks, gaps, tol_m = job
+    t0 = time.perf_counter()
+    try:
+        model = row_model(name, factor, base)
+        value = getattr(model, name) if name != BASELINE else None
+        res = compute_figures(objects, blocks, gaps, tol_m, model)
+    except Exception as e:  # a row, not a crash
+        return {"name": name, "factor": factor, "error": f"{type(e).__name__}: {e}",
+                "wall_s": round(time.perf_counter() - t0, 3)}
     return {"name": name, "factor": factor,
             "value": list(value) if isinstance(value, tuple) else value,
             **res, "wall_s": round(time.perf_counter() - t0, 3)}
 
 
-# --- Parent: run the workers, tabulate -----------------------------------------------------
+def run_rows(jobs: Sequence[tuple[str, float]], *, base: GripperParams = DEFAULT,
+             objects: Sequence[str], bench_blocks: Sequence[str] = (),
+             edge_gaps_m: Sequence[float] = (), edge_tol_mm: float = 0.25,
+             backend: str = "local", workers: int = 2, ray_address: str | None = None,
+             progress: Callable[[int, int, dict[str, Any], float], None] | None = None
+             ) -> dict[tuple[str, float], dict[str, Any]]:
+    """Every row of ``jobs`` ((name, factor) pairs) on a backend, by (name, factor)."""
+    from bistable_gripper.runs.backends import TaskFailure, make_backend
 
-
-def run_worker(name: str, factor: float, *, objects: Sequence[str],
-               bench_blocks: Sequence[str] = (), edge_gaps_m: Sequence[float] = (),
-               edge_tol_mm: float = 0.25, timeout_s: float = 1800.0) -> dict[str, Any]:
-    """Runs one worker in a fresh process (``NAME*=FACTOR`` set) and returns its result.
-
-    A failure comes back as ``{"name", "factor", "error"}``, never as an exception.
-    """
-    cmd = [sys.executable, "-m", MODULE, "--worker", name, repr(factor),
-           "--objects", ",".join(objects) or "-", "--bench-blocks", ",".join(bench_blocks) or "-",
-           "--edge-gaps-mm", ",".join(f"{g * 1e3:g}" for g in edge_gaps_m) or "-",
-           "--edge-tol-mm", repr(edge_tol_mm)]
-    res = _run_worker_once(cmd, name, factor, timeout_s)
-    if "ModelError" in json.dumps(res):
-        # Not a physics outcome: the process could not run the model at all (seen once in
-        # 50 processes: a bad struct-offset discovery, `bistable_gripper.sim.native`, that
-        # fails every trial of that process). One fresh process more, and it is recorded.
-        first = json.dumps(res)[:300]
-        res = _run_worker_once(cmd, name, factor, timeout_s)
-        res["retried_after"] = first
-    return res
-
-
-def _run_worker_once(cmd: list[str], name: str, factor: float,
-                     timeout_s: float) -> dict[str, Any]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
-    env.pop(ENV, None)
-    if name != BASELINE:
-        env[ENV] = f"{name}*={factor!r}"
+    args = [(n, f, base, tuple(objects), tuple(bench_blocks), tuple(edge_gaps_m),
+             edge_tol_mm * 1e-3) for n, f in jobs]
+    out: dict[tuple[str, float], dict[str, Any]] = {}
     t0 = time.perf_counter()
+
+    def done(i: int, res: Any) -> None:
+        n, f = jobs[i]
+        if isinstance(res, TaskFailure):
+            res = {"name": n, "factor": f, "error": res.message}
+        out[(n, f)] = res
+        if progress is not None:
+            progress(len(out), len(jobs), res, time.perf_counter() - t0)
+
+    be = make_backend(backend, workers, ray_address)
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        return {"name": name, "factor": factor, "error": f"timed out after {timeout_s:g} s"}
-    lines = p.stdout.strip().splitlines()
-    if p.returncode == 0 and lines:
-        try:
-            res: dict[str, Any] = json.loads(lines[-1])
-            return res
-        except json.JSONDecodeError:
-            pass
-    err = (p.stderr.strip().splitlines() or [f"exit code {p.returncode}, no output"])[-1]
-    return {"name": name, "factor": factor, "error": err,
-            "wall_s": round(time.perf_counter() - t0, 3)}
+        be.run(run_row, args, done)
+    finally:
+        be.close()
+    return out
 
 
 def flatten(res: dict[str, Any]) -> dict[str, tuple[float | None, str]]:
@@ -477,10 +407,16 @@ def build_parser() -> argparse.ArgumentParser:
     ap = Parser(prog="bistable-gripper sensitivity",
         description=__doc__.splitlines()[0] if __doc__ else None,
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="Each run is a fresh process with BISTABLE_GRIPPER_PARAMS=NAME*=FACTOR.")
-    ap.add_argument("--params", metavar="A,B,...",
+        epilog="Each row's model is the base model with NAME*=FACTOR, run as a job on the "
+               "pool or Ray.")
+    ap.add_argument("--names", metavar="A,B,...",
                     help="parameters to study (default: every chosen/fitted constant)")
-    ap.add_argument("--jobs", type=int, default=2, help="workers run at a time (default 2)")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="worker processes or Ray actors (default 2)")
+    ap.add_argument("--backend", default="local", help="local (process pool, default) or ray")
+    ap.add_argument("--ray-address", metavar="ADDR",
+                    help="join this Ray cluster (default: start a local instance)")
+    params_flags(ap)
     ap.add_argument("--out", metavar="FILE.json", help="write every raw number here")
     ap.add_argument("--markdown", action="store_true", help="print the tables as Markdown")
     ap.add_argument("--doc", metavar="FILE.md",
@@ -495,10 +431,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--quick", action="store_true",
                     help=f"{len(QUICK_PARAMS)} parameters, {len(QUICK_OBJECTS)} objects, no "
                          "bench, edges to 1 mm (development)")
-    ap.add_argument("--timeout-s", type=float, default=1800.0, help="per worker (default 1800)")
-    ap.add_argument("--worker", nargs=2, metavar=("NAME", "FACTOR"), help=argparse.SUPPRESS)
-    ap.add_argument("--bench-blocks", help=argparse.SUPPRESS)
-    ap.add_argument("--edge-gaps-mm", help=argparse.SUPPRESS)
     return ap
 
 
@@ -514,24 +446,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         tol = args.edge_tol_mm if args.edge_tol_mm is not None else 1.0 if args.quick else 0.25
         if not (math.isfinite(tol) and 0.01 <= tol <= 10.0):
             raise UsageError(f"--edge-tol-mm={tol:g} must be in [0.01, 10]")
-        if args.worker is not None:
-            name, factor_text = args.worker
-            try:
-                factor = float(factor_text)
-            except ValueError:
-                raise UsageError(f"factor {factor_text!r} is not a number") from None
-            gaps = [float(g) * 1e-3 for g in csv(args.edge_gaps_mm)]
-            res = worker_main(name, factor, csv(args.objects), csv(args.bench_blocks), gaps,
-                              tol * 1e-3)
-            print(json.dumps(res))
-            return 0
-
-        params = load_params()
+        from bistable_gripper.exceptions import ConfigError
+        from bistable_gripper.runs.backends import BACKENDS
         from bistable_gripper.task.objects import PAPER_OBJECTS
 
-        names, default, notes = candidates(params)
+        if args.backend not in BACKENDS:
+            raise UsageError(f"unknown backend {args.backend!r}; valid choices: "
+                             f"{', '.join(BACKENDS)}")
+        if (args.params is not None and "," not in args.params
+                and args.params in overridable_names()) or (
+                    args.params is not None and "," in args.params):
+            raise UsageError(f"--params {args.params!r} names the base model now (a "
+                             "calibration or a TOML file); pick the parameters to study "
+                             "with --names A,B")
+        try:
+            base = model_from_args(args)
+        except ConfigError as exc:
+            raise UsageError(str(exc)) from None
+        names, default, notes = candidates(base)
         quick = [n for n in QUICK_PARAMS if n in names] or default[:2]
-        chosen = pick_params(args.params, names, quick if args.quick else default)
+        chosen = pick_params(args.names, names, quick if args.quick else default)
         objects = (csv(args.objects) if args.objects is not None
                    else [o for o in QUICK_OBJECTS if o in PAPER_OBJECTS] or list(PAPER_OBJECTS)[:2]
                    if args.quick else list(PAPER_OBJECTS))
@@ -542,7 +476,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         gaps = [] if args.no_edges else list(EDGE_GAPS_M)
         doc = None
         if args.doc is not None:
-            from bistable_gripper.exceptions import ConfigError
             from bistable_gripper.interfaces.paths import check_output_path
 
             try:
@@ -558,7 +491,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     jobs: list[tuple[str, float]] = [(BASELINE, 1.0)]
     rows: list[dict[str, Any]] = []
     for n in chosen:
-        value = getattr(params, n)
+        value = getattr(base, n)
         row: dict[str, Any] = {"name": n, "source": names[n],
                                "value": list(value) if isinstance(value, tuple) else value,
                                "results": {}, "notes": []}
@@ -573,25 +506,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             jobs.append((n, f))
         rows.append(row)
 
-    results: dict[tuple[str, float], dict[str, Any]] = {}
     t0 = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futs = {pool.submit(run_worker, n, f, objects=objects, bench_blocks=blocks,
-                            edge_gaps_m=gaps, edge_tol_mm=tol, timeout_s=args.timeout_s): (n, f)
-                for n, f in jobs}
-        for done, fut in enumerate(as_completed(futs), 1):
-            n, f = futs[fut]
-            try:
-                res = fut.result()
-            except Exception as e:  # a failure to run it at all: a row, not a crash
-                res = {"name": n, "factor": f, "error": f"{type(e).__name__}: {e}"}
-            results[(n, f)] = res
-            status = f"error: {res['error']}" if "error" in res else "ok"
-            if "retried_after" in res:
-                status += " (retried once after a ModelError)"
-            print(f"[{done:3d}/{len(jobs)}] {n} x{f:g}: {status} "
-                  f"({res.get('wall_s', 0):.1f} s; {time.perf_counter() - t0:.0f} s elapsed)",
-                  file=sys.stderr, flush=True)
+
+    def progress(done: int, total: int, res: dict[str, Any], elapsed: float) -> None:
+        status = f"error: {res['error']}" if "error" in res else "ok"
+        print(f"[{done:3d}/{total}] {res['name']} x{res['factor']:g}: {status} "
+              f"({res.get('wall_s', 0):.1f} s; {elapsed:.0f} s elapsed)",
+              file=sys.stderr, flush=True)
+
+    try:
+        results = run_rows(jobs, base=base, objects=objects, bench_blocks=blocks,
+                           edge_gaps_m=gaps, edge_tol_mm=tol, backend=args.backend,
+                           workers=args.jobs, ray_address=args.ray_address,
+                           progress=progress)
+    except ConfigError as exc:  # the backend could not start
+        print(f"bistable-gripper sensitivity: error: {exc}", file=sys.stderr)
+        return 2
     baseline = results[(BASELINE, 1.0)]
     for row in rows:
         for f in FACTORS:
@@ -599,7 +529,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 row["results"][repr(f)] = results[(row["name"], f)]
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
-            json.dump({"factors": FACTORS, "objects": objects, "bench_blocks": blocks,
+            json.dump({"factors": FACTORS, "base_params": base.overrides(),
+                       "objects": objects, "bench_blocks": blocks,
                        "edge_gaps_mm": [g * 1e3 for g in gaps], "edge_tol_mm": tol,
                        "baseline": baseline, "params": rows, "notes": notes,
                        "wall_s": round(time.perf_counter() - t0, 1)}, fh, indent=1)
@@ -624,9 +555,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 #: What a sensitivity page's cells mean (its opening paragraph).
 DOC_INTRO = (
-    "Each chosen and fitted constant of `params.py` at 0.8 and 1.2 times its value, each "
-    "run a fresh process with `BISTABLE_GRIPPER_PARAMS=NAME*=FACTOR` (the module's own "
-    "lines recompute what follows from it, so a derived mass or area follows its inputs). "
+    "Each chosen and fitted constant of the model (`GripperParams`) at 0.8 and 1.2 times its "
+    "value, each row the model with `NAME*=FACTOR` run as a job on the pool (what is derived "
+    "from a constant follows it, so a derived mass or area follows its inputs). "
     "Cells: the relative change at −20 % / +20 % (window edges: the absolute change in mm, "
     "bisected to the page's tolerance); bold marks each column's largest. "
     "`TRIAL_AIR_FRACTION` is fitted to its bound, 0, so ±20 % of it is nothing; `PAD_MASS` "

@@ -1,12 +1,12 @@
 """The strict calibration: at most two fitted parameters, and what it costs.
 
-The default model (``params.py``) carries four values set to paper figures: two fitted by
-scripts (the beam's thickness, `calibrate.py`; the air fraction, `calibrate_grasp.py`, at
-its bound 0) and two set by hand when the chamber template was built (its peak,
-``TEMPLATE_PEAK`` = 0.06 C10 for the ~6 kPa onset, and ``GRIPPING_SWEPT_AREA`` = 280 mm^2
-for the end of phase II near 3500 mm^3). Issue 13 asks for at most two. The strict
-calibration (``params.STRICT_CALIBRATION``, selected with ``BISTABLE_GRIPPER_PARAMS=strict``)
-has exactly two:
+The default model (`bistable_gripper.params.DEFAULT`) carries four values set to paper
+figures: two fitted by scripts (the beam's thickness, `calibrate.py`; the air fraction,
+`calibrate_grasp.py`, at its bound 0) and two set by hand when the chamber template was
+built (its peak, ``TEMPLATE_PEAK`` = 0.06 C10 for the ~6 kPa onset, and
+``GRIPPING_SWEPT_AREA`` = 280 mm^2 for the end of phase II near 3500 mm^3). Issue 13
+asks for at most two. The strict calibration (`bistable_gripper.params.STRICT`,
+``--params strict`` on any command) has exactly two:
 
   - ``TEMPLATE_PEAK`` is **predicted**: the axisymmetric solver's snap-through onset of the
     paper's gripping chamber (45°, Dragon Skin 30, `tables.derived_path`) over C10;
@@ -16,64 +16,38 @@ has exactly two:
     calibrations (air can only lower a hold that is already below the paper's).
 
 Without ``--fit`` the script checks ``params.STRICT_CALIBRATION`` (the solver's onset, the
-fit's residuals) and prints every headline figure of both calibrations side by side, each
-computed in a fresh process with the calibration's overrides: the onset, the five bench
+fit's residuals) and prints every headline figure of both calibrations side by side, both
+computed in this one process's pool (each job carries its model): the onset, the five bench
 blocks, the six paper objects, and the window edges of rigid cylinders at the 40 and 100 mm
 gaps (bisected to --edge-tol-mm, as `sensitivity.py` does), and the default step's worst
 error over the six objects against 1/16 of it (the issue's 1 % / 2 % target).
 
 Usage: bistable-gripper strict-calibration [--fit] [--jobs 2] [--edge-tol-mm 0.25]
-       bistable-gripper strict-calibration --worker default|strict   # internal: one JSON line
-       bistable-gripper strict-calibration --inner   # internal: the beam fit at one area
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
-import os
-import subprocess
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from scipy.optimize import brentq
 
 from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.params import CALIBRATIONS, DEFAULT, STRICT_CALIBRATION, GripperParams
 from bistable_gripper.tools.calibrate import TARGET, fit_beam_thickness
 
-ENV = "BISTABLE_GRIPPER_PARAMS"  # = params.PARAMS_ENV; set before the package is imported
-MODULE = "bistable_gripper.tools.strict_calibration"
-ROOT = Path(__file__).resolve().parents[2]  # the repository
 READING_M3 = 3500e-9  # [m^3] docs/facts.md: phase II ends, phase III begins, about 3500 mm^3
 FIT_BLOCK = TARGET[0]  # the block both fits use (calibrate.TARGET: its 14 kPa)
 EDGE_GAPS_M = (0.040, 0.100)
 
 
-def _child(args: list[str], overrides: str | None, timeout_s: float = 1800.0) -> dict[str, Any]:
-    """Runs this script's `--worker`/`--inner` mode in a fresh process; its last stdout line
-    is JSON."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
-    env.pop(ENV, None)
-    if overrides:
-        env[ENV] = overrides
-    p = subprocess.run([sys.executable, "-m", MODULE, *args], capture_output=True, text=True,
-                       env=env, timeout=timeout_s)
-    lines = p.stdout.strip().splitlines()
-    if p.returncode != 0 or not lines:
-        err = (p.stderr.strip().splitlines() or [f"exit code {p.returncode}"])[-1]
-        raise SystemExit(f"worker {' '.join(args)} failed: {err}")
-    out: dict[str, Any] = json.loads(lines[-1])
-    return out
-
-
-# --- Child modes --------------------------------------------------------------------------
+# --- One model ----------------------------------------------------------------------------
 
 
 def solver_onset_c10() -> tuple[float, float]:
@@ -90,34 +64,34 @@ def solver_onset_c10() -> tuple[float, float]:
     return p, p / get_material("dragon-skin-30").c10_pa
 
 
-def inner_fit() -> dict[str, Any]:
-    """In a process with a swept area set: the beam thickness for 14 kPa
+def inner_fit(model: GripperParams) -> dict[str, Any]:
+    """For a model (its swept area set): the beam thickness for 14 kPa
     (`calibrate.fit_beam_thickness`), and the end of phase II it gives."""
     from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
-    t = fit_beam_thickness(xtol=1e-7)
-    r = run_bench(BenchConfig(block=FIT_BLOCK, beam_thickness_m=t))
+    t = fit_beam_thickness(xtol=1e-7, params=model)
+    r = run_bench(BenchConfig(block=FIT_BLOCK, beam_thickness_m=t, params=model))
     return {"thickness_m": t, "reading_kpa": r.pressure_at_reading_pa / 1e3,
             "end_m3": r.phase_end_volume_m3[1]}
 
 
-def figures(edge_tol_m: float) -> dict[str, Any]:
-    """Every headline figure of the model this process imported."""
-    from bistable_gripper import params
+def figures(job: tuple[GripperParams, float]) -> dict[str, Any]:
+    """Every headline figure of a model (a pool's job: the model, the edges' tolerance)."""
     from bistable_gripper.physics.chamber import make_law
     from bistable_gripper.physics.materials import BLOCK_NAMES
     from bistable_gripper.physics.pvcurve import pv_curve
-    from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS
+    from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, get_object
     from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
     from bistable_gripper.task.trial import TrialConfig, run_trial
     from bistable_gripper.tools.sensitivity import compute_figures
 
-    out: dict[str, Any] = {"overrides": params.overrides_json()}
-    out["onset_kpa"] = (pv_curve(make_law("gripping", "dragon-skin-30", 45.0))
+    model, edge_tol_m = job
+    out: dict[str, Any] = {"overrides": model.overrides()}
+    out["onset_kpa"] = (pv_curve(make_law("gripping", "dragon-skin-30", 45.0, model))
                         .peak_pressure_pa or math.nan) / 1e3
     bench = {}
     for block in BLOCK_NAMES:
-        r = run_bench(BenchConfig(block=block))
+        r = run_bench(BenchConfig(block=block, params=model))
         end = r.phase_end_volume_m3[1]
         bench[block] = {"kpa": r.pressure_at_reading_pa / 1e3,
                         "beam_mm": r.beam_deflection_at_reading_m * 1e3,
@@ -127,8 +101,9 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
     out["bench"] = bench
     objs = {}
     worst = {"hold": 0.0, "peak": 0.0, "snap": 0.0}
-    for name, obj in PAPER_OBJECTS.items():
-        cfg = TrialConfig(obj=obj, gap_m=PAPER_GAPS[name], record=False)
+    for name in PAPER_OBJECTS:
+        cfg = TrialConfig(obj=get_object(name, model), gap_m=PAPER_GAPS[name], record=False,
+                          params=model)
         t = run_trial(cfg)
         objs[name] = {"outcome": t.outcome,
                       "hold_kpa": None if t.hold_pressure_pa is None else t.hold_pressure_pa / 1e3,
@@ -146,7 +121,7 @@ def figures(edge_tol_m: float) -> dict[str, Any]:
             worst[key] = max(worst[key], err)
     out["objects"] = objs
     out["accuracy"] = worst
-    out["edges"] = compute_figures((), (), EDGE_GAPS_M, edge_tol_m)["edges"]
+    out["edges"] = compute_figures((), (), EDGE_GAPS_M, edge_tol_m, model)["edges"]
     return out
 
 
@@ -165,7 +140,7 @@ def fit() -> str:
           "Dragon Skin 30; predicted)")
 
     def end_residual(area: float) -> float:
-        r = _child(["--inner"], f"TEMPLATE_PEAK={peak!r},GRIPPING_SWEPT_AREA={area!r}")
+        r = inner_fit(DEFAULT.replace(TEMPLATE_PEAK=peak, GRIPPING_SWEPT_AREA=area))
         end = r["end_m3"]
         if end is None:
             raise SystemExit(f"no end of phase II at area {area * 1e6:.1f} mm^2")
@@ -176,8 +151,8 @@ def fit() -> str:
 
     # The end of phase II moves with the swept area (the membrane's 10 mm sweep it).
     area = brentq(end_residual, 240e-6, 300e-6, xtol=0.05e-6)
-    thickness = _child(["--inner"],
-                       f"TEMPLATE_PEAK={peak!r},GRIPPING_SWEPT_AREA={area!r}")["thickness_m"]
+    thickness = inner_fit(DEFAULT.replace(TEMPLATE_PEAK=peak, GRIPPING_SWEPT_AREA=area)
+                          )["thickness_m"]
     text = strict_overrides(peak, area, thickness)
     print(f"\nfitted GRIPPING_SWEPT_AREA = {area * 1e6:.2f} mm^2, BEAM_THICKNESS = "
           f"{thickness * 1e3:.4f} mm\nSTRICT_CALIBRATION = {text!r}")
@@ -246,43 +221,29 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--fit", action="store_true", help="refit the strict calibration first")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--edge-tol-mm", type=float, default=0.25)
-    ap.add_argument("--worker", choices=("default", "strict"), help=argparse.SUPPRESS)
-    ap.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.inner:
-        print(json.dumps(inner_fit()))
-        return 0
-    if args.worker:
-        print(json.dumps(figures(args.edge_tol_mm * 1e-3)))
-        return 0
     t0 = time.perf_counter()
-    from bistable_gripper import params
-
-    if params.OVERRIDES:
-        # The solver check and the workers' models must start from the default.
-        print(f"strict_calibration.py: error: run it without {ENV} (set to "
-              f"{params.OVERRIDE_TEXT!r})", file=sys.stderr)
-        return 2
-    strict = fit() if args.fit else params.STRICT_CALIBRATION
+    strict_text = fit() if args.fit else STRICT_CALIBRATION
+    strict = DEFAULT.with_overrides(strict_text)
     if not args.fit:
         p_pa, peak = solver_onset_c10()
         print(f"solver onset {p_pa / 1e3:.3f} kPa = {peak:.5f} C10; STRICT_CALIBRATION = "
-              f"{strict!r}")
-        given = params.calibration("strict")
-        r = _child(["--inner"], ",".join(f"{n}={given[n]!r}"
-                                         for n in ("TEMPLATE_PEAK", "GRIPPING_SWEPT_AREA")))
+              f"{strict_text!r}")
+        given = CALIBRATIONS["strict"]
+        r = inner_fit(DEFAULT.replace(TEMPLATE_PEAK=given.TEMPLATE_PEAK,
+                                      GRIPPING_SWEPT_AREA=given.GRIPPING_SWEPT_AREA))
         end = "none" if r["end_m3"] is None else f"{r['end_m3'] * 1e9:.1f} mm^3"
         print(f"the strict area's beam for 14 kPa: {r['thickness_m'] * 1e3:.4f} mm (given "
-              f"{given['BEAM_THICKNESS'] * 1e3:.4f}), phase II ends at {end} (target 3500)")
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futs = {k: pool.submit(_child, ["--worker", k, "--edge-tol-mm", repr(args.edge_tol_mm)],
-                               None if k == "default" else strict)
-                for k in ("default", "strict")}
-        results = {k: f.result() for k, f in futs.items()}
+              f"{given.BEAM_THICKNESS * 1e3:.4f}), phase II ends at {end} (target 3500)")
+    # Both calibrations side by side in this process's pool (each job carries its model).
+    with ProcessPoolExecutor(max_workers=max(1, min(2, args.jobs))) as pool:
+        got = list(pool.map(figures, [(DEFAULT, args.edge_tol_mm * 1e-3),
+                                      (strict, args.edge_tol_mm * 1e-3)]))
+    results = dict(zip(("default", "strict"), got, strict=True))
     report(results)
     print(f"\n{time.perf_counter() - t0:.0f} s")
     return 0

@@ -13,7 +13,7 @@ Prints (1) the punch's finite-thickness factor f(a/h) = P / (2 E* a δ): Shull's
 form, the module's FE table (what `punch_stiffness` uses), the FE with a bonded bottom at
 three mesh refinements, the FE with a roller (symmetry-plane) bottom; (2) the half-space
 check; (3) the stiffness of the bench block and of a squeezed silicone object for the
-package's silicones, under the pad's contact disc (params.PAD_CONTACT_RADIUS); (4) the
+package's silicones, under the pad's contact disc (DEFAULT.PAD_CONTACT_RADIUS); (4) the
 packaging walls the objects use: the soaked paper cup's pinched cylinder and the biscuit
 wrapper's ring (params' dimensions and moduli, as task/objects.py builds them).
 ``--table`` instead prints the correction tables as the literal stored in indentation.py::
@@ -27,7 +27,7 @@ import argparse
 import math
 import time
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics import indentation as ind
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
 from bistable_gripper.task import objects
@@ -39,8 +39,8 @@ CHECK_RATIOS = (0.1, 0.2, 0.3, 0.475, 0.5, 0.75, 0.95, 1.0, 1.5, 2.0, 3.0)
 REFINE = (8, 16, 32)
 
 SILICONES = tuple((name, MATERIALS[name].youngs_modulus_pa) for name in reversed(BLOCK_NAMES))
-PAD_RADIUS_M = params.PAD_CONTACT_RADIUS
-BLOCK_THICKNESS_M = params.BENCH_BLOCK_SIZE[2]
+PAD_RADIUS_M = DEFAULT.PAD_CONTACT_RADIUS
+BLOCK_THICKNESS_M = DEFAULT.BENCH_BLOCK_SIZE[2]
 OBJECT_WIDTH_M = 20e-3
 
 
@@ -116,13 +116,13 @@ def main() -> None:
 
     print("\nPackaging walls, per pad [N/m] (the wall alone; with the pad's silicone in "
           "series in brackets, what the objects use):")
-    e, t = params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL
+    e, t = DEFAULT.PAPER_CUP_WET_MODULUS, DEFAULT.PAPER_CUP_WALL
     k = ind.pinched_cylinder_stiffness(e, t, 0.043, 0.095)
     print(f"  paper cup wall, pinched cylinder (E = {e / 1e9:g} GPa wet, an estimate; "
           f"t = {t * 1e3:g} mm, R = 43 mm, L = 95 mm): {k:.1f} "
           f"({objects.PAPER_CUP_WALL_STIFFNESS:.1f})")
-    e, t, length = (params.BISCUIT_FILM_MODULUS, params.BISCUIT_FILM_THICKNESS,
-                    2.0 * params.PAD_CONTACT_RADIUS)
+    e, t, length = (DEFAULT.BISCUIT_FILM_MODULUS, DEFAULT.BISCUIT_FILM_THICKNESS,
+                    2.0 * DEFAULT.PAD_CONTACT_RADIUS)
     k = ind.ring_pinch_stiffness(e, t, 0.017, length)
     kn = ind.ring_pinch_stiffness_numeric(e, t, 0.017, length)
     print(f"  biscuit wrapper, film ring (E = {e / 1e9:g} GPa, t = {t * 1e6:g} um, R = 17 mm, "

@@ -12,10 +12,10 @@ Reproduce: python scripts/studies/flex_shell_probe.py
     python scripts/studies/flex_shell_probe.py [--force-n 1.0] [--seconds 0.5]
 
 The paper cup of `objects.PAPER_OBJECTS` (86 mm across, 95 mm tall, 0.4 mm wall of wet
-paper, E = 0.2 GPa, `params.PAPER_CUP_*`) is built as a ``dim=2`` flex (``type="direct"``:
+paper, E = 0.2 GPa, `DEFAULT.PAPER_CUP_*`) is built as a ``dim=2`` flex (``type="direct"``:
 an open cylinder closed at one end, stood on its mouth so that its bottom faces the
 contact chamber; elasticity ``elastic2d="both"``, Poisson 0.3, MuJoCo's shell) and pinched
-between two free pads like the gripper's (6.5 mm radius faces, 3.1 g, `params.PAD_MASS`),
+between two free pads like the gripper's (6.5 mm radius faces, 3.1 g, `DEFAULT.PAD_MASS`),
 each pushed with ``--force-n`` on a damped slide. The scene has no gravity: only the
 pinch. Printed per interpolation and mesh: the step cost under ``discrete`` (the one
 integrator MuJoCo runs flex elasticity with at this step), the wall's radial dent under a
@@ -33,14 +33,14 @@ import time
 import mujoco
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics.indentation import pinched_cylinder_stiffness
 
 RADIUS = 0.043  # [m] cup radius (objects.PAPER_OBJECTS["paper-cup"]).
 HEIGHT = 0.095  # [m] cup height.
 MASS = 0.020  # [kg] wet cup.
 VERTEX_RADIUS = 0.0004  # [m] flex collision radius: the wall's thickness.
-PAD_FACE = params.PAD_CONTACT_RADIUS  # [m]
+PAD_FACE = DEFAULT.PAD_CONTACT_RADIUS  # [m]
 PAD_HALF = 0.003  # [m] pad half-thickness (the probe's).
 PAD_GAP = 0.004  # [m] initial gap pad face to wall.
 DT = 0.25e-3  # [s] the trials' default timestep.
@@ -103,13 +103,13 @@ def scene(n_around: int, n_up: int, dof: str) -> tuple[str, np.ndarray]:
         f'<body name="{n}" pos="0 {s * y:.6g} {0.5 * HEIGHT:.6g}">'
         f'<joint name="{n}_joint" type="slide" axis="0 1 0" damping="2"/>'
         f'<geom type="cylinder" size="{PAD_FACE} {PAD_HALF}" zaxis="0 1 0" '
-        f'mass="{params.PAD_MASS}" priority="1" solref="0.001 1"/></body>')
+        f'mass="{DEFAULT.PAD_MASS}" priority="1" solref="0.001 1"/></body>')
     xml = f"""<mujoco><option integrator="discrete" timestep="{DT}" gravity="0 0 0"/>
 <worldbody>
   <flexcomp name="cup" type="direct" point="{ptxt}" element="{etxt}" dim="2"
             radius="{VERTEX_RADIUS}" mass="{MASS}" {dof_attr}>
-    <elasticity young="{params.PAPER_CUP_WET_MODULUS:.6g}" poisson="0.3"
-                thickness="{params.PAPER_CUP_WALL:.6g}" elastic2d="both" damping="{damping}"/>
+    <elasticity young="{DEFAULT.PAPER_CUP_WET_MODULUS:.6g}" poisson="0.3"
+                thickness="{DEFAULT.PAPER_CUP_WALL:.6g}" elastic2d="both" damping="{damping}"/>
     <contact condim="3" solref="0.001 1" selfcollide="none"/>
     <edge equality="false"/>
   </flexcomp>
@@ -171,7 +171,7 @@ def main() -> None:
     ap.add_argument("--force-n", type=float, default=1.0)
     ap.add_argument("--seconds", type=float, default=0.5)
     args = ap.parse_args()
-    k = pinched_cylinder_stiffness(params.PAPER_CUP_WET_MODULUS, params.PAPER_CUP_WALL,
+    k = pinched_cylinder_stiffness(DEFAULT.PAPER_CUP_WET_MODULUS, DEFAULT.PAPER_CUP_WALL,
                                    RADIUS, HEIGHT)
     print(f"pinched-cylinder closed form: k = {k:.0f} N/m per pad, dent "
           f"{args.force_n / k * 1e3:.2f} mm at {args.force_n:g} N")

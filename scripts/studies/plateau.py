@@ -30,7 +30,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.task.objects import parametric_object
@@ -76,11 +76,11 @@ def main() -> int:
     k_b = default_fixture_beam().stiffness_n_per_m
     beam = 2.0 * area**2 / k_b
     walls = 2.0 * grip.wall_compliance + contact.wall_compliance
-    liquid = (2.0 * params.GRIPPING_CAVITY_VOLUME + params.CONTACT_CAVITY_VOLUME) / \
-        params.WATER_BULK_MODULUS
-    air = (params.TRIAL_AIR_FRACTION * (2.0 * params.GRIPPING_CAVITY_VOLUME
-                                        + params.CONTACT_CAVITY_VOLUME)
-           / params.ATMOSPHERIC_PRESSURE)
+    liquid = (2.0 * DEFAULT.GRIPPING_CAVITY_VOLUME + DEFAULT.CONTACT_CAVITY_VOLUME) / \
+        DEFAULT.WATER_BULK_MODULUS
+    air = (DEFAULT.TRIAL_AIR_FRACTION * (2.0 * DEFAULT.GRIPPING_CAVITY_VOLUME
+                                        + DEFAULT.CONTACT_CAVITY_VOLUME)
+           / DEFAULT.ATMOSPHERIC_PRESSURE)
     total = beam + walls + liquid + air
     predicted = area * 1e-3 / total / 1e3
     print("\nwhy: one mm of width leaves A x 1 mm of swept volume to the compliances")

@@ -34,12 +34,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from bistable_gripper import params
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.task.objects import PAPER_STIFF
-from bistable_gripper.tools.sensitivity import BASELINE, EDGE_GAPS_M, run_worker
+from bistable_gripper.tools.sensitivity import BASELINE, EDGE_GAPS_M, run_rows
 
 OBJECTS = (*PAPER_STIFF, "biscuit-pack", "paper-cup")
 
@@ -56,22 +55,21 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--edge-tol-mm", type=float, default=0.25)
     args = ap.parse_args()
-    base = params.CONTACT_VOLUME_MARGIN
+    base = DEFAULT.CONTACT_VOLUME_MARGIN
     t0 = time.perf_counter()
-
-    def run(m: float) -> dict[str, Any]:
-        name = BASELINE if m == base else "CONTACT_VOLUME_MARGIN"
-        return run_worker(name, m / base, objects=OBJECTS, edge_gaps_m=EDGE_GAPS_M,
-                          edge_tol_mm=args.edge_tol_mm)
-
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(run, args.margins))
+    # Each margin is a row of the sensitivity tool's: the default model with the margin
+    # scaled, run as a job on the pool (the model travels in the job).
+    jobs = [(BASELINE if m == base else "CONTACT_VOLUME_MARGIN", m / base)
+            for m in args.margins]
+    got = run_rows(jobs, objects=OBJECTS, edge_gaps_m=EDGE_GAPS_M,
+                   edge_tol_mm=args.edge_tol_mm, workers=args.jobs)
+    results = [got[j] for j in jobs]
     gaps = [f"{g * 1e3:g}" for g in EDGE_GAPS_M]
     head = ("margin", "volume/chamber [mm3]", *PAPER_STIFF, "stiff mean", "biscuit", "cup",
             *(f"lower edge {g} [mm]" for g in gaps))
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
-    per_chamber = params.GRIPPING_SWEPT_AREA * params.GRIPPING_TRAVEL * 1e9
+    per_chamber = DEFAULT.GRIPPING_SWEPT_AREA * DEFAULT.GRIPPING_TRAVEL * 1e9
     for m, res in zip(args.margins, results, strict=True):
         if "error" in res:
             print(f"| {m:g} | error: {res['error']} |")

@@ -1,0 +1,751 @@
+"""The command line's commands: ``cmd_<name>(args)`` returns the command's JSON object.
+
+`bistable_gripper.interfaces.cli` builds the parser and calls these; ``args.model`` is the
+run's `GripperParams` (``--params``, ``--set``; `cli.main` resolves it). Lengths in mm,
+pressures in kPa, volumes in mm^3 on the command line and in JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError
+from bistable_gripper.interfaces.paths import check_output_path
+from bistable_gripper.physics.chamber import CHAMBER_NAMES
+from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def _out_path(flag: str, value: str | None, suffixes: Sequence[str]) -> Path | None:
+    """Checks an output path before any work: suffix, existing writable folder."""
+    if value is None:
+        return None
+    return check_output_path(flag, value, suffixes)
+
+
+def _plot_path(value: str | None) -> Path | None:
+    """Checks a --plot path before any work: .png, existing writable folder."""
+    return _out_path("--plot", value, (".png",))
+
+
+def _record_dir(value: str | None) -> Path | None:
+    """Checks --record-dir before any work: an existing folder that takes new files."""
+    if value is None:
+        return None
+    from bistable_gripper.interfaces.recording import check_record_dir
+
+    return check_record_dir(value, "--record-dir")
+
+
+def _record_fps(value: float | None, recording: bool) -> float:
+    """Checks --record-fps: pose frames per simulated second, only with a recording."""
+    from bistable_gripper.interfaces.recording import DEFAULT_FPS, MAX_FPS
+
+    if value is None:
+        return DEFAULT_FPS
+    if not recording:
+        raise ConfigError(f"--record-fps {value:g} goes with --record (trial) or "
+                          "--record-dir (suite)")
+    if not math.isfinite(value) or not 0 < value <= MAX_FPS:
+        raise ConfigError(f"--record-fps {value!r} must be a finite number in "
+                          f"(0, {MAX_FPS:g}] [1/s]")
+    return value
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Writes ``text`` to a temporary name beside ``path``, then renames it."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _positive(flag: str, value: float | None, unit: str = "") -> float | None:
+    if value is None:
+        return None
+    if not math.isfinite(value) or value <= 0:
+        raise ConfigError(f"{flag} {value!r} must be a finite number > 0{unit}")
+    return value
+
+
+def _downsample(x: np.ndarray, y: np.ndarray, step: float) -> tuple[list[float], list[float]]:
+    """Keeps one sample per ``step`` of x (plus the last), for compact JSON traces."""
+    keep = [0]
+    for i in range(1, len(x)):
+        if abs(x[i] - x[keep[-1]]) >= step:
+            keep.append(i)
+    if keep[-1] != len(x) - 1:
+        keep.append(len(x) - 1)
+    return [float(x[i]) for i in keep], [float(y[i]) for i in keep]
+
+
+def _r(v: float | None, nd: int = 6) -> float | None:
+    return None if v is None else round(float(v), nd)
+
+
+_LAWS = ("derived", "template")
+
+
+def _law_name(value: str) -> str:
+    if value not in _LAWS:
+        raise InvalidNameError("law", value, _LAWS)
+    return value
+
+
+def _design_variant(args: argparse.Namespace, law_name: str) -> dict[str, Any]:
+    """``--wall-mm``, ``--membrane-mm`` and ``--edge`` as derived-law keywords (refused for
+    the template)."""
+    from bistable_gripper.physics.axisym import EDGES
+
+    if args.edge not in EDGES:
+        raise InvalidNameError("edge", args.edge, EDGES)
+    if args.wall_mm is not None:
+        _positive("--wall-mm", args.wall_mm, " [mm]")
+    if args.membrane_mm is not None:
+        _positive("--membrane-mm", args.membrane_mm, " [mm]")
+    if law_name != "derived" and (args.wall_mm is not None or args.membrane_mm is not None
+                                  or args.edge != "wall"):
+        raise ConfigError("--wall-mm, --membrane-mm and --edge apply to --law derived only "
+                          "(the template's shape is fixed)")
+    return {"wall_m": None if args.wall_mm is None else args.wall_mm * 1e-3,
+            "membrane_m": None if args.membrane_mm is None else args.membrane_mm * 1e-3,
+            "edge": args.edge}
+
+
+def _variant_json(geo: dict[str, Any], model: Any) -> dict[str, Any]:
+    wall = model.WALL_THICKNESS if geo["wall_m"] is None else geo["wall_m"]
+    membrane = wall if geo["membrane_m"] is None else geo["membrane_m"]
+    return {"wall_mm": wall * 1e3, "membrane_mm": membrane * 1e3, "edge": geo["edge"]}
+
+
+def _variant_title(law_name: str, geo: dict[str, Any], model: Any) -> str:
+    """A plot title's law, with the derived law's wall and edge."""
+    if law_name != "derived":
+        return f"{law_name} law"
+    v = _variant_json(geo, model)
+    membrane = "" if geo["membrane_m"] is None else f", membrane {v['membrane_mm']:g} mm"
+    return f"{law_name} law, wall {v['wall_mm']:g} mm{membrane}, edge {geo['edge']}"
+
+
+def cmd_pv_curve(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.physics.chamber import make_law
+    from bistable_gripper.physics.materials import get_material
+    from bistable_gripper.physics.pvcurve import PVLaw, pv_curve
+
+    plot = _plot_path(args.plot)
+    model = args.model
+    tilt = model.DESIGN_TILT_DEG if args.tilt_deg is None else args.tilt_deg
+    law_name = _law_name(args.law)
+    geo = _design_variant(args, law_name)
+    law: PVLaw = make_law(args.chamber, args.material, tilt, model)  # validates all three
+    if law_name == "derived":
+        from bistable_gripper.physics.tables import chamber_profile, derived_curve
+
+        # the geometry fits, before any solve
+        chamber_profile(args.chamber, tilt, **geo, params=model)
+        curve = derived_curve(args.chamber, args.material, tilt, cache=not args.no_cache,
+                              **geo, params=model).curve
+    else:
+        curve = pv_curve(law)
+    ev = [float(v) for v in curve.volume_m3 * 1e9]
+    ep = [float(v) for v in curve.pressure_pa / 1e3]
+    out = {
+        "chamber": args.chamber,
+        "law": law_name,
+        **_variant_json(geo, model),
+        "tilt_deg": tilt,
+        "material": args.material,
+        "c10_kpa": get_material(args.material).c10_pa / 1e3,
+        "peak_pressure_kpa": _r(curve.peak_pressure_pa and curve.peak_pressure_pa / 1e3),
+        "valley_pressure_kpa": _r(curve.valley_pressure_pa and curve.valley_pressure_pa / 1e3),
+        "negative_pressure": curve.negative_pressure,
+        "enclosed_area_mj": curve.enclosed_area_j * 1e3,
+        "limit_points": curve.limit_points,
+        "bistable": curve.bistable,
+        "snap_jumps": [{"volume_mm3": j.volume_m3 * 1e9,
+                        "from_pressure_kpa": j.pressure_from_pa / 1e3,
+                        "to_pressure_kpa": j.pressure_to_pa / 1e3,
+                        "energy_released_mj": j.energy_released_j * 1e3} for j in curve.jumps],
+        "equilibrium": {"volume_mm3": [*ev[::4], ev[-1]], "pressure_kpa": [*ep[::4], ep[-1]]},
+        "snap": {"volume_mm3": [float(v) for v in curve.snap_volume_m3[::4] * 1e9],
+                 "pressure_kpa": [float(v) for v in curve.snap_pressure_pa[::4] / 1e3]},
+    }
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_pv_curve
+
+        plot_pv_curve(curve, f"{args.chamber} chamber, {args.material}, tilt {tilt:g}°, "
+                      f"{_variant_title(law_name, geo, model)}", plot)
+    return out
+
+
+def cmd_design(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.physics.design import design_study
+    from bistable_gripper.physics.materials import get_material
+
+    plot = _plot_path(args.plot)
+    if args.chamber not in CHAMBER_NAMES:
+        raise InvalidNameError("chamber", args.chamber, CHAMBER_NAMES)
+    law_name = _law_name(args.law)
+    geo = _design_variant(args, law_name)
+    for m in args.materials:
+        get_material(m)
+    from bistable_gripper.physics.tables import chamber_profile
+
+    model = args.model
+    for t in args.tilts_deg:  # every tilt checked (range, fit) before any solve
+        chamber_profile(args.chamber, t, **geo, params=model)
+    t0 = time.perf_counter()
+    rows = design_study(args.chamber, args.tilts_deg, args.materials, law=law_name,
+                        cache=not args.no_cache, **geo, params=model)
+    wall = time.perf_counter() - t0
+    out_rows = [{
+        "tilt_deg": r.tilt_deg, "material": r.material,
+        "onset_pressure_kpa": _r(r.onset_pressure_pa and r.onset_pressure_pa / 1e3),
+        "valley_pressure_kpa": _r(r.valley_pressure_pa and r.valley_pressure_pa / 1e3),
+        "negative_pressure": r.negative_pressure,
+        "enclosed_area_mj": r.enclosed_area_j * 1e3, "limit_points": r.limit_points,
+        "travel_mm": r.travel_m * 1e3, "solver_seconds": r.seconds,
+        "from_cache": r.from_cache} for r in rows]
+    if not args.json:
+        print(f"{'tilt':>5s} {'material':15s} {'onset kPa':>9s} {'valley kPa':>10s} "
+              f"{'p<0':>4s} {'area mJ':>8s} {'limits':>6s} {'travel mm':>9s} {'solve s':>7s}")
+        for o in out_rows:
+            on, va = o["onset_pressure_kpa"], o["valley_pressure_kpa"]
+            print(f"{o['tilt_deg']:5g} {o['material']:15s} "
+                  f"{'-' if on is None else f'{on:.3f}':>9s} "
+                  f"{'-' if va is None else f'{va:.3f}':>10s} "
+                  f"{'yes' if o['negative_pressure'] else 'no':>4s} "
+                  f"{o['enclosed_area_mj']:8.4f} {o['limit_points']:6d} "
+                  f"{o['travel_mm']:9.2f} {o['solver_seconds']:7.2f}"
+                  + (" (cache)" if o["from_cache"] else ""))
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_design
+
+        plot_design(rows, f"{args.chamber} chamber, {_variant_title(law_name, geo, model)}",
+                    plot)
+    return {"chamber": args.chamber, "law": law_name, **_variant_json(geo, model),
+            "wall_time_s": wall, "rows": out_rows}
+
+
+def cmd_bench_chamber(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
+
+    block = None if args.block == "none" else args.block
+    if block is not None and block not in BLOCK_NAMES:
+        raise InvalidNameError("block", args.block, (*BLOCK_NAMES, "none"))
+    model = args.model
+    gap_mm = model.BENCH_GAP * 1e3 if args.gap_mm is None else args.gap_mm
+    flow = model.BENCH_FLOW * 1e9 if args.flow_mm3_per_s is None else args.flow_mm3_per_s
+    volume = model.BENCH_VOLUME * 1e9 if args.volume_mm3 is None else args.volume_mm3
+    for flag, value in (("--gap-mm", gap_mm), ("--flow-mm3-per-s", flow),
+                        ("--volume-mm3", volume)):
+        if not math.isfinite(value) or value <= 0:
+            raise ConfigError(f"{flag} {value!r} must be a finite number > 0")
+    plot = _plot_path(args.plot)
+    t0 = time.perf_counter()
+    law = _law_name(args.law)
+    # The model's own values stay exact (a mm round trip could move their last bit).
+    given = {k: v for k, v, arg in (("gap_m", gap_mm * 1e-3, args.gap_mm),
+                                    ("flow_m3_s", flow * 1e-9, args.flow_mm3_per_s),
+                                    ("volume_m3", volume * 1e-9, args.volume_mm3))
+             if arg is not None}
+    cfg = BenchConfig(block=block, law=law, params=model, **given)
+    res = run_bench(cfg)
+    wall = time.perf_counter() - t0
+    vol, pres = _downsample(res.injected_m3 * 1e9, res.pressure_pa / 1e3, 5.0)
+    e1, e2 = res.phase_end_volume_m3
+    out = {
+        "block": args.block,
+        "law": law,
+        "gap_mm": gap_mm,
+        "flow_mm3_per_s": flow,
+        "volume_mm3": vol,
+        "pressure_kpa": pres,
+        "phase_end_volume_mm3": [_r(e1 and e1 * 1e9, 3), _r(e2 and e2 * 1e9, 3)],
+        "pressure_at_3500_mm3_kpa": res.pressure_at_reading_pa / 1e3,
+        "block_stiffness_n_per_m": res.block_stiffness_n_per_m,
+        "block_alone_stiffness_n_per_m": res.block_alone_stiffness_n_per_m,
+        "beam_stiffness_n_per_m": res.beam_stiffness_n_per_m,
+        # At 3500 mm^3 injected: where the membrane's travel went [mm].
+        "beam_deflection_mm": res.beam_deflection_at_reading_m * 1e3,
+        "block_indentation_mm": (None if res.block_indentation_at_reading_m is None
+                                 else res.block_indentation_at_reading_m * 1e3),
+        "pad_indentation_mm": (None if res.pad_indentation_at_reading_m is None
+                               else res.pad_indentation_at_reading_m * 1e3),
+        "volume_error_rel": res.volume_error_rel,
+        "timestep_ms": cfg.timestep_s * 1e3,
+        "wall_time_s": wall,
+    }
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_bench
+
+        plot_bench(res, plot)
+    return out
+
+
+def _k_text(k: float) -> str:
+    """A stiffness [N/m] in 7 columns: whole newtons per metre, or two decimals below 10."""
+    return f"{k:7.0f}" if k >= 10.0 else f"{k:7.2f}"
+
+
+def _file_trial_object(args: argparse.Namespace) -> Any:
+    """The object of ``trial --object-file FILE`` (with its material, mass, orientation)."""
+    from bistable_gripper.task.object_files import load_object_file
+    from bistable_gripper.task.objects import file_object, object_material
+
+    for flag, v in (("--object", args.object), ("--shape", args.shape),
+                    ("--size-mm", args.size_mm)):
+        if v is not None:
+            raise ConfigError(f"{flag} goes without --object-file (the file gives the shape)")
+    _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
+    _positive("--mass-g", args.mass_g, " [g]")
+    material = object_material(args.material)
+    src = load_object_file(args.object_file, args.object_quat)
+    return file_object(src, material=material, stiffness_n_per_m=args.stiffness_n_per_m,
+                       mass_kg=None if args.mass_g is None else args.mass_g * 1e-3,
+                       params=args.model)
+
+
+def _trial_object(args: argparse.Namespace) -> Any:
+    from bistable_gripper.task.objects import (
+        SHAPES,
+        get_object,
+        object_material,
+        parametric_object,
+    )
+
+    if args.object_file is not None:
+        return _file_trial_object(args)
+    if args.object_quat is not None:
+        raise ConfigError("--object-quat goes with --object-file")
+    if args.object is not None:
+        for flag, v in (("--shape", args.shape), ("--size-mm", args.size_mm),
+                        ("--material", args.material),
+                        ("--stiffness-n-per-m", args.stiffness_n_per_m),
+                        ("--mass-g", args.mass_g)):
+            if v is not None:
+                raise ConfigError(f"{flag} goes without --object {args.object!r} (a catalogue "
+                                  "object has its own shape, size, material and mass; "
+                                  "use --shape or --object-file to set them)")
+        return get_object(args.object, args.model)  # an unknown name lists the catalogue
+    if args.shape is None:
+        raise ConfigError("give --object NAME or --shape {" + ",".join(SHAPES) + "} "
+                          "--size-mm D")
+    if args.shape not in SHAPES:
+        raise InvalidNameError("shape", args.shape, SHAPES)
+    if args.size_mm is None:
+        raise ConfigError(f"--shape {args.shape} needs --size-mm D")
+    _positive("--size-mm", args.size_mm, " [mm]")
+    _positive("--stiffness-n-per-m", args.stiffness_n_per_m, " [N/m]")
+    _positive("--mass-g", args.mass_g, " [g]")
+    material = object_material(args.material)
+    return parametric_object(args.shape, args.size_mm * 1e-3, material=material,
+                             stiffness_n_per_m=args.stiffness_n_per_m,
+                             mass_kg=None if args.mass_g is None else args.mass_g * 1e-3,
+                             params=args.model)
+
+
+def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
+    """Trial settings shared by ``trial`` and ``suite``."""
+    kw: dict[str, Any] = {}
+    if args.timestep_ms is not None:
+        _positive("--timestep-ms", args.timestep_ms, " [ms]")
+        kw["timestep_s"] = args.timestep_ms * 1e-3
+    if args.integrator is not None:
+        kw["integrator"] = args.integrator
+    if args.circuit is not None:
+        kw["circuit_variant"] = args.circuit
+    if args.engine is not None:
+        kw["engine"] = args.engine
+    if args.protocol is not None:
+        kw["protocol"] = args.protocol
+    if args.law is not None:
+        kw["law"] = _law_name(args.law)
+    kw["arm"] = args.arm
+    kw["step_policy"] = args.step_policy
+    kw["arm_collisions"] = args.arm_collisions
+    kw["params"] = args.model
+    return kw
+
+
+def cmd_trial(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.task.trial import TrialConfig, run_trial
+
+    _positive("--gap-mm", args.gap_mm, " [mm]")
+    obj = _trial_object(args)
+    base = _trial_base(args)
+    if args.soft_model == "flex":
+        from dataclasses import replace
+
+        from bistable_gripper.sim.flex import FLEX_INTEGRATORS
+        from bistable_gripper.task.objects import FLEX_SHAPES
+
+        if args.object is not None or args.object_file is not None:  # catalogue or file
+            given = (f"--object {args.object}" if args.object is not None
+                     else f"--object-file {args.object_file}")
+            raise ConfigError(f"--soft-model flex takes --shape {'|'.join(FLEX_SHAPES)} with "
+                              f"--material (a silicone), not {given}")
+        if obj.shape not in FLEX_SHAPES:
+            raise ConfigError(f"--soft-model flex takes --shape {'|'.join(FLEX_SHAPES)}, not "
+                              f"{obj.shape}")
+        if obj.material is None:
+            raise ConfigError(f"--soft-model flex needs --material (a silicone: "
+                              f"{', '.join(MATERIALS)}); the {obj.shape} is rigid")
+        obj = replace(obj, soft_model="flex", flex_dof=args.flex_dof)
+        # MuJoCo integrates flex elasticity with these only (sim/flex.py).
+        base.setdefault("integrator", FLEX_INTEGRATORS[0])
+        if base["integrator"] not in FLEX_INTEGRATORS:
+            raise ConfigError(f"--integrator {base['integrator']} cannot run --soft-model flex; "
+                              f"valid choices: {', '.join(FLEX_INTEGRATORS)}")
+    elif args.flex_dof != "trilinear":
+        raise ConfigError("--flex-dof goes with --soft-model flex")
+    if args.seed < 0:
+        raise ConfigError(f"--seed {args.seed} must be >= 0")
+    # Every output path is checked before the trial runs (exit 2, nothing written).
+    record = None
+    if args.record is not None:
+        from bistable_gripper.interfaces.recording import check_record_path
+
+        record = check_record_path(args.record, "--record")
+    fps = _record_fps(args.record_fps, record is not None)
+    plot = _plot_path(args.plot)
+    snapshot = None
+    if args.snapshot is not None:
+        from bistable_gripper.interfaces.snapshot import check_snapshot_path, gl_backend
+
+        if record is not None:
+            raise ConfigError("--snapshot and --record each run the trial on the visual "
+                              "scene: give one of them")
+        snapshot = check_snapshot_path(args.snapshot)
+        gl_backend()  # no renderer: one line, before the trial runs
+    elif args.snapshot_at is not None:
+        raise ConfigError("--snapshot-at goes with --snapshot FILE.png")
+    # The per-step series is kept only for the figure.
+    cfg = TrialConfig(obj=obj, gap_m=args.gap_mm * 1e-3, seed=args.seed,
+                      record=plot is not None, force_unstable=args.force_unstable, **base)
+    if record is not None:
+        from bistable_gripper.interfaces.recording import record_trial
+
+        res = record_trial(cfg, record, fps)
+    elif snapshot is not None:
+        from bistable_gripper.interfaces.snapshot import snapshot_trial
+
+        res = snapshot_trial(cfg, snapshot, args.snapshot_at or "hold")
+    else:
+        res = run_trial(cfg)
+    out = res.to_json()
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_trial
+
+        plot_trial(res, plot)
+        out["plot"] = str(plot)
+    if record is not None:
+        out["recording"] = str(record)
+    if snapshot is not None:
+        out["snapshot"] = str(snapshot)
+    return out
+
+
+def cmd_objects(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.physics.indentation import pad_silicone_stiffness
+    from bistable_gripper.task.objects import PAPER_OBJECTS, SHAPES, catalogue
+
+    if args.set is not None:
+        from bistable_gripper.task.object_sets import load_object_set
+
+        return load_object_set(args.set, args.model).to_json()
+
+    objs = []
+    for name, o in catalogue(args.model).items():
+        row = o.to_json()
+        row["group"] = "paper" if name in PAPER_OBJECTS else "block"
+        row["description"] = o.description
+        objs.append(row)
+    return {"objects": objs,
+            "parametric": {"shapes": list(SHAPES), "materials": list(MATERIALS),
+                           "rigid_stiffness_n_per_m": pad_silicone_stiffness(args.model)}}
+
+
+def _durable_out(args: argparse.Namespace, extra: Sequence[str] = ()) -> Path | None:
+    """Checks --out and --resume: a file written as it goes (.jsonl, .csv, .parquet)."""
+    from bistable_gripper.runs.store import FORMATS
+
+    out = _out_path("--out", args.out, (*extra, *FORMATS))
+    if args.resume:
+        if out is None:
+            raise ConfigError("--resume needs --out FILE (.jsonl, .csv or .parquet)")
+        if out.suffix.lower() not in FORMATS:
+            raise ConfigError(f"--resume with --out {args.out!r}: the file must end in "
+                              f"{' or '.join(FORMATS)} (written as it goes)")
+    return out
+
+
+def _backend_args(args: argparse.Namespace) -> tuple[str, int | None, str | None]:
+    """--backend, --workers and --ray-address, validated (None workers: every CPU)."""
+    from bistable_gripper.runs.backends import BACKENDS
+
+    if args.backend not in BACKENDS:
+        raise InvalidNameError("backend", args.backend, BACKENDS)
+    if args.ray_address is not None and args.backend != "ray":
+        raise ConfigError(f"--ray-address {args.ray_address!r} goes with --backend ray")
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers {args.workers} must be >= 1")
+    workers = args.workers
+    if workers is None and args.backend == "local":
+        workers = os.cpu_count() or 1
+    return args.backend, workers, args.ray_address
+
+
+def _interrupted_note(exc: KeyboardInterrupt, out: Path | None) -> None:
+    """Tells `main`'s one interrupt line where the finished trials are, if they were kept."""
+    if out is not None and out.suffix.lower() != ".json":
+        hint = f"; the finished trials are in {str(out)!r}: run the same command with --resume"
+        exc.resume_hint = hint  # type: ignore[attr-defined]
+
+
+def cmd_suite(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.runs.suite import (
+        RIGID,
+        SuiteConfig,
+        dumps,
+        object_table,
+        progress_bar,
+        run_suite,
+        summary_table,
+    )
+    from bistable_gripper.task.objects import SHAPES
+    from bistable_gripper.task.trial import TrialConfig
+
+    out_path = _durable_out(args, (".json",))
+    objects = None
+    if args.object_set is not None:
+        for flag, v in (("--shapes", args.shapes), ("--sizes-mm", args.sizes_mm),
+                        ("--materials", args.materials)):
+            if v is not None:
+                raise ConfigError(f"{flag} goes without --object-set (the set gives the "
+                                  "objects)")
+        from bistable_gripper.task.object_sets import load_object_set
+
+        objects = load_object_set(args.object_set, args.model).objects
+    record_dir = _record_dir(args.record_dir)
+    fps = _record_fps(args.record_fps, record_dir is not None)
+    plot = _plot_path(args.plot)
+    for g in args.gap_mm:
+        _positive("--gap-mm", g, " [mm]")
+    for d in args.sizes_mm or ():
+        _positive("--sizes-mm", d, " [mm]")
+    backend, workers, address = _backend_args(args)
+    cfg = SuiteConfig(
+        gaps_m=tuple(g * 1e-3 for g in args.gap_mm),
+        sizes_m=None if args.sizes_mm is None else tuple(d * 1e-3 for d in args.sizes_mm),
+        shapes=tuple(args.shapes or SHAPES),
+        materials=tuple(args.materials or (RIGID, "ecoflex-00-30")), workers=workers,
+        backend=backend, base=TrialConfig(record=False, **_trial_base(args)),
+        ray_address=address, objects=objects)
+    cfg.trials()  # builds every object: bad sizes fail here, before any simulation
+    durable = out_path if out_path is not None and out_path.suffix.lower() != ".json" else None
+    try:
+        res = run_suite(cfg, progress=None if args.quiet else progress_bar(),
+                        record_dir=record_dir, record_fps=fps, out=durable,
+                        resume=args.resume)
+    except KeyboardInterrupt as exc:
+        _interrupted_note(exc, durable)
+        raise
+    print(summary_table(res) if objects is None else object_table(res), file=sys.stderr)
+    if out_path is not None and durable is None:
+        _write_atomic(out_path, dumps(res, "json") + "\n")
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_suite
+
+        plot_suite(res, plot)
+    return res.to_json()
+
+
+def cmd_sweep(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.runs.suite import progress_bar
+    from bistable_gripper.runs.sweep import load_spec, run_sweep, sweep_table
+
+    spec = load_spec(args.spec, args.model)
+    out_path = _durable_out(args)
+    plot = _plot_path(args.plot)
+    backend, workers, address = _backend_args(args)
+    spec.trials()  # every config built: a bad value fails here, before any simulation
+    try:
+        res = run_sweep(spec, backend=backend, workers=workers, ray_address=address,
+                        out=out_path, resume=args.resume,
+                        progress=None if args.quiet else progress_bar(label="sweep"))
+    except KeyboardInterrupt as exc:
+        _interrupted_note(exc, out_path)
+        raise
+    print(sweep_table(res), file=sys.stderr)
+    if plot is not None:
+        from bistable_gripper.runs.sweep import plot_sweep
+
+        plot_sweep(res, plot)
+    return res.to_json()
+
+
+def cmd_stress(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.runs.stress import StressConfig, run_stress, soak
+    from bistable_gripper.runs.suite import progress_bar
+
+    backend, workers, address = _backend_args(args)
+    if args.soak:
+        if backend != "local":
+            raise ConfigError("--soak runs on --backend local only")
+        workers = workers or (os.cpu_count() or 1)
+        out = soak(workers=workers, step_policy=args.step_policy, params=args.model)
+        print(f"soak: {out['seeds']} seeds x {out['hold_time_s']:g} s hold; median step "
+              f"{out['median_step_us_first_window']:.1f} us in the first 10 s window, "
+              f"{out['median_step_us_last_window']:.1f} us in the last; peak memory grew "
+              f"{out['rss_growth_mb']:.1f} MB", file=sys.stderr)
+        return out
+    cfg = StressConfig(trials=args.trials, seed=args.seed, workers=workers, backend=backend,
+                       ray_address=address, arm=args.arm, step_policy=args.step_policy,
+                       params=args.model)
+    res = run_stress(cfg, progress=None if args.quiet else progress_bar(label="stress trials"))
+    s = res.summary
+    print("stress: " + ", ".join(f"{k} {s[k]}" for k in (
+        "trials", "completed", "crashes", "nan", "silent_divergence", "detected_divergence",
+        "refused", "chatter")) + f", max volume error {s['max_volume_error_rel']:.2g}, "
+        f"max energy gain {s['max_energy_gain_rel']:.3g}, {s['wall_time_s']:.1f} s",
+        file=sys.stderr)
+    for r in res.rows:
+        if r["status"] in ("crash", "nan", "silent_divergence"):
+            print(f"  trial {r['index']}: {r['status']}: {r['reason']}", file=sys.stderr)
+    return {**s, "rows": res.rows}
+
+
+def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
+    from bistable_gripper.runs.benchmark import run_benchmarks
+
+    plot = _plot_path(args.plot)
+    doc = _out_path("--doc", args.doc, (".md",))
+    out = run_benchmarks(quick=args.quick, params=args.model)
+    if doc is not None:
+        from bistable_gripper.runs.benchmark import benchmark_page
+        from bistable_gripper.tools.pages import write_page
+
+        line = "bistable-gripper bench" + (" --quick" if args.quick else "") + (
+            f" --plot {args.plot}" if args.plot else "") + f" --doc {args.doc}"
+        write_page(doc, "Benchmark figures", line, benchmark_page(out), out["bench_wall_s"])
+    d = out["work_precision"]["default"]
+    print(f"bench: plugin_step_ratio {out['plugin_step_ratio']:.2f} (rk4 "
+          f"{out['plugin_step_ratio_rk4']:.2f}, derived law {out['plugin_step_ratio_derived']:.2f}"
+          f"), rk4_trial_ratio {out['rk4_trial_ratio']:.2f} (rk4 physics alone "
+          f"{out['rk4_physics_ratio']:.2f}), observer_ratio {out['observer_ratio']:.2f}, "
+          f"env step {out['env']['ratio_ik_aside']:.2f} (IK aside) / "
+          f"{out['env']['ratio_dls']:.2f} (DLS), env reset {out['env']['reset_ms']:.2f} ms, "
+          f"trial_vs_physics_ratio "
+          f"{out['trial_vs_physics_ratio']:.2f}, adaptive_speedup "
+          f"{out['adaptive_speedup']:.3f}, realtime_factor {out['realtime_factor']:.1f}, "
+          + (f"suite_seconds {out['suite_seconds']:.1f}, " if "suite_seconds" in out else "")
+          + f"suite_speedup {out['suite_speedup']:.2f}; default ({d['timestep_ms']:g} ms "
+          f"{d['integrator']} {d['circuit_variant']}) worst error hold "
+          f"{100 * d['hold_error_rel']:.2f} %, peak {100 * d['peak_error_rel']:.2f} %, snap "
+          f"{100 * d['snap_error_rel']:.2f} %; suite outcomes as the reference: "
+          f"{out['suite_outcomes']['outcomes_match']}; hold scaling r2 "
+          f"{out['hold_scaling']['r2']:.4f}", file=sys.stderr)
+    for row in out["work_precision"]["rows"]:
+        errs = ", ".join(f"{k.removesuffix('_error_rel')} {row[k]:.2e}" for k in (
+            "hold_error_rel", "peak_error_rel", "snap_error_rel", "height_error_rel")
+            if row.get(k) is not None)
+        print(f"  {row['step_policy']:8s} {row['timestep_ms']:5g} ms {row['integrator']:12s} "
+              f"{row['circuit_variant']:11s} {row['status']:8s} "
+              f"{row.get('wall_time_s', 0.0):7.2f} s {row.get('steps', 0):7d} steps  {errs}",
+              file=sys.stderr)
+    if plot is not None:
+        from bistable_gripper.interfaces.plots import plot_work_precision
+
+        plot_work_precision(out, plot)
+    return out
+
+
+def cmd_env_demo(args: argparse.Namespace) -> dict[str, Any]:
+    """One scripted episode through the dm_env environment, optionally recorded."""
+    _positive("--gap-mm", args.gap_mm, " [mm]")
+    from bistable_gripper.task.objects import get_object
+
+    obj = get_object(args.object, args.model)  # an unknown name lists the catalogue
+    if args.seed < 0:
+        raise ConfigError(f"--seed {args.seed} must be >= 0")
+    _positive("--hold-s", args.hold_s, " [s]")
+    record = None
+    if args.record is not None:
+        from bistable_gripper.interfaces.recording import check_record_path
+
+        record = check_record_path(args.record, "--record")
+    from bistable_gripper import env as bg_env
+
+    env = bg_env.load(gap_mm=args.gap_mm, object=obj, randomize=args.randomize_pose,
+                      seed=args.seed, hold_time_s=args.hold_s, visual=record is not None,
+                      arm=args.arm, params=args.model)
+    try:
+        if record is not None:
+            from bistable_gripper.env.recording import EpisodeRecorder
+
+            with EpisodeRecorder(record) as rec:
+                summary = bg_env.run_scripted(env, observer=rec)
+                if summary.termination is None or not summary.termination.startswith(
+                        "diverged"):
+                    rec.finish(f"outcome: {summary.outcome} (return "
+                               f"{summary.episode_return:.2f}, {summary.steps} steps)",
+                               summary.success)
+        else:
+            summary = bg_env.run_scripted(env)
+    finally:
+        env.close()
+    if summary.termination is not None and summary.termination.startswith("diverged"):
+        raise DivergenceError(summary.termination.removeprefix("diverged: "))
+    out = {"object": obj.name, "gap_mm": args.gap_mm, "seed": args.seed, "arm": args.arm,
+           **summary.to_json()}
+    if record is not None:
+        out["recording"] = str(record)
+    return out
+
+
+def cmd_params(args: argparse.Namespace) -> dict[str, Any]:
+    """Every constant of the run's model with its value, unit, label, source and range."""
+    model = args.model
+    rows = [{"name": i.name, "value": list(i.value) if isinstance(i.value, tuple) else i.value,
+             "unit": i.unit, "label": i.label, "source": i.source, "valid": i.valid,
+             **({"pinned": True} if any(n == i.name for n, _, _ in model.pinned) else {})}
+            for i in model.describe()]
+    if not args.json:
+        for r in rows:
+            v = r["value"]
+            shown = (f"{v:.6g}" if isinstance(v, float) else
+                     "[" + ", ".join(f"{e:.6g}" if isinstance(e, float) else str(e)
+                                     for e in v) + "]")
+            if len(shown) > 40:
+                shown = shown[:37] + "..."
+            print(f"{r['name']:26s} {shown:>40s} {r['unit']:8s} {r['label']:9s} "
+                  f"{r['source']}")
+    return {"model": model.name(), "params": rows}
+
+
+def _summary(out: dict[str, Any]) -> str:
+    skip = {"equilibrium", "snap", "volume_mm3", "pressure_kpa", "snap_jumps", "rows",
+            "objects", "transitions", "work_precision", "hold_scaling", "skips",
+            "suite_outcomes"}
+    return "\n".join(f"{k:28s} {v}" for k, v in out.items() if k not in skip)
+
+

@@ -1,0 +1,140 @@
+"""The physics settings a trial and an environment share: one validated record.
+
+`PhysicsSettings` holds what decides how the gripper's physics runs (the model's
+constants, the timestep and integrator, the circuit, the chamber law and silicone, the
+tilt, the arm, the step policy). `bistable_gripper.task.trial.TrialConfig` and
+`bistable_gripper.env.task.EnvSettings` extend it, so the fields are declared and
+validated once, and the gripper's binding (`bistable_gripper.sim.binding`) takes either.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bistable_gripper.choices import (
+    ARMS,
+    DEFAULT_ARM,
+    INTEGRATOR_NAMES,
+    LAW_KINDS,
+    STEP_POLICIES,
+    VARIANTS,
+)
+from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
+from bistable_gripper.params import DEFAULT, GripperParams
+
+__all__ = [
+    "APPROACH_STEP",
+    "HOLD_STEP",
+    "LIFTOFF_STEP",
+    "OTHER_STEP_FACTOR",
+    "POLICY_INTEGRATORS",
+    "PhysicsSettings",
+]
+
+#: The adaptive policy's steps [s] (`PhysicsSettings` fields of the same meaning).
+#: Measured on the six paper objects against the 1/16-step reference
+#: (`bistable-gripper bench`, work-precision table; issue 24's study): 2 ms while no
+#: gripper part is within 0.5 mm of the object (nothing but the arm and the resting
+#: object moves; 2 ms is the scene's stable limit on the tube's 33.7 kN/m contact,
+#: `sim.stability`); the base step through contact, trigger and snap (the 3 g pads on
+#: 33.7 kN/m contacts need 0.25 ms while they press: 0.5 ms there flips 3 of 180 suite
+#: outcomes); 0.5 ms for the gripping pads while their forces change (the lift-off: 1 ms
+#: there lets the fish-oil bottle slip and the pads chatter); 1 ms once all three pad
+#: forces changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the
+#: biscuit pack's hold by 14.5 % or lets it slip).
+APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1e-3
+#: The integrators those steps were measured for; under the others the policy's steps
+#: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
+#: hold, against the fixed 0.25 ms run: RK4 at 1 ms in the hold is 6 % low, Euler at 1 ms
+#: in the approach moves the snap by 9 %; at 2x the base step RK4, Euler and discrete
+#: stay within 0.3 % hold and 1 % snap).
+POLICY_INTEGRATORS = ("implicitfast", "implicit")
+OTHER_STEP_FACTOR = 2.0
+
+#: Range of every step a run may take [s].
+_STEP_RANGE = (1e-5, 0.01)
+
+
+def _step(name: str, value: float) -> None:
+    h = check_finite(name, value, positive=True, unit="s")
+    lo, hi = _STEP_RANGE
+    if not lo <= h <= hi:
+        raise ConfigError(f"{name}={h * 1e3:g} ms is outside [{lo * 1e3:g}, {hi * 1e3:g}] ms")
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """How the gripper's physics runs (SI units).
+
+    A field left None takes the model's value when the settings are made: ``timestep_s``
+    ``TIMESTEP``, ``air_fraction`` ``TRIAL_AIR_FRACTION``, ``tilt_deg`` ``DESIGN_TILT_DEG``
+    (`GripperParams`, with their sources). Change ``params`` by making new settings, not
+    with ``dataclasses.replace`` on settings that already took the old model's values.
+
+    Attributes:
+        params: The model's physical constants (`bistable_gripper.params`).
+        timestep_s: Physics timestep [s]; the adaptive policy's base step (the contact
+            window's).
+        integrator: MuJoCo integrator name (`INTEGRATOR_NAMES`).
+        circuit_variant: ``tubes`` or ``single-node``.
+        air_fraction: Trapped air per chamber cavity [-] (the paper could not purge it).
+        chamber_material: Silicone of the three chambers.
+        tilt_deg: Chamber tilt [deg], in (0, 90).
+        law: Chamber law: ``template`` (calibrated, the default) or ``derived`` (the
+            axisymmetric solver's table, `bistable_gripper.physics.tables`).
+        arm: Which Panda carries the gripper (`ARMS`): ``builtin`` (the project's own
+            model, no download) or ``menagerie`` (Menagerie's, with meshes).
+        step_policy: `STEP_POLICIES`: ``adaptive`` (the default: the step follows the
+            phase, ``timestep_s`` only through the contact window) or ``fixed`` (every
+            step ``timestep_s``).
+        approach_step_s: The adaptive policy's step before any gripper part is near the
+            object [s] (`APPROACH_STEP`). Each of the policy's steps is at least
+            ``timestep_s`` and at most the scene's stable limit (`sim.stability`).
+        liftoff_step_s: Its step while the gripping pads' forces change [s].
+        hold_step_s: Its step while they are steady [s].
+    """
+
+    params: GripperParams = DEFAULT
+    timestep_s: float = None  # type: ignore[assignment]  # None: params.TIMESTEP
+    integrator: str = "implicitfast"
+    circuit_variant: str = "tubes"
+    air_fraction: float = None  # type: ignore[assignment]  # None: params.TRIAL_AIR_FRACTION
+    chamber_material: str = "dragon-skin-30"
+    tilt_deg: float = None  # type: ignore[assignment]  # None: params.DESIGN_TILT_DEG
+    law: str = "template"
+    arm: str = DEFAULT_ARM
+    step_policy: str = "adaptive"
+    approach_step_s: float = APPROACH_STEP
+    liftoff_step_s: float = LIFTOFF_STEP
+    hold_step_s: float = HOLD_STEP
+
+    def __post_init__(self) -> None:
+        from bistable_gripper.physics.materials import MATERIALS
+
+        if not isinstance(self.params, GripperParams):
+            raise ConfigError(f"params={self.params!r} is not a GripperParams")
+        for name, constant in (("timestep_s", "TIMESTEP"), ("air_fraction", "TRIAL_AIR_FRACTION"),
+                               ("tilt_deg", "DESIGN_TILT_DEG")):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, getattr(self.params, constant))
+        _step("timestep", self.timestep_s)
+        if self.integrator not in INTEGRATOR_NAMES:
+            raise InvalidNameError("integrator", self.integrator, INTEGRATOR_NAMES)
+        if self.circuit_variant not in VARIANTS:
+            raise InvalidNameError("circuit variant", self.circuit_variant, VARIANTS)
+        frac = check_finite("air_fraction", self.air_fraction, nonnegative=True)
+        if frac >= 0.5:
+            raise ConfigError(f"air_fraction={frac:g} must be below 0.5")
+        if self.chamber_material not in MATERIALS:
+            raise InvalidNameError("material", self.chamber_material, MATERIALS)
+        tilt = check_finite("tilt_deg", self.tilt_deg, unit="deg")
+        if not 0.0 < tilt < 90.0:
+            raise ConfigError(f"tilt_deg={tilt:g} is outside (0, 90) deg")
+        if self.law not in LAW_KINDS:
+            raise InvalidNameError("law", self.law, LAW_KINDS)
+        if self.arm not in ARMS:
+            raise InvalidNameError("arm", self.arm, ARMS)
+        if self.step_policy not in STEP_POLICIES:
+            raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
+        for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
+            _step(name, getattr(self, name))
