@@ -10,12 +10,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-# The parameters' override hook (BISTABLE_GRIPPER_PARAMS) runs at the package's import, so
-# a bad override fails there (and the command line's, one line and exit 2). It imports
-# nothing heavy.
-from bistable_gripper import params as _params  # noqa: F401
-
 if TYPE_CHECKING:
+    from bistable_gripper.codes import GripperState, Phase
     from bistable_gripper.exceptions import (
         BistableGripperError,
         ConfigError,
@@ -23,6 +19,7 @@ if TYPE_CHECKING:
         InvalidNameError,
         ModelError,
     )
+    from bistable_gripper.params import GripperParams
     from bistable_gripper.physics.axisym import EquilibriumPath, Profile, trace_path
     from bistable_gripper.physics.beam import (
         BeamSegment,
@@ -46,7 +43,6 @@ if TYPE_CHECKING:
     from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
     from bistable_gripper.physics.statemachine import (
         BistableStateMachine,
-        GripperState,
         Schmitt,
         StateThresholds,
     )
@@ -63,6 +59,7 @@ if TYPE_CHECKING:
     from bistable_gripper.sim.callback import Chamber, installed
     from bistable_gripper.sim.contact import direct_solref, effective_mass
     from bistable_gripper.sim.scene import GraspScene, assemble, gripper_layout
+    from bistable_gripper.task.binding import GripperBinding
     from bistable_gripper.task.motion import ArmIK, JointTrajectory
     from bistable_gripper.task.object_files import ObjectFileError, ObjectSource, load_object_file
     from bistable_gripper.task.object_sets import ObjectSet, load_object_set
@@ -76,22 +73,18 @@ if TYPE_CHECKING:
         parametric_object,
     )
     from bistable_gripper.task.payload import PayloadLimit, payload_limit
+    from bistable_gripper.task.state import TrialSnapshot, TrialState
     from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
     from bistable_gripper.task.trial import (
         ENGINES,
         OUTCOMES,
         GraspTrial,
-        GripperBinding,
-        Phase,
         TrialConfig,
         TrialResult,
         TrialSeries,
-        TrialSnapshot,
-        TrialState,
-        clear_caches,
         run_trial,
-        warm_caches,
     )
+    from bistable_gripper.task.workspace import clear_caches, warm_caches
 
 #: Where each public name lives.
 _SOURCES = {
@@ -115,8 +108,9 @@ _SOURCES = {
     "GraspObject": "bistable_gripper.task.objects",
     "GraspScene": "bistable_gripper.sim.scene",
     "GraspTrial": "bistable_gripper.task.trial",
-    "GripperBinding": "bistable_gripper.task.trial",
-    "GripperState": "bistable_gripper.physics.statemachine",
+    "GripperParams": "bistable_gripper.params",
+    "GripperBinding": "bistable_gripper.task.binding",
+    "GripperState": "bistable_gripper.codes",
     "HermiteTable": "bistable_gripper.physics.chamber",
     "InvalidNameError": "bistable_gripper.exceptions",
     "JointTrajectory": "bistable_gripper.task.motion",
@@ -131,7 +125,7 @@ _SOURCES = {
     "PAPER_OBJECTS": "bistable_gripper.task.objects",
     "PVCurve": "bistable_gripper.physics.pvcurve",
     "PayloadLimit": "bistable_gripper.task.payload",
-    "Phase": "bistable_gripper.task.trial",
+    "Phase": "bistable_gripper.codes",
     "Profile": "bistable_gripper.physics.axisym",
     "ResultStore": "bistable_gripper.runs.store",
     "Schmitt": "bistable_gripper.physics.statemachine",
@@ -145,14 +139,14 @@ _SOURCES = {
     "TrialConfig": "bistable_gripper.task.trial",
     "TrialResult": "bistable_gripper.task.trial",
     "TrialSeries": "bistable_gripper.task.trial",
-    "TrialSnapshot": "bistable_gripper.task.trial",
-    "TrialState": "bistable_gripper.task.trial",
+    "TrialSnapshot": "bistable_gripper.task.state",
+    "TrialState": "bistable_gripper.task.state",
     "WindowEdges": "bistable_gripper.runs.suite",
     "assemble": "bistable_gripper.sim.scene",
     "catalogue": "bistable_gripper.task.objects",
     "chamber_geometry": "bistable_gripper.physics.chamber",
     "chamber_law": "bistable_gripper.physics.tables",
-    "clear_caches": "bistable_gripper.task.trial",
+    "clear_caches": "bistable_gripper.task.workspace",
     "config_hash": "bistable_gripper.runs.store",
     "default_fixture_beam": "bistable_gripper.physics.beam",
     "derived_curve": "bistable_gripper.physics.tables",
@@ -184,7 +178,7 @@ _SOURCES = {
     "run_trial": "bistable_gripper.task.trial",
     "series_stiffness": "bistable_gripper.physics.beam",
     "trace_path": "bistable_gripper.physics.axisym",
-    "warm_caches": "bistable_gripper.task.trial",
+    "warm_caches": "bistable_gripper.task.workspace",
 }
 
 __all__ = [
@@ -212,6 +206,7 @@ __all__ = [
     "GraspScene",
     "GraspTrial",
     "GripperBinding",
+    "GripperParams",
     "GripperState",
     "HermiteTable",
     "InvalidNameError",

@@ -1,4 +1,4 @@
-"""The named choices of a run's settings, in a module that imports nothing.
+"""The named choices of a run's settings, in a module that imports nothing heavy.
 
 The command line offers these as its choices, so building its parser (``--help``) loads no
 MuJoCo, numba or scipy; the modules that use a choice import its names from here (one
@@ -6,6 +6,8 @@ definition each).
 """
 
 from __future__ import annotations
+
+from bistable_gripper.codes import Protocol, StepPolicy, names
 
 __all__ = [
     "ARMS",
@@ -36,11 +38,11 @@ ENGINES = ("auto", "compiled")
 #: circuit's pressure sensor reads the onset, then a planned stroke) and ``membrane``
 #: (stop when the contact membrane's position, read from the simulation, passes
 #: ``trial.TRIGGER_PUSH``: an oracle no robot has, kept to compare with earlier results).
-PROTOCOLS = ("depth", "pressure", "membrane")
+PROTOCOLS = names(Protocol)
 #: Step policies (TrialConfig.step_policy): ``adaptive`` (the step follows the trial's
 #: phase, decided in the compiled script, ``task.script.set_step``) or ``fixed`` (every
 #: step is ``timestep_s``).
-STEP_POLICIES = ("adaptive", "fixed")
+STEP_POLICIES = names(StepPolicy)
 #: Chamber laws (``physics.tables.chamber_law``): the calibrated template, or the law the
 #: axisymmetric solver derives from the geometry.
 LAW_KINDS = ("template", "derived")

@@ -27,8 +27,10 @@ import dataclasses
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = [
     "CALIBRATIONS",
@@ -153,7 +155,7 @@ class GripperParams:
     WALL_THICKNESS: float = _p(2.0e-3, "m", "paper", "paper §II-A, both chambers")
     GRIPPING_R: float = _p(30.0e-3, "m", "paper", "paper §II-A, gripping chamber R")
     GRIPPING_r: float = _p(13.0e-3, "m", "paper", "paper §II-A, gripping chamber r")
-    # axisym.gripping_profile reads R and r as the outer and cap *diameters*, so
+    # profiles.gripping_profile reads R and r as the outer and cap *diameters*, so
     # w = (R - r)/2 is the membrane's radial width (its "slant" reading takes w as the slant).
     GRIPPING_w: float = _p(8.5e-3, "m", "paper", "paper §II-A, gripping chamber w")
     GRIPPING_m: float = _p(8.0e-3, "m", "paper",
@@ -441,6 +443,8 @@ class GripperParams:
         Raises:
             ConfigError: If the file cannot be read or parsed, or an item is bad.
         """
+        from pathlib import Path
+
         import tomllib
 
         p = Path(path)
@@ -627,6 +631,8 @@ def resolve(spec: str | Path | GripperParams | None = None) -> GripperParams:
         return DEFAULT
     if isinstance(spec, GripperParams):
         return spec
+    from pathlib import Path
+
     text = str(spec)
     if text in CALIBRATIONS:
         return CALIBRATIONS[text]

@@ -8,14 +8,12 @@ import numpy as np
 import pytest
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
-from bistable_gripper.physics.axisym import (
-    band_mesh,
+from bistable_gripper.physics.axisym import band_mesh, snap_jumps, trace_path
+from bistable_gripper.physics.profiles import (
     contact_profile,
     gripping_profile,
     plate_profile,
-    snap_jumps,
     sphere_profile,
-    trace_path,
 )
 
 
@@ -109,7 +107,7 @@ def test_onset_converges_with_the_mesh():
 def test_snap_jumps_on_a_thin_membrane():
     # A thinner wall snaps back in volume: the isochoric jump releases energy (positive area)
     # and lands on the same volume on the far branch.
-    from bistable_gripper.physics.axisym import _cone_chamber
+    from bistable_gripper.physics.profiles import _cone_chamber
 
     path = trace_path(_cone_chamber(15e-3, 6.5e-3, 8e-3, 1e-3, 45.0, "thin"), 0.1e6,
                       n_thick=2)

@@ -8,9 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from bistable_gripper.codes import ErrorCode
 from bistable_gripper.exceptions import DivergenceError, ModelError
 from bistable_gripper.params import DEFAULT
-from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import make_law
 from bistable_gripper.physics.circuit import LiquidCircuit
 from bistable_gripper.sim import callback
@@ -192,7 +192,7 @@ def test_non_finite_force_is_flagged_and_raised_after_the_step() -> None:
     assert np.array_equal(data.ctrl, ctrl_before)  # no force written
     with pytest.raises(DivergenceError, match=r"chamber 'c' force is nan"):
         callback.check(data, ("c",))
-    assert callback.hydraulic_state(data)[0]["err_code"] == K.ERR_FORCE
+    assert callback.hydraulic_state(data)[0]["err_code"] == ErrorCode.FORCE
 
 
 def test_restores_previous_callback() -> None:

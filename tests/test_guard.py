@@ -11,6 +11,7 @@ import pytest
 
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.params import DEFAULT
+from bistable_gripper.runs.results import trial_json
 from bistable_gripper.runs.stress import StressConfig, run_stress
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
 from bistable_gripper.sim import callback
@@ -123,7 +124,7 @@ def _strip(d: dict[str, Any]) -> dict[str, Any]:
 def test_same_config_same_json() -> None:
     cfg = TrialConfig(obj=parametric_object("sphere", 0.03, material="ecoflex-00-30"),
                       seed=7, placement_jitter_m=0.001, record=False)
-    a, b = run_trial(cfg).to_json(), run_trial(cfg).to_json()
+    a, b = trial_json(run_trial(cfg)), trial_json(run_trial(cfg))
     assert _strip(a) == _strip(b)
     assert a["mujoco_version"] == mujoco.__version__ and a["platform"]
 
@@ -134,7 +135,7 @@ def test_suite_and_trial_agree_across_worker_counts() -> None:
     one = run_suite(cfg).rows
     two = run_suite(SuiteConfig(**{**cfg.__dict__, "workers": 2})).rows
     assert [_strip(r) for r in one] == [_strip(r) for r in two]
-    single = run_trial(cfg.trials()[1]).to_json()
+    single = trial_json(run_trial(cfg.trials()[1]))
     row = one[1]
     for key in ("outcome", "hold_pressure_kpa", "peak_pressure_kpa", "snap_duration_s",
                 "lift_height_mm", "steps", "volume_error_rel"):

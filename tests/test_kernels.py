@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy import optimize
 
+from bistable_gripper.codes import ErrorCode
 from bistable_gripper.params import DEFAULT
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import make_law
@@ -125,7 +126,7 @@ def test_machine_kernel_walks_primed_to_hold_and_slips() -> None:
     assert [int(b) for b in tr[:n, 2]] == [1, 2, 3, 4, 5]
     # Non-finite input: flagged, the state kept.
     K.machine_update(mp, ms, tr, t + 1e-3, math.nan, 1.0, 0.0, 0.0, True, 1)
-    assert ms["err_code"] == K.ERR_SCHMITT and ms["state"] == 5
+    assert ms["err_code"] == ErrorCode.SCHMITT and ms["state"] == 5
 
 
 def test_purge_stale_cache_removes_only_a_stale_modules_files(tmp_path) -> None:

@@ -168,14 +168,14 @@ def test_orientation_turns_the_measured_box(tmp_path: Path) -> None:
 
 
 def test_file_scene_compiled_once_per_gap() -> None:
-    from bistable_gripper.task import trial
+    from bistable_gripper.task import workspace
 
     xml = Path(__file__).parent / "data" / "cylinder30.xml"
     obj = file_object(load_object_file(xml))
-    before = len(trial._WORKSPACE.scenes)
+    before = len(workspace.WORKSPACE.scenes)
     _trial(obj)
     _trial(obj.with_stiffness(2000.0))
-    assert len(trial._WORKSPACE.scenes) == before + 1
+    assert len(workspace.WORKSPACE.scenes) == before + 1
 
 
 # -- Bad files: exit 2, one line, nothing written -------------------------------------------

@@ -97,9 +97,9 @@ def test_a_params_sweep_gives_the_same_rows_on_ray(backend: RayBackend,
 
 def _process_state(job: int) -> tuple[int, tuple[Any, ...], bool]:
     """What a worker holds when it gets a job: its pid, its compiled scenes, its IK."""
-    from bistable_gripper.task import trial
+    from bistable_gripper.task import workspace
 
-    return os.getpid(), tuple(sorted(trial._WORKSPACE.scenes)), bool(trial._WORKSPACE.iks)
+    return os.getpid(), tuple(sorted(workspace.WORKSPACE.scenes)), bool(workspace.WORKSPACE.iks)
 
 
 def test_actors_are_warm_and_keep_their_scene_across_trials(backend: RayBackend) -> None:

@@ -8,6 +8,7 @@ import pytest
 
 from bistable_gripper.exceptions import ConfigError
 from bistable_gripper.params import DEFAULT
+from bistable_gripper.runs.results import trial_json
 from bistable_gripper.sim.scene import (
     GRIPPER_XML,
     GraspScene,
@@ -130,7 +131,7 @@ def test_a_reused_scene_with_another_timestep_and_integrator_equals_a_fresh_comp
     run_trial(TrialConfig(obj=get_object("black-box"), gap_m=0.040, hold_time_s=0.2),
               scene=reused)
     a = run_trial(cfg, scene=reused)
-    ja, jb = a.to_json(), b.to_json()
+    ja, jb = trial_json(a), trial_json(b)
     ja.pop("wall_time_s")
     jb.pop("wall_time_s")
     assert ja == jb

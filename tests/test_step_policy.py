@@ -12,13 +12,14 @@ import dataclasses
 import numpy as np
 import pytest
 
+from bistable_gripper.codes import StepKind
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.runs.results import trial_json
 from bistable_gripper.sim import callback
+from bistable_gripper.sim.settings import OTHER_STEP_FACTOR
 from bistable_gripper.sim.stability import assess
-from bistable_gripper.task import script as S
 from bistable_gripper.task.objects import get_object
 from bistable_gripper.task.trial import (
-    OTHER_STEP_FACTOR,
     STEP_KINDS,
     GraspTrial,
     Phase,
@@ -60,7 +61,7 @@ def test_every_kind_of_step_is_taken_at_its_configured_step(pair: tuple) -> None
     assert sum(adaptive.steps_by_kind) == adaptive.steps
     assert fixed.step_sizes_s == (0.25e-3,) * 4
     assert fixed.steps_by_kind == (0, fixed.steps, 0, 0)
-    js = adaptive.to_json()
+    js = trial_json(adaptive)
     assert js["step_policy"] == "adaptive" and js["step_ms"]["approach"] == 2.0
     assert sum(js["steps_by_kind"].values()) == adaptive.steps
 
@@ -107,7 +108,7 @@ def test_a_stiff_object_caps_the_approach_step_at_its_stable_limit() -> None:
     trial = GraspTrial(TrialConfig(obj=stiff, record=False))
     safe = assess(trial.scene.model, trial.laws).safe_timestep_s
     assert 0.25e-3 < safe < 2e-3
-    assert trial.binding.steps_s[S.STEP_APPROACH] == pytest.approx(safe, rel=1e-12)
+    assert trial.binding.steps_s[StepKind.APPROACH] == pytest.approx(safe, rel=1e-12)
 
 
 def test_the_hold_means_are_time_averages() -> None:

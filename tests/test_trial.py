@@ -17,6 +17,8 @@ import numpy as np
 import pytest
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError
+from bistable_gripper.runs.results import trial_json
+from bistable_gripper.task.measures import SNAP_BAND, SNAP_RISE, snap_end_time
 from bistable_gripper.task.objects import (
     PAPER_GAPS,
     PAPER_OBJECTS,
@@ -28,13 +30,10 @@ from bistable_gripper.task.objects import (
 from bistable_gripper.task.payload import payload_limit
 from bistable_gripper.task.trial import (
     PROTOCOLS,
-    SNAP_BAND,
-    SNAP_RISE,
     GraspTrial,
     TrialConfig,
     TrialResult,
     run_trial,
-    snap_end_time,
 )
 
 KPA = 1e3
@@ -54,7 +53,7 @@ def paper() -> dict[str, TrialResult]:
 def test_paper_object_is_grasped_lifted_and_held(paper: dict[str, TrialResult],
                                                  name: str) -> None:
     r = paper[name]
-    assert r.outcome == "grasped", r.to_json()
+    assert r.outcome == "grasped", trial_json(r)
     assert r.lift_height_m >= 0.090
     assert r.hold_duration_s >= 2.0 - 1e-9
     assert r.triggered and r.trigger_time_s is not None
@@ -277,7 +276,7 @@ def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
     assert lean.rows().nbytes < 0.45 * with_series.rows().nbytes
     # The hold's rows are summed as chunks fill, not kept: of the 12 s hold (48 000 steps)
     # at most the last, partial chunk's rows remain.
-    from bistable_gripper.task.trial import CHUNK_ROWS
+    from bistable_gripper.task.binding import CHUNK_ROWS
 
     assert a.hold_duration_s > 11.0
     assert int(np.count_nonzero(lean.rows()[:, 4] == 1.0)) < CHUNK_ROWS
@@ -310,7 +309,7 @@ def test_every_protocol_grasps_and_the_pressure_one_stops_on_the_sensor() -> Non
         res = dict(zip(PROTOCOLS, pool.map(_protocol, PROTOCOLS), strict=True))
     for name, r in res.items():
         assert r.outcome == "grasped", (name, r.outcome)
-        assert r.config.protocol == name and r.to_json()["protocol"] == name
+        assert r.config.protocol == name and trial_json(r)["protocol"] == name
         assert r.pressure_trigger_time_s is not None and r.response_time_s is not None
         assert 0.0 < r.response_time_s < 1.5
     p = res["pressure"]

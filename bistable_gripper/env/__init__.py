@@ -209,8 +209,7 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
                                    m.actuator_ctrlrange[act], method=st.ik,
                                    workspace=workspace)
         q0 = start_pose(arm_ik, top, st.start_height_m)
-        hyd = Hydraulics(scene, chamber_material=st.chamber_material, tilt_deg=st.tilt_deg,
-                         circuit_variant=st.circuit_variant, air_fraction=st.air_fraction)
+        hyd = Hydraulics(scene, st)
         grasp = GraspTask(st, mapper, q0, n_sub * st.timestep_s, fixed, randomize, seed)
         if scene.object is None:  # a fresh scene: the hydraulics need an object to bind
             scene.place(fixed if fixed is not None

@@ -4,7 +4,8 @@ The environment runs exactly what a trial runs: the hydraulics as MuJoCo's compi
 control callback (`bistable_gripper.sim.callback`, state in ``mjData.userdata``) and,
 after every physics step, the gripper's compiled sensing, guard and state machine
 (`bistable_gripper.task.script.monitor`). `Hydraulics` binds both to the physics
-(`task.trial.GripperBinding`): `reset` primes the gripper for an episode, `active` is the
+(`task.binding.GripperBinding`, from the environment's physics settings): `reset` primes
+the gripper for an episode, `active` is the
 context in which the callback is installed, `step_monitor` runs the monitor after a
 step, `read` returns what the observations need from the state records.
 
@@ -19,13 +20,14 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from bistable_gripper.codes import GripperState
 from bistable_gripper.exceptions import DivergenceError, ModelError
 from bistable_gripper.physics.chamber import ChamberLaw
-from bistable_gripper.physics.statemachine import GripperState
 from bistable_gripper.sim import callback
 from bistable_gripper.sim.scene import GraspScene
+from bistable_gripper.sim.settings import PhysicsSettings
 from bistable_gripper.task import script as S
-from bistable_gripper.task.trial import PAD_CONTACT_OFF, PAD_CONTACT_ON, GripperBinding, TrialConfig
+from bistable_gripper.task.binding import PAD_CONTACT_OFF, PAD_CONTACT_ON, GripperBinding
 
 if TYPE_CHECKING:
     from dm_control.mujoco import Physics
@@ -56,18 +58,15 @@ class Hydraulics:
     """The hydraulics of one environment: the compiled callback and monitor.
 
     Args:
-        scene: The compiled scene the physics wraps.
-        chamber_material: Silicone of the three chambers.
-        tilt_deg: Chamber tilt [deg].
-        circuit_variant: ``tubes`` or ``single-node``.
-        air_fraction: Trapped air per chamber cavity [-].
+        scene: The compiled scene the physics wraps (its timestep and integrator are the
+            settings').
+        settings: The environment's physics settings (the model, chamber silicone, tilt,
+            law, circuit, air).
     """
 
-    def __init__(self, scene: GraspScene, *, chamber_material: str, tilt_deg: float,
-                 circuit_variant: str, air_fraction: float) -> None:
+    def __init__(self, scene: GraspScene, settings: PhysicsSettings) -> None:
         self.scene = scene
-        self._settings = dict(chamber_material=chamber_material, tilt_deg=tilt_deg,
-                              circuit_variant=circuit_variant, air_fraction=air_fraction)
+        self.settings = settings
         self.binding: GripperBinding | None = None
         self._physics: Physics | None = None
         self.object_z0 = 0.0
@@ -98,11 +97,10 @@ class Hydraulics:
         if sc.object is None:
             raise ModelError("place an object before binding the hydraulics")
         self.object_z0 = float(sc.data.qpos[sc.object_qadr + 2])
-        cfg = TrialConfig(obj=sc.object, gap_m=sc.layout.gap_m,
-                          timestep_s=float(sc.model.opt.timestep), integrator=sc.integrator,
-                          force_unstable=True, record=False, step_policy="fixed",
-                          **self._settings)  # type: ignore[arg-type]
-        self.binding = GripperBinding(sc, cfg, self.object_z0)
+        # The guard at its default limits, every step the base step (the environment's
+        # physics picks its steps, `GraspPhysics.set_step_policy`).
+        self.binding = GripperBinding(sc, self.settings, self.object_z0, trial=None,
+                                      force_unstable=True)
         self.laws = self.binding.laws
         self.warnings = self.binding.warnings
 

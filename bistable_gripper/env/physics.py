@@ -15,9 +15,9 @@ import mujoco
 import numpy as np
 from dm_control.mujoco import Physics, wrapper
 
+from bistable_gripper.codes import GripperState, StepKind
 from bistable_gripper.env.hydraulics import HydraulicReading, Hydraulics
 from bistable_gripper.exceptions import DivergenceError
-from bistable_gripper.physics.statemachine import GripperState
 from bistable_gripper.sim.scene import GraspScene
 from bistable_gripper.task import script
 
@@ -89,7 +89,7 @@ class GraspPhysics(Physics):
         step, monitor = mujoco.mj_step, script.monitor_at
         addr = hyd.binding.params.ctypes.data
         ratio = self._coarse_ratio(nstep, addr)
-        base = hyd.binding.steps_s[script.STEP_WINDOW]
+        base = hyd.binding.steps_s[StepKind.WINDOW]
         try:
             with hyd.active():
                 script.switch_step_at(addr, base * ratio)  # no-op at ratio 1
@@ -112,9 +112,9 @@ class GraspPhysics(Physics):
         if not self._steps_s or b is None:
             return 1
         kind = script.kind_at(addr, self._guard_m)
-        if kind == script.STEP_WINDOW:
+        if kind == StepKind.WINDOW:
             return 1
-        base = b.steps_s[script.STEP_WINDOW]
+        base = b.steps_s[StepKind.WINDOW]
         limit = min(self._steps_s[kind], b.safe_step_s)
         return max((r for r in range(1, nstep + 1) if nstep % r == 0
                     and r * base <= limit * (1 + 1e-9)), default=1)

@@ -30,11 +30,11 @@ from typing import Any, NamedTuple
 import dm_env
 import numpy as np
 
+from bistable_gripper.codes import GripperState
 from bistable_gripper.env.hydraulics import PAD_CONTACT_ON
 from bistable_gripper.env.ik import tcp_yaw
 from bistable_gripper.exceptions import ConfigError, check_finite
 from bistable_gripper.params import DEFAULT, GripperParams
-from bistable_gripper.physics.statemachine import GripperState
 from bistable_gripper.task.trial import DEPTH_LIMIT, ONSET_PRESSURE, TRIGGER_PUSH, push_stroke
 
 #: Descent stops: ``pressure`` (what the paper's sensor gives: the circuit pressure's

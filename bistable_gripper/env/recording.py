@@ -20,10 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from bistable_gripper.codes import GripperState
 from bistable_gripper.env.policy import PolicyPhase, ScriptedGraspPolicy
 from bistable_gripper.exceptions import ConfigError
 from bistable_gripper.interfaces import recording as trec
-from bistable_gripper.physics.statemachine import GripperState
 
 __all__ = ["EpisodeRecorder"]
 

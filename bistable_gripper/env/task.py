@@ -24,11 +24,11 @@ import numpy as np
 from dm_control.rl import control
 from dm_env import specs
 
+from bistable_gripper.codes import GripperState
 from bistable_gripper.env.ik import IK_METHODS, TcpVelocityMapper
 from bistable_gripper.env.physics import GraspPhysics
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.physics.materials import MATERIALS
-from bistable_gripper.physics.statemachine import GripperState
 from bistable_gripper.sim.scene import OBJECT_XY
 from bistable_gripper.sim.settings import PhysicsSettings
 from bistable_gripper.task.objects import SHAPES, GraspObject, parametric_object

@@ -21,19 +21,21 @@ from bistable_gripper.interfaces.commands import (
     _k_text,
     _number,
     _summary,
-    cmd_bench,
     cmd_bench_chamber,
     cmd_design,
-    cmd_env_demo,
     cmd_objects,
     cmd_params,
     cmd_pv_curve,
-    cmd_stress,
-    cmd_suite,
-    cmd_sweep,
     cmd_trial,
 )
 from bistable_gripper.interfaces.parser import Parser, params_flags
+from bistable_gripper.interfaces.run_commands import (
+    cmd_bench,
+    cmd_env_demo,
+    cmd_stress,
+    cmd_suite,
+    cmd_sweep,
+)
 from bistable_gripper.physics.chamber import CHAMBER_NAMES
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS
 

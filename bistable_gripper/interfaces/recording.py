@@ -35,9 +35,9 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
+from bistable_gripper.codes import GripperState
 from bistable_gripper.exceptions import ConfigError, check_finite
 from bistable_gripper.interfaces.paths import check_output_path, writable
-from bistable_gripper.physics.statemachine import GripperState
 
 if TYPE_CHECKING:
     from bistable_gripper.sim.scene import GraspScene
@@ -509,7 +509,7 @@ class TrialRecorder:
         if not self._frame_t or self._frame_t[-1] < t_end:
             self._frame(state)  # the final pose, whatever the frame rate
         if result.snap_duration_s is not None and result.trigger_time_s is not None:
-            from bistable_gripper.task.trial import SNAP_BAND
+            from bistable_gripper.task.measures import SNAP_BAND
 
             self._event(result.trigger_time_s + result.snap_duration_s, "INFO",
                         "snap complete: gripping membranes within "

@@ -165,8 +165,8 @@ def snapshot_trial(config: Any, path: str | os.PathLike[str], at: str = "hold",
     Returns:
         The trial's result (the snapshot only observes).
     """
+    from bistable_gripper.codes import GripperState
     from bistable_gripper.interfaces.recording import visual_scene
-    from bistable_gripper.physics.statemachine import GripperState
     from bistable_gripper.task.trial import GraspTrial, Phase, TrialState
 
     if at not in SNAPSHOT_AT:

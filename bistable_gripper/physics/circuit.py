@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from bistable_gripper.choices import VARIANTS
+from bistable_gripper.codes import ErrorCode, error_message
 from bistable_gripper.exceptions import ConfigError, DivergenceError, InvalidNameError, check_finite
 from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics import kernels as K
@@ -203,11 +204,8 @@ class LiquidCircuit:
 
     def _check(self) -> None:
         code = int(self.S[0]["err_code"])
-        if code == K.ERR_NO_ROOT:
-            raise DivergenceError("circuit pressure has no solution (state not finite); "
-                                  "reduce the timestep")
-        if code == K.ERR_PRESSURE_NAN:
-            raise DivergenceError("circuit pressure became NaN; reduce the timestep")
+        if code in (ErrorCode.NO_ROOT, ErrorCode.PRESSURE_NAN):
+            raise DivergenceError(error_message(code))
 
     # -- State (views of the record) --------------------------------------------------
     @property

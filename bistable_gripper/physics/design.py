@@ -54,7 +54,7 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
         n_thick: Elements through the wall (derived law).
         cache: Use the disk cache of solver paths.
         wall_m: Wall thickness [m] (derived law; default the paper's 2 mm).
-        edge: The membrane's edge, ``wall`` or ``rim`` (derived law; `axisym.EDGES`).
+        edge: The membrane's edge, ``wall`` or ``rim`` (derived law; `profiles.EDGES`).
         membrane_m: The membrane's and cap's own thickness [m] under the side wall
             (derived law; default the wall's).
         params: The model's constants (its geometry, templates and stop factor).

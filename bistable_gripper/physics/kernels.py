@@ -26,10 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from bistable_gripper.codes import ErrorCode, GripperState
+
 __all__ = [
-    "ERR_FORCE",
-    "ERR_NO_ROOT",
-    "ERR_PRESSURE_NAN",
     "HYD_PARAMS",
     "HYD_STATE",
     "MACHINE_PARAMS",
@@ -94,14 +93,6 @@ MAX_KNOTS = 128
 MAGIC = 7.3570912341e5
 #: Layout version of the records (bump when a field changes).
 LAYOUT_VERSION = 2.0
-
-# Error codes a kernel leaves in ``err_code`` (the caller raises; see callback.py).
-ERR_FORCE = 1  # a chamber force is not finite: err_val = (chamber, force, x)
-ERR_NO_ROOT = 2  # circuit pressure has no solution
-ERR_PRESSURE_NAN = 3  # circuit pressure became NaN
-ERR_SCHMITT = 9  # a state-machine input is not finite: err_val = (input, value)
-ERR_TIME = 10  # the state machine's time is not finite
-ERR_TIME_BACK = 11  # the state machine's time decreased: err_val = (time, previous)
 
 _C, _K = MAX_CHAMBERS, MAX_KNOTS
 
@@ -169,8 +160,6 @@ MACHINE_STATE = np.dtype([
     ("err_code", "i8"), ("err_val", "f8", 2),
 ])
 
-# GripperState values (statemachine.GripperState).
-_PRIMED, _PRESSED, _SNAPPING, _GRIPPING, _HOLD, _SLIPPED = range(6)
 
 
 # -- Chamber law ------------------------------------------------------------------------
@@ -290,7 +279,7 @@ def _root(s: Any, c: float, b0: float, air: float, pa: float) -> float:
     disc = bq * bq - 4.0 * c * cq
     if not disc >= 0.0:  # also NaN
         if s.err_code == 0:
-            s.err_code = ERR_NO_ROOT
+            s.err_code = ErrorCode.NO_ROOT
         return math.nan
     root = math.sqrt(disc)
     return (-bq + root) / (2.0 * c) if bq < 0.0 else 2.0 * cq / (-bq - root)
@@ -483,7 +472,7 @@ def circuit_advance(p: Any, s: Any, xs: Any, dt: float) -> None:
         s.max_volume_error = err
     for i in range(n):
         if s.pressure[i] != s.pressure[i] and s.err_code == 0:
-            s.err_code = ERR_PRESSURE_NAN
+            s.err_code = ErrorCode.PRESSURE_NAN
 
 
 # -- Membrane forces (the control callback's body) --------------------------------------
@@ -541,7 +530,7 @@ def control(p: Any, s: Any, t: float, qpos: Any, ctrl: Any, biasprm: Any) -> boo
             k = area * area / local_compliance(p, s, i) + stiff
             biasprm[p.act[i], 2] = -p.h * k if k > 0.0 else 0.0
         if not math.isfinite(f):
-            s.err_code = ERR_FORCE
+            s.err_code = ErrorCode.FORCE
             s.err_val[0] = i
             s.err_val[1] = f
             s.err_val[2] = x
@@ -577,18 +566,19 @@ def schmitt(state: int, value: float, on: float, off: float, rising: bool) -> in
 @njit
 def _go(ms: Any, tr: Any, target: int, t: float) -> None:
     k = ms.n_transitions
+    source = ms.state
+    ms.state = target  # an integer field: a GripperState member is stored as its value
     if k < tr.shape[0]:
         tr[k, 0] = t
-        tr[k, 1] = ms.state
-        tr[k, 2] = target
+        tr[k, 1] = source
+        tr[k, 2] = ms.state
     ms.n_transitions = k + 1
-    ms.state = target
 
 
 @njit
 def machine_reset(ms: Any) -> None:
     """PRIMED, comparators off, every timer unset, no transitions."""
-    ms.state = _PRIMED
+    ms.state = GripperState.PRIMED
     ms.press = 0
     ms.snap = 0
     ms.settle = 0
@@ -634,18 +624,18 @@ def machine_update(mp: Any, ms: Any, tr: Any, t: float, push: float, travel: flo
         is unchanged.
     """
     if not math.isfinite(t):
-        ms.err_code = ERR_TIME
+        ms.err_code = ErrorCode.TIME
         ms.err_val[0] = t
         return ms.state
     if t < ms.last_time:
-        ms.err_code = ERR_TIME_BACK
+        ms.err_code = ErrorCode.TIME_BACK
         ms.err_val[0] = t
         ms.err_val[1] = ms.last_time
         return ms.state
     for c in range(4):
         v = push if c == 0 else travel if c == 1 else speed if c == 2 else lift
         if (c < 3 or has_lift) and not math.isfinite(v):
-            ms.err_code = ERR_SCHMITT
+            ms.err_code = ErrorCode.SCHMITT
             ms.err_val[0] = c
             ms.err_val[1] = v
             return ms.state
@@ -667,35 +657,35 @@ def machine_update(mp: Any, ms: Any, tr: Any, t: float, push: float, travel: flo
         lifted = schmitt(ms.lift, lift, mp.lift_on, mp.lift_off, True)
         ms.lift = lifted
     state = ms.state
-    if state == _PRIMED:
+    if state == GripperState.PRIMED:
         if pressed:
             ms.press_t = t
-            _go(ms, tr, _PRESSED, t)
-    elif state == _PRESSED:
+            _go(ms, tr, GripperState.PRESSED, t)
+    elif state == GripperState.PRESSED:
         if snapped:
             ms.trigger_t = ms.press_t
             ms.snap_start_t = t
             if ms.settle_since_t == ms.settle_since_t:
                 ms.settle_since_t = t  # settle time counts from the snap onset
-            _go(ms, tr, _SNAPPING, t)
+            _go(ms, tr, GripperState.SNAPPING, t)
         elif not pressed:
-            _go(ms, tr, _PRIMED, t)
-    elif state == _SNAPPING:
+            _go(ms, tr, GripperState.PRIMED, t)
+    elif state == GripperState.SNAPPING:
         if not snapped:
             ms.trigger_t = math.nan
             ms.snap_start_t = math.nan
-            _go(ms, tr, _PRESSED, t)
+            _go(ms, tr, GripperState.PRESSED, t)
         elif (ms.settle_since_t == ms.settle_since_t
               and t - ms.settle_since_t >= mp.settle_time - mp.time_eps):
             ms.settled_t = t
-            _go(ms, tr, _GRIPPING, t)
-    elif state == _GRIPPING:
+            _go(ms, tr, GripperState.GRIPPING, t)
+    elif state == GripperState.GRIPPING:
         if ms.hold_reached and (in_contact == 0 or lifted == 0):
-            _go(ms, tr, _SLIPPED, t)
+            _go(ms, tr, GripperState.SLIPPED, t)
         elif lifted == 1 and in_contact == 1:
             ms.hold_reached = 1
-            _go(ms, tr, _HOLD, t)
-    elif state == _HOLD:
+            _go(ms, tr, GripperState.HOLD, t)
+    elif state == GripperState.HOLD:
         if in_contact == 0 or lifted == 0:
-            _go(ms, tr, _SLIPPED, t)
+            _go(ms, tr, GripperState.SLIPPED, t)
     return ms.state

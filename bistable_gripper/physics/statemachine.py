@@ -19,13 +19,13 @@ code a trial runs each step); the classes here are their Python face.
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from bistable_gripper.codes import ErrorCode, GripperState, error_message
 from bistable_gripper.exceptions import ConfigError, DivergenceError
 from bistable_gripper.physics import kernels as K
 
@@ -41,23 +41,6 @@ __all__ = [
 #: Slack [s] when comparing elapsed settle time against ``settle_time_s``, so that
 #: float round-off in step times (e.g. ``0.35 - 0.3 < 0.05``) cannot cost a step.
 _TIME_EPS_S = 1e-9
-
-
-class GripperState(enum.IntEnum):
-    """Discrete state of the gripper, derived from physical quantities."""
-
-    PRIMED = 0
-    """Contact chamber snapped (primed), gripping chambers open."""
-    PRESSED = 1
-    """An object is pushing the contact membrane back."""
-    SNAPPING = 2
-    """Gripping membranes are past their snap-through onset and moving."""
-    GRIPPING = 3
-    """Gripping membranes have settled in their snapped (closed) state."""
-    HOLD = 4
-    """The object is held off its support."""
-    SLIPPED = 5
-    """The object was lost after gripping (terminal)."""
 
 
 class Transition(NamedTuple):
@@ -378,13 +361,12 @@ class BistableStateMachine:
         if code:
             rec["err_code"] = 0
             val = rec["err_val"]
-            if code == K.ERR_TIME:
-                raise DivergenceError(f"time_s={time_s!r} is not finite")
-            if code == K.ERR_TIME_BACK:
-                raise ConfigError(f"time_s={time_s!r} decreased (previous step at "
-                                  f"{float(val[1])!r} s)")
-            raise DivergenceError(f"{_INPUT_NAMES[int(val[0])]}={float(val[1])!r} is not "
-                                  "finite")
+            if code == ErrorCode.TIME_BACK:
+                raise ConfigError(error_message(code, time=time_s, previous=float(val[1])))
+            if code == ErrorCode.SCHMITT:
+                raise DivergenceError(error_message(code, name=_INPUT_NAMES[int(val[0])],
+                                                    value=float(val[1])))
+            raise DivergenceError(error_message(code, time=time_s))
         return GripperState(int(state))
 
     def __repr__(self) -> str:

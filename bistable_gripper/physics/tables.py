@@ -35,14 +35,10 @@ from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelErro
 from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.axisym import (
     AXISYM_CODE_VERSION,
-    EDGES,
     Profile,
     blocked_compliance,
-    contact_profile,
     first_peak,
     first_valley,
-    gripping_profile,
-    held_edge,
     trace_path,
 )
 from bistable_gripper.physics.chamber import (
@@ -55,6 +51,7 @@ from bistable_gripper.physics.chamber import (
     table_energies,
 )
 from bistable_gripper.physics.materials import Material, get_material
+from bistable_gripper.physics.profiles import EDGES, contact_profile, gripping_profile, held_edge
 from bistable_gripper.physics.pvcurve import PVCurve, path_pv_curve, pv_curve
 
 __all__ = [
@@ -119,7 +116,7 @@ def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = Non
         chamber: ``gripping`` or ``contact``.
         tilt_deg: Tilt [deg].
         wall_m: Wall thickness [m] (default the paper's 2 mm).
-        edge: ``wall`` (the paper's) or ``rim`` (`axisym.EDGES`).
+        edge: ``wall`` (the paper's) or ``rim`` (`profiles.EDGES`).
         membrane_m: The membrane's and cap's thickness [m] under the side wall (default:
             the wall's).
         params: The model's dimensions.

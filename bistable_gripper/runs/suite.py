@@ -33,6 +33,7 @@ import mujoco
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, check_finite
 from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.runs.backends import BACKENDS, Backend, make_backend
+from bistable_gripper.runs.results import trial_json
 from bistable_gripper.runs.runner import ERROR, run_trials
 from bistable_gripper.runs.store import HASH_FIELD, Column
 from bistable_gripper.sim.scene import gripper_layout
@@ -230,7 +231,7 @@ def _count(rows: list[dict[str, Any]]) -> dict[str, int]:
 
 
 def _row(res: TrialResult) -> dict[str, Any]:
-    j = res.to_json()
+    j = trial_json(res)
     obj = res.config.obj
     return {
         "gap_mm": j["gap_mm"], "shape": obj.shape, "material": obj.material or RIGID,

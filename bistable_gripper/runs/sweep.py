@@ -58,6 +58,7 @@ from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.runs.backends import make_backend
+from bistable_gripper.runs.results import trial_json
 from bistable_gripper.runs.runner import ERROR, run_trials
 from bistable_gripper.runs.store import HASH_FIELD, Column
 from bistable_gripper.task.objects import (
@@ -386,7 +387,7 @@ def sweep_row(cfg: TrialConfig, params_names: tuple[str, ...] = ()) -> dict[str,
     """One sweep row: the point, its ``[params]`` values and the trial's result
     (picklable, for the workers)."""
     res: TrialResult = run_trial(cfg)
-    j = res.to_json()
+    j = trial_json(res)
     return {**_point(cfg), **{k: getattr(cfg.params, k) for k in params_names},
             **{k: j.get(k) for k in _RESULT_FIELDS if k != "error"}, "error": None}
 

@@ -33,6 +33,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
+from bistable_gripper import codes
 from bistable_gripper.exceptions import DivergenceError, ModelError
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.physics.chamber import ChamberLaw
@@ -167,17 +168,10 @@ def configure(model: mujoco.MjModel, chambers: Sequence[Chamber],
 
 
 def error_message(code: int, val: np.ndarray, t: float, names: Sequence[str]) -> str:
-    """The DivergenceError message for a hydraulic error code."""
-    if code == K.ERR_FORCE:
-        i = int(val[0])
-        name = names[i] if i < len(names) else str(i)
-        return (f"chamber {name!r} force is {val[1]} at t={t:.6g} s (x={val[2]:.6g} m); "
-                "reduce the timestep")
-    if code == K.ERR_NO_ROOT:
-        return "circuit pressure has no solution (state not finite); reduce the timestep"
-    if code == K.ERR_PRESSURE_NAN:
-        return "circuit pressure became NaN; reduce the timestep"
-    return f"hydraulic error {code}"
+    """The DivergenceError message for a hydraulic error code (`codes.ERROR_MESSAGES`)."""
+    i = int(val[0])
+    return codes.error_message(code, chamber=names[i] if 0 <= i < len(names) else str(i),
+                               force=val[1], x=float(val[2]), t=t)
 
 
 def check(data: mujoco.MjData, names: Sequence[str] = ("left", "right", "contact")) -> None:

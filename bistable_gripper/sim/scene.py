@@ -24,7 +24,6 @@ built-in shapes. The trial keeps one such scene per (file, orientation, gap) per
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -38,6 +37,14 @@ from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.sim import callback
 from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
+from bistable_gripper.sim.geometry import (
+    FIXTURE_THICKNESS,
+    GAP_RANGE,
+    PAD_RADIUS,
+    GripperLayout,
+    gripper_layout,
+    solid_inertia,
+)
 from bistable_gripper.task.objects import SHAPES, GraspObject
 
 if TYPE_CHECKING:
@@ -62,9 +69,6 @@ GRIPPER_XML = _ROOT / "models" / "bistable_gripper.xml"
 ARM_XML = _ROOT / "models" / "panda_arm.xml"
 SCENE_XML = _ROOT / "scenes" / "grasp_scene.xml"
 
-#: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
-#: above 5 mm; above 150 mm the palm plate is wider than the Panda's flange can carry.
-GAP_RANGE = (0.025, 0.150)
 #: The integrators by name (`choices.INTEGRATOR_NAMES`) as MuJoCo's enum.
 INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}")
                for name in INTEGRATOR_NAMES}
@@ -79,55 +83,11 @@ ARM_PREFIX = "panda/"
 GRIPPER_PREFIX = "gripper/"
 PANDA_JOINTS = tuple(f"{ARM_PREFIX}joint{i}" for i in range(1, 8))
 PANDA_ACTUATORS = tuple(f"{ARM_PREFIX}actuator{i}" for i in range(1, 8))
-FIXTURE_THICKNESS = 0.010  # [m] chosen: printed PLA plate.
-_PAD_RADIUS = 0.006  # [m] capsule radius of a gripping pad (models/bistable_gripper.xml).
-_PAD_TOP = 0.006  # [m] depth of the pad strip's upper end below the palm (chosen).
-_PAD_TIP_CLEARANCE = 0.012  # [m] pad strip ends this far above the fixture tip (chosen).
-
 _OBJECT_GEOM_FIELDS = ("geom_size", "geom_rbound", "geom_aabb", "geom_pos", "geom_contype",
                        "geom_conaffinity", "geom_friction", "geom_solref", "geom_solimp")
 
 # Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
 _ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
-
-
-@dataclass(frozen=True)
-class GripperLayout:
-    """Fixture geometry for one gap (gripper frame, +z towards the object) [m].
-
-    Attributes:
-        gap_m: Normal distance between the fixtures' inner faces.
-        fixture_depth_m: How far the fixtures reach below the palm.
-        pad_center_depth_m: Depth of the gripping pads' centre below the palm.
-        pad_half_length_m: Half length of the pads' vertical contact strip.
-        palm_half_width_m: Half width of the palm plate along x.
-    """
-
-    gap_m: float
-    fixture_depth_m: float
-    pad_center_depth_m: float
-    pad_half_length_m: float
-    palm_half_width_m: float
-
-
-def gripper_layout(gap_m: float) -> GripperLayout:
-    """The fixture layout for a gap [m].
-
-    The fixtures reach gap/2 + 20 mm below the palm, so a sphere's equator (the widest
-    section, gap/2 below its top) lies on the pad strip for every size near the window.
-
-    Raises:
-        ConfigError: If the gap is not finite or outside `GAP_RANGE`.
-    """
-    gap = check_finite("gap", gap_m, positive=True, unit="m")
-    lo, hi = GAP_RANGE
-    if not lo <= gap <= hi:
-        raise ConfigError(f"gap={gap * 1e3:g} mm is outside the fixture's range "
-                          f"[{lo * 1e3:g}, {hi * 1e3:g}] mm")
-    depth = 0.5 * gap + 0.020
-    bottom = depth - _PAD_TIP_CLEARANCE
-    return GripperLayout(gap, depth, 0.5 * (_PAD_TOP + bottom), 0.5 * (bottom - _PAD_TOP),
-                         0.5 * gap + FIXTURE_THICKNESS + 0.010)
 
 
 def check_arm(arm: str) -> str:
@@ -217,7 +177,7 @@ def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None,
         geom.size = [0.5 * FIXTURE_THICKNESS, 0.02, 0.5 * layout.fixture_depth_m]
         geom.pos = [0.0, 0.0, 0.5 * layout.fixture_depth_m]
         spec.body(f"{side}_pad").pos = [0.0, 0.0, layout.pad_center_depth_m]
-        spec.geom(f"{side}_pad").size = [_PAD_RADIUS, layout.pad_half_length_m, 0.0]
+        spec.geom(f"{side}_pad").size = [PAD_RADIUS, layout.pad_half_length_m, 0.0]
         x = spec.geom(f"{side}_pad").pos[0]
         spec.geom(f"{side}_pad_upper").pos = [x, 0.0, -layout.pad_half_length_m]
         spec.geom(f"{side}_pad_lower").pos = [x, 0.0, layout.pad_half_length_m]
@@ -342,29 +302,6 @@ def assemble(gap_m: float, *, visual: bool = False, timestep_s: float | None = N
         add_flex_object(scene, flex, (*OBJECT_XY, 0.5 * flex.height_m))
     callback.reserve(scene)  # the hydraulics' parameters (numeric) and state (userdata)
     return scene
-
-
-def solid_inertia(shape: str, mass: float, size: float, depth: float, half_h: float
-                  ) -> tuple[float, float, float]:
-    """Principal moments of a uniform solid cylinder, box or sphere [kg m^2].
-
-    Args:
-        shape: ``cylinder``, ``box`` or ``sphere``.
-        mass: Mass [kg].
-        size: Width across the grasp axis, world y (diameter) [m].
-        depth: A box's extent along x [m].
-        half_h: Half height [m].
-    """
-    a, d, hh = 0.5 * size, 0.5 * depth, half_h
-    if shape == "sphere":
-        return (0.4 * mass * a * a,) * 3
-    if shape == "cylinder":
-        ixy = mass * (3 * a * a + 4 * hh * hh) / 12.0
-        return (ixy, ixy, 0.5 * mass * a * a)
-    # box: size along world y (the grasp axis), depth along x
-    return (mass * (4 * a * a + 4 * hh * hh) / 12.0,
-            mass * (4 * d * d + 4 * hh * hh) / 12.0,
-            mass * (4 * a * a + 4 * d * d) / 12.0)
 
 
 class GraspScene:

@@ -21,116 +21,28 @@ from typing import Any
 
 import numpy as np
 
-from bistable_gripper.choices import STEP_POLICIES
+from bistable_gripper.codes import (
+    ErrorCode,
+    Event,
+    GripperState,
+    Outcome,
+    Phase,
+    Protocol,
+    StepKind,
+    StepPolicy,
+    names,
+)
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.sim import native
+from bistable_gripper.task.records import COLS, MAX_ARM, NCOLS, TRIAL_PARAMS, TRIAL_STATE
 
-__all__ = ["COLS", "TRIAL_PARAMS", "TRIAL_STATE", "after_step", "arm_targets", "monitor"]
+__all__ = ["COLS", "MAX_ARM", "NCOLS", "TRIAL_PARAMS", "TRIAL_STATE", "after_step",
+           "arm_targets", "monitor"]
 
-# Return codes of `after_step`.
-EV_NONE = 0  # go on
-EV_DONE = 1  # the trial's phase is DONE
-EV_LIFT = 2  # plan the lift (Python), then go on
-EV_FULL = 3  # the row buffer is full: keep the rows, go on
-EV_TIMEOUT = 4  # simulated time past the budget
-EV_ERROR = 5  # divergence: `err_code` and `err_val` say what
-EV_STROKE = 6  # the sensor saw the onset: plan the descent's final stroke (Python), go on
-
-# Error codes (after kernels' ERR_*; messages in trial.py).
-ERR_NOT_FINITE = 4  # err_val = (0 qpos, 1 qvel, 2 act)
-ERR_WARNING = 5  # err_val = (warning index,)
-ERR_PAD_SPEED = 6  # err_val = (speed,)
-ERR_KINETIC = 7  # err_val = (kinetic energy,)
-ERR_PENETRATION = 8  # err_val = (penetration,)
-ERR_CHATTER = 12  # more transitions than the buffer holds
-ERR_HYDRAULICS = 13  # the control callback flagged an error (see callback.check)
-
-# Phases (trial.Phase) and outcomes (trial.OUTCOMES, 1-based; 0 = none yet).
-DESCEND, SETTLE, LIFT, HOLD, DONE = range(5)
-OUT_NONE, OUT_GRASPED, OUT_TOO_SMALL, OUT_TOO_LARGE, OUT_SLIPPED, OUT_NOT_TRIGGERED = range(6)
-_PRIMED, _GRIPPING, _HOLD, _SLIPPED = 0, 3, 4, 5
-# Descent protocols (trial.PROTOCOLS, same order).
-PROTO_DEPTH, PROTO_PRESSURE, PROTO_MEMBRANE = range(3)
-# Step policies (their codes: indices in choices.STEP_POLICIES) and the kinds of step the
-# adaptive one takes: before any gripper part is near the object; the contact window
-# (contact, trigger, snap) until the state machine reports gripping and the lift began;
-# the gripping pads while their forces change (the lift-off); the gripping pads steady.
-POLICY_ADAPTIVE, POLICY_FIXED = (STEP_POLICIES.index(p) for p in ("adaptive", "fixed"))
-STEP_KINDS = ("approach", "window", "liftoff", "hold")
-STEP_APPROACH, STEP_WINDOW, STEP_LIFTOFF, STEP_HOLD = range(len(STEP_KINDS))
-
-#: Columns of a row of the time series (float64).
-COLS = ("time", "junction", "p_left", "p_right", "p_contact", "x_left", "x_right",
-        "x_contact", "f_left", "f_right", "f_contact", "object_z", "state", "phase",
-        "hold_sample", "grip_x_left", "grip_x_right")
-NCOLS = len(COLS)
-#: Arm joints the script drives at most.
-MAX_ARM = 8
-
-#: Parameters of one trial (SI units); the trial owns the record.
-TRIAL_PARAMS = np.dtype([
-    # Where everything is: the model and data, their field offsets, the trial's buffers.
-    ("m_addr", "i8"), ("d_addr", "i8"),
-    ("o_time", "i8"), ("o_qpos", "i8"), ("o_qvel", "i8"), ("o_act", "i8"), ("o_ctrl", "i8"),
-    ("o_userdata", "i8"), ("o_ncon", "i8"), ("o_energy", "i8"), ("o_warning", "i8"),
-    ("o_contact", "i8"),  # mjData.contact (mjContact*)
-    # Struct sizes and member offsets (native.StructOffsets, from mujoco.introspect).
-    ("warning_size", "i8"), ("warning_number", "i8"), ("contact_size", "i8"),
-    ("contact_dist", "i8"), ("contact_frame", "i8"), ("contact_geom", "i8"),
-    ("contact_flex", "i8"),
-    ("o_opt_timestep", "i8"),  # mjModel.opt.timestep (the step policy writes it)
-    ("o_geom_aabb", "i8"), ("o_geom_xpos", "i8"), ("o_geom_xmat", "i8"),
-    # The gripper's parts and the object's geoms (geom ids), for the approach's distance
-    # bound; no object geoms (a flex object): no bound, the window's step from the start.
-    ("a_parts", "i8"), ("n_parts", "i8"), ("a_object_geoms", "i8"), ("n_object_geoms", "i8"),
-    ("approach_margin", "f8"),  # [m]
-    ("a_hyd", "i8"),  # the hydraulic parameter record (HYD_PARAMS, in the model's numeric)
-    ("nq", "i8"), ("nv", "i8"), ("na", "i8"), ("nu", "i8"), ("nwarn", "i8"),
-    ("hyd_size", "i8"),  # userdata entries before the trial's state
-    ("fn_contact_force", "i8"),
-    ("a_times", "i8"), ("n_times", "i8"), ("a_knots", "i8"),  # joint trajectory
-    ("n_arm", "i8"), ("arm_act", "i8", MAX_ARM), ("arm_qadr", "i8", MAX_ARM),
-    ("a_rows", "i8"), ("rows_cap", "i8"), ("a_tr", "i8"), ("tr_cap", "i8"),
-    ("a_role", "i8"), ("ngeom", "i8"), ("a_warn0", "i8"), ("a_wrench", "i8"),
-    # The gripper in the model.
-    ("qadr", "i8", 3), ("vadr", "i8", 3), ("object_qadr", "i8"), ("obj_z0", "f8"),
-    ("object_flex", "i8"),  # the flex that is the object (-1: the object is geoms)
-    ("grip_travel", "f8"), ("contact_travel", "f8"),  # snapped stable positions [m]
-    # The script (TrialConfig).
-    ("h", "f8"), ("lift_height", "f8"), ("hold_time", "f8"), ("force_limit", "f8"),
-    ("settle_timeout", "f8"), ("descent_end", "f8"), ("tracking_lag", "f8"),
-    ("trigger_push", "f8"), ("pad_on", "f8"), ("pad_off", "f8"),
-    ("protocol", "i8"), ("onset_pressure", "f8"),  # PROTO_*; the sensor's onset [Pa]
-    ("pad_speed_limit", "f8"), ("ke_limit", "f8"), ("penetration_limit", "f8"),
-    ("max_sim_time", "f8"),
-    # The step policy (TrialConfig.step_policy and its fields): POLICY_*, and the step of
-    # each kind STEP_* [s] (all the base step under the fixed policy), the pad-force
-    # steadiness that allows the hold's step.
-    ("policy", "i8"), ("step_h", "f8", 4),
-    ("steady_rel", "f8"), ("steady_abs", "f8"), ("steady_time", "f8"),
-    # The state machine's thresholds (kernels.MACHINE_PARAMS, same names).
-    *K.MACHINE_PARAMS.descr,
-])
-
-#: State of one trial, in ``userdata`` after the hydraulic state: the state machine's
-#: fields (kernels.MACHINE_STATE, same names) and the script's.
-TRIAL_STATE = np.dtype([
-    *K.MACHINE_STATE.descr,
-    ("phase", "i8"), ("outcome", "i8"), ("triggered", "i8"), ("steps", "i8"),
-    ("stop_t", "f8"), ("lift_start_t", "f8"), ("hold_start_t", "f8"),  # NaN: not yet
-    ("pad_on_flag", "i8", 2), ("touch_x", "f8", 2),  # touch_x NaN: not yet touched
-    ("last_push", "f8"), ("last_closure", "f8"), ("penetration", "f8"),
-    ("pad_force", "f8", 3), ("push_force", "f8"), ("fixture_touch", "i8"),
-    ("peak_pressure", "f8"), ("hold_arm", "i8"), ("hold_q", "f8", MAX_ARM),
-    ("nrows", "i8"),
-    ("onset_t", "f8"),  # first time the sensor (junction) read onset_pressure; NaN: not yet
-    ("stroke", "i8"),  # the pressure protocol's final stroke is planned
-    # The step policy's state: the contact window has begun (latched); since when the pad
-    # forces are steady [s] (NaN: not steady); the pad forces of the previous step [N];
-    # the kind of the step being taken (STEP_*) and how many steps of each kind were taken.
-    ("window", "i8"), ("steady_t", "f8"), ("prev_force", "f8", 3),
-    ("step_kind", "i8"), ("kind_steps", "i8", 4),
-])
+# The codes (`bistable_gripper.codes`): events of `after_step`, error codes, phases,
+# outcomes, gripper states, protocols, step policies and kinds, used as members here; the
+# records and the row's columns: `bistable_gripper.task.records`.
+STEP_KINDS = names(StepKind)
 
 _f64 = native.as_f64_ptr
 _i32 = native.as_i32_ptr
@@ -160,13 +72,13 @@ def _states(p: Any) -> tuple[Any, Any]:
 
 @K.njit
 def trial_reset(P: Any) -> None:
-    """Zeroes the trial's state: DESCEND, no outcome, the state machine PRIMED."""
+    """Zeroes the trial's state: Phase.DESCEND, no outcome, the state machine PRIMED."""
     p = P[0]
     ha, ta = _states(p)
     hs, ts = ha[0], ta[0]
     K.machine_reset(ts)
-    ts.phase = DESCEND
-    ts.outcome = OUT_NONE
+    ts.phase = Phase.DESCEND
+    ts.outcome = Outcome.NONE
     ts.triggered = 0
     ts.steps = 0
     ts.stop_t = math.nan
@@ -193,9 +105,9 @@ def trial_reset(P: Any) -> None:
         ts.prev_force[k] = 0.0
     for k in range(4):
         ts.kind_steps[k] = 0
-    ts.step_kind = STEP_WINDOW
-    if p.policy == POLICY_ADAPTIVE:
-        set_step(p, hs, ts, STEP_APPROACH, _f64(p.d_addr + p.o_time)[0])
+    ts.step_kind = StepKind.WINDOW
+    if p.policy == StepPolicy.ADAPTIVE:
+        set_step(p, hs, ts, StepKind.APPROACH, _f64(p.d_addr + p.o_time)[0])
 
 
 @K.njit
@@ -305,20 +217,20 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     (their sources there).
     """
     ts.kind_steps[ts.step_kind] += 1
-    if p.policy != POLICY_ADAPTIVE:
+    if p.policy != StepPolicy.ADAPTIVE:
         return
     _track_steadiness(p, ts, t)
     if not ts.window and _separation(p) <= p.approach_margin:
         ts.window = 1
     if not ts.window:
-        kind = STEP_APPROACH
-    elif ts.state < _GRIPPING or ts.phase < LIFT:
+        kind = StepKind.APPROACH
+    elif ts.state < GripperState.GRIPPING or ts.phase < Phase.LIFT:
         # Gripping while the descent still pushes (the snap can end before the stroke
         # does): the pads on a borderline object need the base step until the lift
         # (measured: a 19.5 mm sphere at 40 mm slips at 0.25 ms, falls out at 1 ms).
-        kind = STEP_WINDOW
+        kind = StepKind.WINDOW
     else:
-        if ts.step_kind == STEP_WINDOW:
+        if ts.step_kind == StepKind.WINDOW:
             ts.steady_t = t  # the lift-off starts at its own step, steady or not before
         kind = _gripping_kind(p, ts, t)
     set_step(p, hs, ts, kind, t)
@@ -340,7 +252,7 @@ def _track_steadiness(p: Any, ts: Any, t: float) -> None:
 @K.njit
 def _gripping_kind(p: Any, ts: Any, t: float) -> int:
     """The gripping pads' kind of step: the hold's once steady for ``steady_time``."""
-    return STEP_HOLD if t - ts.steady_t >= p.steady_time else STEP_LIFTOFF
+    return StepKind.HOLD if t - ts.steady_t >= p.steady_time else StepKind.LIFTOFF
 
 
 @K.njit
@@ -435,12 +347,12 @@ def _contacts(p: Any, ts: Any) -> None:
 def _fail(ts: Any, code: int, v0: float) -> int:
     ts.err_code = code
     ts.err_val[0] = v0
-    return EV_ERROR
+    return Event.ERROR
 
 
 @K.njit
 def _guard(p: Any, ts: Any, qpos: Any, qvel: Any) -> int:
-    """Per-step divergence guard (0: fine, else EV_ERROR with the error recorded).
+    """Per-step divergence guard (0: fine, else Event.ERROR with the error recorded).
 
     MuJoCo's warning counters (autoreset is off, so a bad state is not hidden),
     finiteness of qpos, qvel and act, the membrane pads' speed, the kinetic energy
@@ -449,27 +361,27 @@ def _guard(p: Any, ts: Any, qpos: Any, qvel: Any) -> int:
     """
     for j in range(qpos.shape[0]):
         if not math.isfinite(qpos[j]):
-            return _fail(ts, ERR_NOT_FINITE, 0.0)
+            return _fail(ts, ErrorCode.NOT_FINITE, 0.0)
     for j in range(qvel.shape[0]):
         if not math.isfinite(qvel[j]):
-            return _fail(ts, ERR_NOT_FINITE, 1.0)
+            return _fail(ts, ErrorCode.NOT_FINITE, 1.0)
     if p.na > 0:
         act = K.numba.carray(_f64(_i64(p.d_addr + p.o_act)[0]), p.na)
         for j in range(p.na):
             if not math.isfinite(act[j]):
-                return _fail(ts, ERR_NOT_FINITE, 2.0)
+                return _fail(ts, ErrorCode.NOT_FINITE, 2.0)
     warn0 = K.numba.carray(_i64(p.a_warn0), p.nwarn)
     for k in range(p.nwarn):
         if _i32(p.d_addr + p.o_warning + k * p.warning_size + p.warning_number)[0] != warn0[k]:
-            return _fail(ts, ERR_WARNING, float(k))
+            return _fail(ts, ErrorCode.WARNING, float(k))
     speed = max(abs(qvel[p.vadr[0]]), abs(qvel[p.vadr[1]]), abs(qvel[p.vadr[2]]))
     if speed > p.pad_speed_limit:
-        return _fail(ts, ERR_PAD_SPEED, speed)
+        return _fail(ts, ErrorCode.PAD_SPEED, speed)
     ke = _f64(p.d_addr + p.o_energy)[1]
     if not ke <= p.ke_limit:
-        return _fail(ts, ERR_KINETIC, ke)
+        return _fail(ts, ErrorCode.KINETIC, ke)
     if ts.penetration > p.penetration_limit:
-        return _fail(ts, ERR_PENETRATION, ts.penetration)
+        return _fail(ts, ErrorCode.PENETRATION, ts.penetration)
     return 0
 
 
@@ -495,15 +407,15 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
 
     Counts the step, reads the pads' contacts, guards, tracks the circuit's peak
     pressure, the pads' on-object hysteresis and the gripping membranes' closure, and
-    feeds the state machine. Returns 0, or EV_ERROR with the error in ``ts``.
+    feeds the state machine. Returns 0, or Event.ERROR with the error in ``ts``.
     """
     ts.steps += 1
     if hs.err_code:
-        ts.err_code = ERR_HYDRAULICS
-        return EV_ERROR
+        ts.err_code = ErrorCode.HYDRAULICS
+        return Event.ERROR
     _contacts(p, ts)
     if _guard(p, ts, qpos, qvel):
-        return EV_ERROR
+        return Event.ERROR
     pj = hs.junction
     if pj > ts.peak_pressure:
         ts.peak_pressure = pj
@@ -550,10 +462,10 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
     K.machine_update(p, ts, tr, t, push, closure, speed, lift, True,
                      1 if on0 and on1 else 0)
     if ts.err_code:
-        return EV_ERROR
+        return Event.ERROR
     if ts.n_transitions > p.tr_cap:
-        ts.err_code = ERR_CHATTER
-        return EV_ERROR
+        ts.err_code = ErrorCode.CHATTER
+        return Event.ERROR
     return 0
 
 
@@ -561,7 +473,7 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
 def monitor(P: Any) -> int:
     """The gripper's sensing, guard and state machine after one ``mj_step`` (no script).
 
-    For callers that drive the arm themselves (the dm_env environment): 0, or EV_ERROR.
+    For callers that drive the arm themselves (the dm_env environment): 0, or Event.ERROR.
     """
     p = P[0]
     ha, ta = _states(p)
@@ -570,7 +482,7 @@ def monitor(P: Any) -> int:
     qvel = K.numba.carray(_f64(_i64(d + p.o_qvel)[0]), p.nv)
     t = _f64(d + p.o_time)[0]
     if _sense(p, ha[0], ta[0], qpos, qvel, t):
-        return EV_ERROR
+        return Event.ERROR
     _track_steadiness(p, ta[0], t)
     return 0
 
@@ -586,7 +498,7 @@ def after_step(P: Any) -> int:
     qvel = K.numba.carray(_f64(_i64(d + p.o_qvel)[0]), p.nv)
     t = _f64(d + p.o_time)[0]
     if _sense(p, hs, ts, qpos, qvel, t):
-        return EV_ERROR
+        return Event.ERROR
     state = ts.state
     on0 = ts.pad_on_flag[0] != 0
     on1 = ts.pad_on_flag[1] != 0
@@ -594,66 +506,66 @@ def after_step(P: Any) -> int:
     push = ts.last_push
     lift = qpos[p.object_qadr + 2] - p.obj_z0
     hold_sample = 0.0
-    event = EV_NONE
+    event = Event.NONE
     ph = ts.phase
-    if ph == DESCEND:
+    if ph == Phase.DESCEND:
         # The membrane protocol stops on the contact membrane's position (the simulation's
         # internals); the others only on what the robot knows: its own program (the depth
         # planned from the object's height) and the circuit's pressure sensor.
         sensed = ts.onset_t == ts.onset_t
-        if p.protocol == PROTO_MEMBRANE and push >= p.trigger_push:
+        if p.protocol == Protocol.MEMBRANE and push >= p.trigger_push:
             ts.triggered = 1
-            _stop(ts, p, t, SETTLE, qpos)
+            _stop(ts, p, t, Phase.SETTLE, qpos)
         elif ts.push_force >= p.force_limit:
-            if ts.fixture_touch or p.protocol == PROTO_MEMBRANE or not sensed:
-                _stop(ts, p, t, DONE, qpos)
-                ts.outcome = OUT_TOO_LARGE if ts.fixture_touch else OUT_NOT_TRIGGERED
+            if ts.fixture_touch or p.protocol == Protocol.MEMBRANE or not sensed:
+                _stop(ts, p, t, Phase.DONE, qpos)
+                ts.outcome = Outcome.TOO_LARGE if ts.fixture_touch else Outcome.NOT_TRIGGERED
             else:
                 # The arm's force limit ends the program's push early (the contact chamber
                 # is home); whether the snap was triggered is decided at the settle's end.
-                _stop(ts, p, t, SETTLE, qpos)
-        elif p.protocol == PROTO_PRESSURE and sensed and not ts.stroke:
+                _stop(ts, p, t, Phase.SETTLE, qpos)
+        elif p.protocol == Protocol.PRESSURE and sensed and not ts.stroke:
             ts.stroke = 1
-            event = EV_STROKE  # Python plans the stroke from here; descent_end follows it
+            event = Event.STROKE  # Python plans the stroke from here; descent_end follows it
         elif t >= p.descent_end + p.tracking_lag:
-            if p.protocol == PROTO_MEMBRANE or (p.protocol == PROTO_PRESSURE
+            if p.protocol == Protocol.MEMBRANE or (p.protocol == Protocol.PRESSURE
                                                 and not ts.stroke):
-                _stop(ts, p, t, DONE, qpos)
-                ts.outcome = OUT_NOT_TRIGGERED
+                _stop(ts, p, t, Phase.DONE, qpos)
+                ts.outcome = Outcome.NOT_TRIGGERED
             else:
                 # The program's end (triggered or not: decided at the settle's end).
-                _stop(ts, p, t, SETTLE, qpos)
-    elif ph == SETTLE:
-        if state >= _GRIPPING or t - ts.stop_t >= p.settle_timeout:
-            if p.protocol != PROTO_MEMBRANE:
+                _stop(ts, p, t, Phase.SETTLE, qpos)
+    elif ph == Phase.SETTLE:
+        if state >= GripperState.GRIPPING or t - ts.stop_t >= p.settle_timeout:
+            if p.protocol != Protocol.MEMBRANE:
                 # Whether the snap was triggered is the gripper's state (the outcome's
                 # label), not what the program stopped on.
                 ts.triggered = 0 if math.isnan(ts.snap_start_t) else 1  # a snap started
             if not both:
                 # A pad that cannot reach the object after the snap: nothing to lift; no
                 # snap at all: it was never triggered.
-                ts.phase = DONE
-                ts.outcome = OUT_TOO_SMALL if ts.triggered else OUT_NOT_TRIGGERED
+                ts.phase = Phase.DONE
+                ts.outcome = Outcome.TOO_SMALL if ts.triggered else Outcome.NOT_TRIGGERED
             else:
                 ts.lift_start_t = t
-                ts.phase = LIFT
-                event = EV_LIFT  # Python plans the lift before the next step
-    elif ph == LIFT:
+                ts.phase = Phase.LIFT
+                event = Event.LIFT  # Python plans the lift before the next step
+    elif ph == Phase.LIFT:
         times = K.numba.carray(_f64(p.a_times), p.n_times)
         if t >= times[p.n_times - 1]:
-            ts.phase = HOLD
+            ts.phase = Phase.HOLD
             ts.hold_start_t = t
-    elif ph == HOLD:
+    elif ph == Phase.HOLD:
         hold_sample = 1.0
         # The hold lasts at least hold_time (up to the times' round-off): under the
         # adaptive policy its steps need not divide it.
-        if t - ts.hold_start_t >= p.hold_time - 1e-6 * p.step_h[STEP_WINDOW]:
-            ts.phase = DONE
+        if t - ts.hold_start_t >= p.hold_time - 1e-6 * p.step_h[StepKind.WINDOW]:
+            ts.phase = Phase.DONE
             ok = lift >= 0.9 * p.lift_height and on0 and on1
-            ts.outcome = OUT_GRASPED if ok else OUT_SLIPPED
-    if (ts.phase == LIFT or ts.phase == HOLD) and state == _SLIPPED:
-        ts.phase = DONE
-        ts.outcome = OUT_SLIPPED
+            ts.outcome = Outcome.GRASPED if ok else Outcome.SLIPPED
+    if (ts.phase == Phase.LIFT or ts.phase == Phase.HOLD) and state == GripperState.SLIPPED:
+        ts.phase = Phase.DONE
+        ts.outcome = Outcome.SLIPPED
     rows = K.numba.carray(_f64(p.a_rows), (p.rows_cap, NCOLS))
     r = ts.nrows
     rows[r, 0] = t
@@ -667,22 +579,22 @@ def after_step(P: Any) -> int:
     rows[r, 13] = ts.phase
     # The hold's rows are weighted by their step (1 for the base step) so that the hold's
     # means are time averages under any step policy.
-    rows[r, 14] = hold_sample * (p.h / p.step_h[STEP_WINDOW])
+    rows[r, 14] = hold_sample * (p.h / p.step_h[StepKind.WINDOW])
     rows[r, 15] = qpos[p.qadr[0]]  # gripping membranes after the step (snap_end_time)
     rows[r, 16] = qpos[p.qadr[1]]
     ts.nrows = r + 1
-    if ts.phase == DONE:
+    if ts.phase == Phase.DONE:
         ts.kind_steps[ts.step_kind] += 1
-        return EV_DONE
+        return Event.DONE
     _policy(p, hs, ts, t)
     if t > p.max_sim_time:
-        return EV_TIMEOUT
-    if event != EV_NONE:
+        return Event.TIMEOUT
+    if event != Event.NONE:
         return event
     arm_targets(P)
     if ts.nrows >= p.rows_cap:
-        return EV_FULL
-    return EV_NONE
+        return Event.FULL
+    return Event.NONE
 
 
 @K.njit
@@ -715,11 +627,11 @@ def kind_at(addr: int, guard: float) -> int:
     p = K.numba.carray(_as_tparams(addr), 1)[0]
     ts = _states(p)[1][0]
     t = _f64(p.d_addr + p.o_time)[0]
-    if ts.state == _PRIMED:
-        return STEP_APPROACH if _separation(p) > guard else STEP_WINDOW
-    if ts.state == _HOLD:  # gripped and lifted
+    if ts.state == GripperState.PRIMED:
+        return StepKind.APPROACH if _separation(p) > guard else StepKind.WINDOW
+    if ts.state == GripperState.HOLD:  # gripped and lifted
         return _gripping_kind(p, ts, t)
-    return STEP_WINDOW
+    return StepKind.WINDOW
 
 
 @K.njit

@@ -23,12 +23,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import PolyCollection
 
-from bistable_gripper.physics.axisym import (
-    band_mesh,
-    contact_profile,
-    gripping_profile,
-    trace_path,
-)
+from bistable_gripper.physics.axisym import band_mesh, trace_path
+from bistable_gripper.physics.profiles import contact_profile, gripping_profile
 
 
 def _mesh(ax, nodes, elements, **kw):

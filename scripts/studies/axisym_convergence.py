@@ -28,13 +28,8 @@ import time
 
 import numpy as np
 
-from bistable_gripper.physics.axisym import (
-    band_mesh,
-    contact_profile,
-    gripping_profile,
-    sphere_profile,
-    trace_path,
-)
+from bistable_gripper.physics.axisym import band_mesh, trace_path
+from bistable_gripper.physics.profiles import contact_profile, gripping_profile, sphere_profile
 
 
 def _timed(fn, repeats: int):

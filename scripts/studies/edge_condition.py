@@ -17,7 +17,7 @@ the onset stays positive. The README's guess was that the 2 mm cylindrical wall 
 membrane hangs from rotates outward instead of holding the membrane's edge. This script
 traces each chamber twice with the solver the tables use, Dragon Skin 30:
 
-* ``wall``: the profile as built (`axisym.gripping_profile`, `axisym.contact_profile`),
+* ``wall``: the profile as built (`profiles.gripping_profile`, `profiles.contact_profile`),
   clamped at the wall's foot;
 * ``rim``: the same membrane and cap, clamped at the wall's top (the wall removed: a
   rigid rim, the stiffest edge a fixture can give).
@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from bistable_gripper.physics import axisym
+from bistable_gripper.physics import axisym, profiles
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.physics.tables import DEFAULT_N_THICK
 
@@ -52,9 +52,9 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     cases = [("gripping", t) for t in args.tilts_deg] + [("contact", 45.0)]
     for chamber, tilt in cases:
-        prof = (axisym.gripping_profile(tilt) if chamber == "gripping"
-                else axisym.contact_profile(tilt))
-        for edge, pr in (("wall", prof), ("rim", axisym.held_edge(prof))):
+        prof = (profiles.gripping_profile(tilt) if chamber == "gripping"
+                else profiles.contact_profile(tilt))
+        for edge, pr in (("wall", prof), ("rim", profiles.held_edge(prof))):
             t0 = time.perf_counter()
             path = axisym.trace_path(pr, c10, n_thick=args.n_thick)
             sec = time.perf_counter() - t0

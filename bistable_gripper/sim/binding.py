@@ -1,0 +1,119 @@
+"""The gripper's hydraulics bound to a placed scene: laws, chambers, circuit, checks.
+
+`HydraulicBinding` writes a model's hydraulics into a compiled grasp scene
+(`callback.configure`: the chamber laws of the run's silicone, tilt and law kind, the
+circuit, the tubes) and checks the scene against the measured stable limits. A trial and
+the dm_env environment bind through it alike, from their `PhysicsSettings`
+(`bistable_gripper.task.binding.GripperBinding` adds the trial script's record).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bistable_gripper.params import DEFAULT, GripperParams
+from bistable_gripper.physics.chamber import TabulatedChamberLaw, TemplateChamberLaw
+from bistable_gripper.physics.circuit import CircuitConfig
+from bistable_gripper.physics.tables import chamber_law
+from bistable_gripper.sim import callback
+from bistable_gripper.sim.scene import GRIPPER_PREFIX, GraspScene
+from bistable_gripper.sim.settings import OTHER_STEP_FACTOR, POLICY_INTEGRATORS, PhysicsSettings
+from bistable_gripper.sim.stability import assess, check_stability
+
+__all__ = ["PRIMED_FORCE_TOLERANCE", "GripperLaw", "HydraulicBinding", "gripper_chambers",
+           "primed_force_warning"]
+
+GripperLaw = TemplateChamberLaw | TabulatedChamberLaw
+
+
+#: Largest elastic force at the contact membrane's primed position, as a fraction of its
+#: law's largest force over the travel, for the primed gripper to count as at rest [-]
+#: (chosen: a bistable law's snapped state is a zero of F, to interpolation error).
+PRIMED_FORCE_TOLERANCE = 0.01
+
+
+def primed_force_warning(contact: GripperLaw, law_name: str,
+                         params: GripperParams = DEFAULT) -> str | None:
+    """A warning if the contact chamber's law has no rest state where the scene primes it.
+
+    The scene primes the contact membrane at the model's ``CONTACT_TRAVEL`` (snapped). A
+    bistable law has a zero of its elastic force there; a monostable one (the derived law
+    today) pushes its liquid into the gripping chambers at once, so the pressure
+    protocol's onset fires before any contact and the gripper never latches.
+    """
+    x = params.CONTACT_TRAVEL
+    f = float(contact.force(x))
+    scale = max(abs(float(contact.force(xi)))
+                for xi in np.linspace(0.0, max(x, contact.travel), 201))
+    if abs(f) <= PRIMED_FORCE_TOLERANCE * scale:
+        return None
+    return (f"the contact chamber's {law_name} law has no rest state at its primed position "
+            f"(elastic force {f:.3g} N at {x * 1e3:.1f} mm, {abs(f) / scale:.0%} of its "
+            f"largest; the law's travel {contact.travel * 1e3:.1f} mm): it is monostable, "
+            "so the primed membrane pushes liquid into the gripping chambers at once")
+
+
+def gripper_chambers(laws: tuple[GripperLaw, GripperLaw, GripperLaw],
+                     params: GripperParams = DEFAULT) -> tuple[callback.Chamber, ...]:
+    """The gripper's three chambers (left, right, contact) as the callback maps them, on
+    the model's tubes."""
+    grip, _, contact = laws
+    g = GRIPPER_PREFIX
+    return (
+        callback.Chamber("left", grip, g + "left_pad_joint", g + "left_membrane",
+                         grip.geometry.cavity_volume_m3, params.TUBE_LENGTH_GRIPPING),
+        callback.Chamber("right", laws[1], g + "right_pad_joint", g + "right_membrane",
+                         laws[1].geometry.cavity_volume_m3, params.TUBE_LENGTH_GRIPPING),
+        callback.Chamber("contact", contact, g + "contact_pad_joint", g + "contact_membrane",
+                         contact.geometry.cavity_volume_m3, params.TUBE_LENGTH_CONTACT,
+                         fill_x_m=contact.travel))
+
+
+class HydraulicBinding:
+    """A model's hydraulics written into a placed scene, and what its checks found.
+
+    Args:
+        scene: A scene with its object placed.
+        settings: The physics settings (the model, silicone, tilt, law, circuit, air).
+        force_unstable: Run past the measured stable limit (the warning says so) instead of
+            refusing (`StabilityError`).
+
+    Attributes:
+        laws: The chambers' laws (left, right, contact).
+        chambers: The callback's chambers.
+        warnings: The stability pre-check's and the primed contact chamber's warnings.
+        hydraulics: The hydraulic state record in ``mjData.userdata``.
+        safe_step_s: The largest step every stability limit allows [s] (any caller's
+            coarser step), at most `OTHER_STEP_FACTOR` x the base step under integrators
+            the step policy was not measured for.
+    """
+
+    def __init__(self, scene: GraspScene, settings: PhysicsSettings, *,
+                 force_unstable: bool = False) -> None:
+        m, d = scene.model, scene.data
+        gp = settings.params
+        grip = chamber_law(settings.law, "gripping", settings.chamber_material,
+                           settings.tilt_deg, gp)
+        contact = chamber_law(settings.law, "contact", settings.chamber_material,
+                              settings.tilt_deg, gp)
+        self.laws = (grip, grip, contact)
+        self.chambers = gripper_chambers(self.laws, gp)
+        callback.configure(m, self.chambers, CircuitConfig(variant=settings.circuit_variant,
+                                                           air_fraction=settings.air_fraction,
+                                                           params=gp))
+        # Refuse (or, forced, warn about) a setting past the measured stable limit.
+        warning = check_stability(m, self.laws, force=force_unstable, params=gp)
+        self.warnings: list[str] = [] if warning is None else [warning]
+        primed = primed_force_warning(contact, settings.law, gp)
+        if primed is not None:
+            self.warnings.append(primed)
+        self.hydraulics = callback.hydraulic_state(d)
+        self.safe_step_s = assess(m, self.laws, gp).safe_timestep_s
+        if settings.integrator not in POLICY_INTEGRATORS:
+            self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
+
+    def error_message(self, time_s: float) -> str:
+        """The message of the error the control callback recorded."""
+        h = self.hydraulics[0]
+        return callback.error_message(int(h["err_code"]), h["err_val"], time_s,
+                                      [c.name for c in self.chambers])
