@@ -11,6 +11,8 @@ import pytest
 
 from bistable_gripper.params import DEFAULT
 from bistable_gripper.runs.backends import CRASH_ENV, CRASH_EXIT, RayBackend, TaskFailure
+from bistable_gripper.runs.design import run_design
+from bistable_gripper.runs.design_spec import parse_design_spec
 from bistable_gripper.runs.stress import StressConfig, run_stress
 from bistable_gripper.runs.suite import SuiteConfig, run_suite
 from bistable_gripper.runs.sweep import parse_spec, run_sweep
@@ -35,12 +37,24 @@ SWEEP = parse_spec({"axes": {"gap_mm": 40.0, "size_mm": [20.0, 30.0, 38.0]},
                     "params": {"BEAM_THICKNESS": [0.0015, 0.002, 0.0025]}}, "test")
 
 
+#: A small design problem: one object to grasp, one to refuse, two beams.
+DESIGN = parse_design_spec({"object": [
+    {"shape": "cylinder", "size_mm": 25.0, "want": "grasp"},
+    {"shape": "cylinder", "size_mm": 15.0, "want": "refuse"}],
+    "variables": {"chamber_silicone": ["dragon-skin-30"], "beam_thickness_mm": [1.8, 2.4]}})
+
+
+def _report(rep: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in rep.items() if k != "wall_time_s"}
+
+
 @pytest.fixture(scope="module")
-def local() -> dict[str, list[dict[str, Any]]]:
+def local() -> dict[str, Any]:
     """The local pool's rows, run before Ray starts: a fork of a process that is a Ray
     driver can break its connection to the instance (gRPC does not survive fork)."""
     return {"suite": _strip(run_suite(SUITE).rows), "stress": run_stress(STRESS).rows,
-            "sweep": _strip(run_sweep(SWEEP, workers=2).rows)}
+            "sweep": _strip(run_sweep(SWEEP, workers=2).rows),
+            "design": _report(run_design(DESIGN, budget=14, workers=2).report)}
 
 
 @pytest.fixture(scope="module")
@@ -93,6 +107,14 @@ def test_a_params_sweep_gives_the_same_rows_on_ray(backend: RayBackend,
     held = {r["BEAM_THICKNESS"]: r["hold_pressure_kpa"] for r in rows
             if r["size_mm"] == 30.0 and r["grasped"]}
     assert len(held) == 3 and held[0.0015] < held[0.002] < held[0.0025]
+
+
+def test_a_design_search_gives_the_same_answer_on_ray(backend: RayBackend,
+                                                     local: dict[str, Any]) -> None:
+    """design-gripper's trials on Ray: the same design, the same rows, as the local pool."""
+    rep = _report(run_design(DESIGN, budget=14, backend="ray", workers=2).report)
+    assert rep == local["design"]
+    assert rep["feasible"] and 35.0 < rep["design"]["gap_mm"] < 45.0  # (35, 45): closed form
 
 
 def _process_state(job: int) -> tuple[int, tuple[Any, ...], bool]:

@@ -31,6 +31,7 @@ from bistable_gripper.interfaces.commands import (
 from bistable_gripper.interfaces.parser import Parser, params_flags
 from bistable_gripper.interfaces.run_commands import (
     cmd_bench,
+    cmd_design_gripper,
     cmd_env_demo,
     cmd_stress,
     cmd_suite,
@@ -265,6 +266,23 @@ def build_parser() -> argparse.ArgumentParser:
     params_flags(sw)
     sw.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     sw.set_defaults(func=cmd_sweep)
+    dg = sub.add_parser("design-gripper",
+                        help="the gap, silicone and constants for objects to grasp and refuse")
+    dg.add_argument("--objects", required=True, metavar="FILE.toml",
+                    help="the objects (built-in, parametric or files), each want = grasp or "
+                         "refuse, with payload margins and force limits; [variables] ranges")
+    dg.add_argument("--budget", type=int, default=200,
+                    help="most trials the search and its verification run (default 200)")
+    _backend_flags(dg)
+    _out_flags(dg, "FILE.jsonl|.csv|.parquet")
+    dg.add_argument("--out-design", metavar="DESIGN.toml",
+                    help="write the chosen design (gap_mm, chamber_silicone, [params])")
+    dg.add_argument("--plot", metavar="FILE.png",
+                    help="write the trade-off of the evaluated designs")
+    dg.add_argument("--quiet", action="store_true", help="no progress bar")
+    params_flags(dg)
+    dg.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    dg.set_defaults(func=cmd_design_gripper)
     pa = sub.add_parser("params", help="every constant of the model: value, unit, source")
     params_flags(pa)
     pa.add_argument("--json", action="store_true", help="print one JSON object on stdout")

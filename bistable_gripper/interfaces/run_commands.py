@@ -25,7 +25,8 @@ from bistable_gripper.interfaces.commands import (
     _write_atomic,
 )
 
-__all__ = ["cmd_bench", "cmd_env_demo", "cmd_stress", "cmd_suite", "cmd_sweep"]
+__all__ = ["cmd_bench", "cmd_design_gripper", "cmd_env_demo", "cmd_stress", "cmd_suite",
+           "cmd_sweep"]
 
 
 def _durable_out(args: argparse.Namespace, extra: Sequence[str] = ()) -> Path | None:
@@ -264,3 +265,59 @@ def cmd_env_demo(args: argparse.Namespace) -> dict[str, Any]:
     if record is not None:
         out["recording"] = str(record)
     return out
+
+
+def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
+    """The gap, silicone and constants for an object file, verified by trials."""
+    from bistable_gripper.runs.design import (
+        combined_report,
+        design_toml,
+        group_path,
+        plot_design,
+        run_design_groups,
+    )
+    from bistable_gripper.runs.design_spec import load_design_spec
+    from bistable_gripper.runs.suite import progress_bar
+
+    spec = load_design_spec(args.objects, args.model)
+    out_path = _durable_out(args)
+    plot = _plot_path(args.plot)
+    design_out = _out_path("--out-design", args.out_design, (".toml",))
+    if args.budget < 1:
+        raise ConfigError(f"--budget {args.budget} must be >= 1 trial")
+    backend, workers, address = _backend_args(args)
+    try:
+        results = run_design_groups(spec, budget=args.budget, backend=backend,
+                                    workers=workers, ray_address=address, out=out_path,
+                                    resume=args.resume, progress=None if args.quiet
+                                    else progress_bar(label="design trials"))
+    except KeyboardInterrupt as exc:
+        _interrupted_note(exc, out_path)
+        raise
+    many = len(results) > 1
+    for group, res in results.items():
+        rep = res.report
+        d = rep["design"]
+        head = f"design-gripper{f' [{group}]' if group else ''}:"
+        if d is None:
+            print(f"{head} no feasible design: {rep['binding']}", file=sys.stderr)
+            continue
+        print(f"{head} gap {d['gap_mm']:g} mm, {d['chamber_silicone']}, tilt "
+              f"{d['tilt_deg']:g} deg, params {d['params'] or 'default'}; worst margin "
+              f"{rep['margin']:.3f} (the paper's design: {rep['paper_design']['margin']:.3f}); "
+              f"{rep['trials']} trials in {rep['wall_time_s']:.0f} s", file=sys.stderr)
+        for o in rep["objects"]:
+            hold = o["hold_pressure_kpa"]
+            print(f"  {o['want']:7s} {o['name']:24s} {o['outcome']:13s} hold "
+                  f"{'-' if hold is None else f'{hold:.2f}'} kPa, payload "
+                  f"x{o['payload_ratio'] or 0:.2f}, pad force {o['max_pad_force_n'] or 0:.2f} N",
+                  file=sys.stderr)
+        if design_out is not None:
+            target = group_path(design_out, group) if many else design_out
+            assert target is not None
+            _write_atomic(target, design_toml(res))
+        if plot is not None and res.evaluated:
+            target = group_path(plot, group) if many else plot
+            assert target is not None
+            plot_design(res, target)
+    return combined_report(results)

@@ -1,0 +1,490 @@
+"""Design a gripper for a list of objects: the gap, silicone and constants that grasp the
+ones to grasp and refuse the others, verified by trials (``bistable-gripper design-gripper``).
+
+The search, in three steps:
+
+1. **Screen** (closed forms, no simulation). The grasp window of a gap is (gap - 2 travel,
+   gap) (`GRIPPING_TRAVEL` per side, the window's construction), so the sizes alone give
+   the gaps that can work; each design's hold pressure scales with its silicone's C10
+   (the template scales every pressure with C10: `HOLD_PER_C10`, the default's stiff-object
+   hold over Dragon Skin 30's C10), its grip force is that pressure on the swept area, its
+   payload ``2 mu F / (m g)`` (mu the larger of the object's and the pads' friction, as
+   MuJoCo combines them), its largest pad force `PEAK_OVER_HOLD` times the grip.
+2. **Trials** on the designs the screen ranks best, one per object, on the local pool or
+   Ray (durable rows, ``--resume``): each object's outcome, hold pressure, grip force,
+   payload ratio (the measured grip force, as above) and largest pad force.
+3. **Verification** of the best feasible design with the trial's own randomisation (seeds
+   and 1 mm of placement jitter); a design that fails its verification is not the answer
+   (the next one is verified).
+
+The objective: every ``grasp`` object grasped with its payload margin, every ``refuse``
+object refused, no fragility limit exceeded; among the feasible designs the largest
+worst-case margin. Each margin is a fraction of its own scale: the size's distance into
+(or, refused, out of) the window over the travel, the payload ratio over its margin
+minus one, the fragility limit's headroom over the limit; a design's margin is the
+smallest of all its objects' margins, and designs whose smallest margins tie are ranked
+by the next smallest, and so on (leximin: the sorted margins compared in order).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from bistable_gripper.params import GripperParams
+from bistable_gripper.physics.materials import get_material
+from bistable_gripper.runs.backends import make_backend
+from bistable_gripper.runs.design_spec import PARAM_VARIABLES, DesignObject, DesignSpec
+from bistable_gripper.runs.runner import ERROR, run_trials
+from bistable_gripper.runs.store import HASH_FIELD, Column
+from bistable_gripper.task.trial import TrialConfig, run_trial
+
+__all__ = ["Design", "DesignResult", "run_design", "screen", "window_gaps"]
+
+#: Hold pressure over the chambers' C10 on a stiff object [-] (chosen for the screen: the
+#: default trial's 4.96 kPa on the centrifuge tube over Dragon Skin 30's 100 kPa, rounded;
+#: the template scales every pressure with C10). The trials measure the real one.
+HOLD_PER_C10 = 0.05
+#: Largest pad force over the hold's grip force [-] (chosen for the screen: the snap's
+#: peak pressure over the hold's, 7.12 / 4.96 kPa on the tube).
+PEAK_OVER_HOLD = 1.45
+#: The gripping pads' friction (models/bistable_gripper.xml; MuJoCo takes the larger of
+#: the two geoms').
+PAD_FRICTION = 1.0
+#: Placement jitter and seeds of the verification [m] (the trial's own randomisation).
+VERIFY_JITTER_M = 0.001
+VERIFY_SEEDS = (1, 2, 3)
+#: Gap grid of the screen [m].
+GAP_STEP_M = 0.0005
+#: The paper's design: Dragon Skin 30 and the default model at its two gaps [m].
+PAPER_GAPS_M = (0.040, 0.100)
+G = 9.81
+
+
+@dataclass(frozen=True)
+class Design:
+    """One design: the gap, the chambers' silicone, the tilt and the model's constants."""
+
+    gap_m: float
+    silicone: str
+    tilt_deg: float
+    params: GripperParams
+
+    def key(self) -> str:
+        return json.dumps([round(self.gap_m * 1e3, 6), self.silicone, self.tilt_deg,
+                           self.params.overrides()], sort_keys=True)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"gap_mm": round(self.gap_m * 1e3, 6), "chamber_silicone": self.silicone,
+                "tilt_deg": self.tilt_deg, "params": self.params.overrides()}
+
+    def config(self, obj: DesignObject, seed: int = 0, jitter_m: float = 0.0) -> TrialConfig:
+        return TrialConfig(obj=obj.build(self.params), gap_m=self.gap_m, seed=seed,
+                           placement_jitter_m=jitter_m, chamber_material=self.silicone,
+                           tilt_deg=self.tilt_deg, params=self.params, record=True)
+
+
+# --- Screen ------------------------------------------------------------------------------
+
+
+def size_margin(size_m: float, gap_m: float, travel_m: float, want: str) -> float:
+    """How far a size is into the window (grasp) or out of it (refuse), in travels [-]."""
+    inside = min(size_m - (gap_m - 2.0 * travel_m), gap_m - size_m) / travel_m
+    return inside if want == "grasp" else -inside
+
+
+def window_gaps(spec: DesignSpec, objects: Sequence[tuple[DesignObject, float]],
+                travel_m: float) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """The screen's gap grid, each gap's worst size margin, and (when no gap fits) which
+    size constraint binds, for whom, by how much."""
+    rng = spec.range("gap_mm")
+    gaps = (np.arange(rng[0], rng[1] + 1e-9, GAP_STEP_M * 1e3) * 1e-3 if rng is not None
+            else np.array([g * 1e-3 for g in spec.choices("gap_mm") or ()]))
+    worst = np.array([min(size_margin(s, g, travel_m, o.want) for o, s in objects)
+                      for g in gaps])
+    if len(gaps) and worst.max() > 0.0:
+        return gaps, worst, None
+    grasp = [(o, s) for o, s in objects if o.want == "grasp"]
+    lo_o, lo_s = max(grasp, key=lambda e: e[1])  # the largest grasp object: gap > size
+    hi_o, hi_s = min(grasp, key=lambda e: e[1])  # the smallest: gap < size + 2 travel
+    if lo_s >= hi_s + 2.0 * travel_m:
+        return gaps, worst, (
+            f"size: {lo_o.name} ({lo_s * 1e3:g} mm) needs a gap above {lo_s * 1e3:g} mm and "
+            f"{hi_o.name} ({hi_s * 1e3:g} mm) one below {(hi_s + 2 * travel_m) * 1e3:g} mm "
+            f"(the window is {2 * travel_m * 1e3:g} mm wide): no gap grasps both, by "
+            f"{(lo_s - hi_s - 2 * travel_m) * 1e3:g} mm")
+    best = int(np.argmax(worst)) if len(gaps) else 0
+    g = float(gaps[best]) if len(gaps) else float("nan")
+    bad = min(objects, key=lambda e: size_margin(e[1], g, travel_m, e[0].want))
+    return gaps, worst, (
+        f"size: at the best gap, {g * 1e3:g} mm, {bad[0].name} ({bad[1] * 1e3:g} mm, "
+        f"{bad[0].want}) is {abs(worst[best]) * travel_m * 1e3:.3g} mm on the wrong side of "
+        f"the window ({(g - 2 * travel_m) * 1e3:g}, {g * 1e3:g}) mm")
+
+
+class Prediction(NamedTuple):
+    """The screen's closed-form figures of one object under one design."""
+
+    outcome: str
+    grip_force_n: float
+    payload_ratio: float
+    max_pad_force_n: float
+    margin: float
+
+
+def screen(design: Design, objects: Sequence[tuple[DesignObject, float, float, float]]
+           ) -> tuple[list[Prediction], float, bool]:
+    """Closed-form predictions of a design: per object, and the design's worst margin and
+    whether it passes. ``objects``: (object, size [m], mass [kg], friction)."""
+    p = design.params
+    hold = HOLD_PER_C10 * get_material(design.silicone).c10_pa
+    force = hold * p.GRIPPING_SWEPT_AREA
+    out = []
+    for o, size, mass, mu in objects:
+        m_size = size_margin(size, design.gap_m, p.GRIPPING_TRAVEL, o.want)
+        ratio = 2.0 * max(mu, PAD_FRICTION) * force / (mass * G)
+        peak = PEAK_OVER_HOLD * force
+        margins = [m_size]
+        if o.want == "grasp":
+            margins.append(ratio / o.payload_margin - 1.0)
+            if o.max_force_n is not None:
+                margins.append(1.0 - peak / o.max_force_n)
+        outcome = ("grasped" if m_size > 0 else "refused") if o.want == "grasp" else (
+            "refused" if m_size > 0 else "grasped")
+        out.append(Prediction(outcome, force, ratio, peak, min(margins)))
+    worst = min(pr.margin for pr in out)
+    return out, worst, worst > 0.0
+
+
+# --- Trials ------------------------------------------------------------------------------
+
+DESIGN_COLUMNS = tuple(Column(n, k) for n, k in (
+    ("design", "str"), ("object", "str"), ("seed", "int"), ("outcome", "str"),
+    ("grasped", "bool"), ("hold_pressure_kpa", "float"), ("grip_force_n", "float"),
+    ("max_pad_force_n", "float"), ("payload_ratio", "float"), ("error", "str"),
+    (HASH_FIELD, "str")))
+
+
+def _design_of(cfg: TrialConfig) -> str:
+    return Design(cfg.gap_m, cfg.chamber_material, cfg.tilt_deg, cfg.params).key()
+
+
+def design_row(cfg: TrialConfig) -> dict[str, Any]:
+    """One trial's row (picklable, for the workers): the figures the search needs."""
+    res = run_trial(cfg)
+    s = res.series
+    peak = float(np.max(s.pad_force_n[:, :2])) if s is not None and len(s.time_s) else 0.0
+    grip = res.grip_force_n
+    mu = max(cfg.obj.friction, PAD_FRICTION)
+    ratio = None if grip is None else 2.0 * mu * grip / (cfg.obj.mass_kg * G)
+    return {"design": _design_of(cfg), "object": cfg.obj.name, "seed": cfg.seed,
+            "outcome": res.outcome, "grasped": res.grasped,
+            "hold_pressure_kpa": (None if res.hold_pressure_pa is None
+                                  else round(res.hold_pressure_pa / 1e3, 6)),
+            "grip_force_n": None if grip is None else round(grip, 6),
+            "max_pad_force_n": round(peak, 6),
+            "payload_ratio": None if ratio is None else round(ratio, 6), "error": None}
+
+
+def _error_row(cfg: TrialConfig, message: str) -> dict[str, Any]:
+    return {"design": _design_of(cfg), "object": cfg.obj.name, "seed": cfg.seed,
+            "outcome": ERROR, "grasped": False, "hold_pressure_kpa": None,
+            "grip_force_n": None, "max_pad_force_n": None, "payload_ratio": None,
+            "error": message}
+
+
+def verdict(obj: DesignObject, row: dict[str, Any], size_m: float, design: Design
+            ) -> tuple[bool, list[float], str | None]:
+    """Whether a trial's row meets the object's want, its margins (size, and for a grasp
+    payload and force), and what fails."""
+    p = design.params
+    m_size = size_margin(size_m, design.gap_m, p.GRIPPING_TRAVEL, obj.want)
+    if obj.want == "refuse":
+        ok = not row["grasped"]
+        return ok, [m_size if ok else -1.0], (None if ok else
+                                              f"refuse {obj.name}: it was grasped")
+    if not row["grasped"]:
+        return False, [-1.0], f"grasp {obj.name}: {row['outcome']}"
+    margins = [m_size]
+    fail = None
+    ratio = row["payload_ratio"] or 0.0
+    margins.append(ratio / obj.payload_margin - 1.0)
+    if ratio < obj.payload_margin:
+        fail = (f"payload of {obj.name}: the grip holds {ratio:.3g} x its weight, "
+                f"{obj.payload_margin:g} needed")
+    if obj.max_force_n is not None:
+        margins.append(1.0 - row["max_pad_force_n"] / obj.max_force_n)
+        if row["max_pad_force_n"] > obj.max_force_n:
+            fail = (f"force on {obj.name}: {row['max_pad_force_n']:.3g} N, its limit "
+                    f"{obj.max_force_n:g} N")
+    return fail is None, margins, fail
+
+
+# --- The search ---------------------------------------------------------------------------
+
+
+def _levels(spec: DesignSpec, name: str, default: Any) -> list[Any]:
+    """The values a variable takes in the candidates: a range's ends and middle, a list's
+    choices, else the default."""
+    c = spec.choices(name)
+    if c is not None:
+        return list(c)
+    r = spec.range(name)
+    if r is None:
+        return [default]
+    return sorted({r[0], 0.5 * (r[0] + r[1]), r[1]})
+
+
+def candidates(spec: DesignSpec, gaps: Sequence[float]) -> list[Design]:
+    """Every combination of the variables' levels at the given gaps."""
+    base = spec.base
+    silicones = _levels(spec, "chamber_silicone", "dragon-skin-30")
+    tilts = _levels(spec, "tilt_deg", base.DESIGN_TILT_DEG)
+    param_names = [n for n in spec.variables if n in PARAM_VARIABLES or n.isupper()]
+    levels = [_levels(spec, n, None) for n in param_names]
+    out = []
+    for combo in itertools.product(*levels):
+        changes = {}
+        for n, v in zip(param_names, combo, strict=True):
+            constant, scale = PARAM_VARIABLES.get(n, (n, 1.0))
+            changes[constant] = v * scale
+        p = base.replace(**changes) if changes else base
+        for g, sil, tilt in itertools.product(gaps, silicones, tilts):
+            out.append(Design(float(g), sil, float(tilt), p))
+    return out
+
+
+def _pick_gaps(gaps: np.ndarray, worst: np.ndarray, n: int) -> list[float]:
+    """The ``n`` best gaps of the screen, at least 2 mm apart."""
+    order = np.argsort(-worst)
+    picked: list[float] = []
+    for i in order:
+        if worst[i] <= 0.0:
+            break
+        g = round(float(gaps[i]), 6)
+        if all(abs(g - q) >= 0.002 - 1e-9 for q in picked):
+            picked.append(g)
+        if len(picked) == n:
+            break
+    return picked
+
+
+class DesignResult(NamedTuple):
+    """The search's answer and how it got there (the ``design-gripper --json`` object)."""
+
+    report: dict[str, Any]
+    evaluated: list[dict[str, Any]]  # per design evaluated: design, margin, feasible, ...
+    chosen: Design | None
+
+
+def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
+               workers: int | None = None, ray_address: str | None = None,
+               out: str | os.PathLike[str] | None = None, resume: bool = False,
+               progress: Callable[[int, int], None] | None = None) -> DesignResult:
+    """Screens, trials and verifies designs for ``spec`` (see the module docstring)."""
+    t0 = time.perf_counter()
+    base = spec.base
+    built = [(o, o.build(base)) for o in spec.objects]
+    sized = [(o, b.size_m) for o, b in built]
+    facts = [(o, b.size_m, b.mass_kg, b.friction) for o, b in built]
+    gaps, worst, binding = window_gaps(spec, sized, base.GRIPPING_TRAVEL)
+    paper = [Design(g, "dragon-skin-30", base.DESIGN_TILT_DEG, base) for g in PAPER_GAPS_M]
+    report: dict[str, Any] = {"objects_file": spec.source, "budget": budget}
+    if binding is not None:
+        report.update(design=None, feasible=False, binding=binding, trials=0,
+                      objects=[], runner_up=[], wall_time_s=round(time.perf_counter() - t0, 3))
+        return DesignResult(report, [], None)
+    n_obj = len(spec.objects)
+    verify_cost = n_obj * len(VERIFY_SEEDS)
+    slots = max(1, (budget - verify_cost) // n_obj)
+    pool = candidates(spec, _pick_gaps(gaps, worst, 3))
+    screened = [(d, *screen(d, facts)) for d in pool]
+    passing = sorted((e for e in screened if e[3]), key=lambda e: -e[2])
+    ranked = passing or sorted(screened, key=lambda e: -e[2])
+    # The paper's design nearest the best gap is evaluated too, to say how far it is.
+    best_gap = ranked[0][0].gap_m
+    ref = min(paper, key=lambda d: abs(d.gap_m - best_gap))
+    chosen_designs = [e[0] for e in ranked[:slots - 1]]
+    if all(d.key() != ref.key() for d in chosen_designs):
+        chosen_designs.append(ref)
+    be = make_backend(backend, workers, ray_address)
+    try:
+        configs = [d.config(o) for d in chosen_designs for o in spec.objects]
+        res = run_trials(configs, design_row, _error_row, DESIGN_COLUMNS, be, out=out,
+                         resume=resume, progress=progress)
+        rows = {(r["design"], r["object"]): r for r in res.rows}
+        evaluated: list[dict[str, Any]] = []
+        for d in chosen_designs:
+            pred = dict(zip((o.name for o in spec.objects), screen(d, facts)[0], strict=True))
+            objs, fails, margins = [], [], []
+            for (o, size) in sized:
+                r = rows[(d.key(), o.name)]
+                ok, ms, fail = verdict(o, r, size, d)
+                margins.extend(ms)
+                if fail:
+                    fails.append(fail)
+                objs.append({"name": o.name, "want": o.want,
+                             "predicted_outcome": pred[o.name].outcome,
+                             "predicted_payload_ratio": round(pred[o.name].payload_ratio, 4),
+                             "outcome": r["outcome"],
+                             "hold_pressure_kpa": r["hold_pressure_kpa"],
+                             "grip_force_n": r["grip_force_n"],
+                             "payload_ratio": r["payload_ratio"],
+                             "max_pad_force_n": r["max_pad_force_n"], "ok": ok})
+            evaluated.append({"design": d, "feasible": not fails, "margin": min(margins),
+                              "margins": sorted(round(m, 4) for m in margins),
+                              "fails": fails, "objects": objs})
+        feasible = sorted((e for e in evaluated if e["feasible"]),
+                          key=lambda e: tuple(e["margins"]), reverse=True)
+        chosen: dict[str, Any] | None = None
+        verification: list[dict[str, Any]] = []
+        trials = len(configs)
+        vout = None if out is None else Path(out).with_name(
+            Path(out).stem + ".verify" + Path(out).suffix)
+        for e in feasible:
+            d = e["design"]
+            vconf = [d.config(o, seed, VERIFY_JITTER_M) for o in spec.objects
+                     for seed in VERIFY_SEEDS]
+            trials += len(vconf)
+            vres = run_trials(vconf, design_row, _error_row, DESIGN_COLUMNS, be, out=vout,
+                              resume=resume)
+            vrows = []
+            passed = True
+            for cfg, r in zip(vconf, vres.rows, strict=True):
+                o = next(x for x in spec.objects if x.name == cfg.obj.name)
+                ok, _, fail = verdict(o, r, cfg.obj.size_m, d)
+                passed &= ok
+                vrows.append({"object": o.name, "seed": cfg.seed, "outcome": r["outcome"],
+                              "hold_pressure_kpa": r["hold_pressure_kpa"],
+                              "payload_ratio": r["payload_ratio"],
+                              "max_pad_force_n": r["max_pad_force_n"], "ok": ok,
+                              **({"fails": fail} if fail else {})})
+            e["verification"] = {"passed": passed, "rows": vrows}
+            verification.append(e)
+            if passed:
+                chosen = e
+                break
+            if trials + verify_cost > budget:
+                break
+    finally:
+        be.close()
+    ref_e = next(e for e in evaluated if e["design"].key() == ref.key())
+    report.update({
+        "design": None if chosen is None else chosen["design"].to_json(),
+        "feasible": chosen is not None,
+        "margin": None if chosen is None else round(chosen["margin"], 4),
+        "objects": [] if chosen is None else chosen["objects"],
+        "verification": None if chosen is None else chosen["verification"],
+        "binding": None if chosen is not None else _binding(evaluated, verification),
+        "margins": None if chosen is None else chosen["margins"],
+        "runner_up": [{"design": e["design"].to_json(), "margin": round(e["margin"], 4),
+                       "margins": e["margins"]}
+                      for e in feasible if chosen is None or e is not chosen][:3],
+        "paper_design": {"design": ref_e["design"].to_json(), "feasible": ref_e["feasible"],
+                         "margin": round(ref_e["margin"], 4), "margins": ref_e["margins"],
+                         "fails": ref_e["fails"],
+                         "margin_below_chosen": (None if chosen is None else
+                                                 round(chosen["margin"] - ref_e["margin"], 4)),
+                         "rank": 1 + sum(1 for e in feasible if tuple(e["margins"])
+                                         > tuple(ref_e["margins"]))},
+        "screen": {"designs": len(pool), "passing": len(passing),
+                   "gaps_mm": [round(g * 1e3, 3) for g in _pick_gaps(gaps, worst, 3)]},
+        "trials": trials, "wall_time_s": round(time.perf_counter() - t0, 3)})
+    return DesignResult(report, evaluated, None if chosen is None else chosen["design"])
+
+
+def _binding(evaluated: list[dict[str, Any]], verified: list[dict[str, Any]]) -> str:
+    """What keeps every evaluated design from being the answer: the closest one's fails."""
+    if verified:
+        e = verified[-1]
+        bad = [r for r in e["verification"]["rows"] if not r["ok"]]
+        return (f"verification: the best design failed {len(bad)} of "
+                f"{len(e['verification']['rows'])} randomised trials, first "
+                f"{bad[0].get('fails', bad[0]['object'])}")
+    closest = max(evaluated, key=lambda e: e["margin"])
+    return (f"no evaluated design met every want; the closest "
+            f"({json.dumps(closest['design'].to_json())}) fails: " + "; ".join(closest["fails"]))
+
+
+def design_toml(result: DesignResult) -> str:
+    """The ``DESIGN.toml`` of an answer: the gap and silicone, and the ``[params]`` table
+    (``--params DESIGN.toml`` on any command reads it)."""
+    d = result.report["design"]
+    lines = ["# Written by bistable-gripper design-gripper (the chosen design).",
+             f"gap_mm = {d['gap_mm']!r}", f"chamber_silicone = {json.dumps(d['chamber_silicone'])}",
+             f"tilt_deg = {d['tilt_deg']!r}", "", "[params]"]
+    for k, v in d["params"].items():
+        lines.append(f"{k} = {v!r}")
+    return "\n".join(lines) + "\n"
+
+
+def plot_design(result: DesignResult, path: str | os.PathLike[str]) -> None:
+    """The trade-off over the evaluated designs: the worst payload margin against the
+    largest pad force on any object, the chosen design marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for e in result.evaluated:
+        grasp = [o for o in e["objects"] if o["want"] == "grasp"]
+        ratios = [o["payload_ratio"] or 0.0 for o in grasp]
+        forces = [o["max_pad_force_n"] or 0.0 for o in e["objects"]]
+        x, y = max(forces) if forces else 0.0, min(ratios) if ratios else 0.0
+        chosen = result.chosen is not None and e["design"].key() == result.chosen.key()
+        ax.scatter(x, y, s=120 if chosen else 40, marker="*" if chosen else "o",
+                   color="tab:red" if chosen else ("tab:green" if e["feasible"] else "0.6"),
+                   zorder=3 if chosen else 2)
+        d = e["design"]
+        ax.annotate(f"{d.gap_m * 1e3:g} mm {d.silicone}", (x, y), fontsize=6,
+                    textcoords="offset points", xytext=(4, 3))
+    ax.set_xlabel("largest pad force on any object [N] (trials)")
+    ax.set_ylabel("worst payload ratio of the grasped objects [-] (trials)")
+    ax.set_title("evaluated designs: feasible green, chosen red star")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+
+def group_path(path: str | os.PathLike[str] | None, group: str) -> Path | None:
+    """``path`` with ``.<group>`` before its suffix (one file per group), or None."""
+    if path is None:
+        return None
+    p = Path(path)
+    return p.with_name(f"{p.stem}.{group}{p.suffix}") if group else p
+
+
+def run_design_groups(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
+                      workers: int | None = None, ray_address: str | None = None,
+                      out: str | os.PathLike[str] | None = None, resume: bool = False,
+                      progress: Callable[[int, int], None] | None = None
+                      ) -> dict[str, DesignResult]:
+    """`run_design` on each object group of ``spec`` (one design per group), the budget
+    shared evenly; by group name (``""`` for a file without groups)."""
+    groups = spec.groups()
+    share = max(1, budget // len(groups))
+    return {g: run_design(sub, budget=share, backend=backend, workers=workers,
+                          ray_address=ray_address,
+                          out=group_path(out, g) if len(groups) > 1 else out, resume=resume,
+                          progress=progress)
+            for g, sub in groups.items()}
+
+
+def combined_report(results: dict[str, DesignResult]) -> dict[str, Any]:
+    """The ``design-gripper --json`` object: one group's report, or every group's."""
+    if len(results) == 1:
+        return next(iter(results.values())).report
+    reports = [{"group": g, **r.report} for g, r in results.items()]
+    return {"groups": reports, "feasible": all(r["feasible"] for r in reports),
+            "trials": sum(r["trials"] for r in reports),
+            "wall_time_s": round(sum(r["wall_time_s"] for r in reports), 3)}
