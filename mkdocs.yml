@@ -42,6 +42,9 @@ nav:
   - Sweeps, Ray and durable results: sweeps.md
   - Recording and plots: recording.md
   - Objects from files and soft objects: objects.md
+  - Designing a gripper:
+      - design_gripper.md
+      - Designs for the paper's objects: design_paper.md
   - Derived chamber law and the design study: derived.md
   - Stability and stress: stability.md
   - Benchmarks:

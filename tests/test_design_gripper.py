@@ -141,3 +141,14 @@ def test_the_paper_problem_file_parses_into_two_groups() -> None:
     assert list(groups) == ["small", "large"]
     assert [o.name for o in groups["small"].objects if o.want == "grasp"] == [
         "centrifuge-tube", "effervescent-tube", "biscuit-pack"]
+
+
+def test_a_payload_its_force_limit_cannot_hold_is_named_before_any_trial() -> None:
+    """Holding 3 x 2 kg needs about 29 N of grip per pad; a 0.5 N limit allows about 0.34 N:
+    the closed forms say so, with the numbers, and no trial runs."""
+    spec = parse_design_spec({"object": [_cyl(60, "grasp", mass_g=2000.0, payload_margin=3.0,
+                                              max_force_n=0.5)]})
+    rep = run_design(spec, budget=20).report
+    assert not rep["feasible"] and rep["trials"] == 0
+    assert "payload and force of cylinder-60mm-rigid" in rep["binding"]
+    assert "needs a grip of 29.4 N per pad" in rep["binding"]

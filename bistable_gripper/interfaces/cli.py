@@ -278,7 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("--out-design", metavar="DESIGN.toml",
                     help="write the chosen design (gap_mm, chamber_silicone, [params])")
     dg.add_argument("--plot", metavar="FILE.png",
-                    help="write the trade-off of the evaluated designs")
+                    help="write the trade-off of the evaluated designs (one per group)")
+    dg.add_argument("--doc", metavar="FILE.md",
+                    help="also write the designs as a result page (how it was made on top)")
     dg.add_argument("--quiet", action="store_true", help="no progress bar")
     params_flags(dg)
     dg.add_argument("--json", action="store_true", help="print one JSON object on stdout")

@@ -271,6 +271,7 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
     """The gap, silicone and constants for an object file, verified by trials."""
     from bistable_gripper.runs.design import (
         combined_report,
+        design_page,
         design_toml,
         group_path,
         plot_design,
@@ -283,6 +284,7 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
     out_path = _durable_out(args)
     plot = _plot_path(args.plot)
     design_out = _out_path("--out-design", args.out_design, (".toml",))
+    doc = _out_path("--doc", args.doc, (".md",))
     if args.budget < 1:
         raise ConfigError(f"--budget {args.budget} must be >= 1 trial")
     backend, workers, address = _backend_args(args)
@@ -295,6 +297,7 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
         _interrupted_note(exc, out_path)
         raise
     many = len(results) > 1
+    plots: dict[str, str] = {}
     for group, res in results.items():
         rep = res.report
         d = rep["design"]
@@ -302,10 +305,15 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
         if d is None:
             print(f"{head} no feasible design: {rep['binding']}", file=sys.stderr)
             continue
+        pd = rep["paper_design"]
         print(f"{head} gap {d['gap_mm']:g} mm, {d['chamber_silicone']}, tilt "
               f"{d['tilt_deg']:g} deg, params {d['params'] or 'default'}; worst margin "
-              f"{rep['margin']:.3f} (the paper's design: {rep['paper_design']['margin']:.3f}); "
-              f"{rep['trials']} trials in {rep['wall_time_s']:.0f} s", file=sys.stderr)
+              f"{rep['margin']:.3f}; {rep['trials']} trials in {rep['wall_time_s']:.0f} s",
+              file=sys.stderr)
+        print(f"  the paper's design ({pd['design']['chamber_silicone']}, "
+              f"{pd['design']['gap_mm']:g} mm): worst margin {pd['margin']:.3f}, "
+              + ("feasible" if pd["feasible"] else "infeasible: " + "; ".join(pd["fails"]))
+              + f", rank {pd['rank']}", file=sys.stderr)
         for o in rep["objects"]:
             hold = o["hold_pressure_kpa"]
             print(f"  {o['want']:7s} {o['name']:24s} {o['outcome']:13s} hold "
@@ -320,4 +328,13 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
             target = group_path(plot, group) if many else plot
             assert target is not None
             plot_design(res, target)
+            plots[group] = target.name
+    if doc is not None:
+        from bistable_gripper.tools.pages import write_page
+
+        line = " ".join(["bistable-gripper design-gripper", *sys.argv[2:]]) if (
+            sys.argv[1:2] == ["design-gripper"]) else f"bistable-gripper design-gripper " \
+            f"--objects {args.objects} --doc {args.doc}"
+        write_page(doc, f"Designs for {Path(args.objects).name}", line,
+                   design_page(results, plots), combined_report(results)["wall_time_s"])
     return combined_report(results)

@@ -140,6 +140,24 @@ class Prediction(NamedTuple):
     margin: float
 
 
+def force_conflict(objects: Sequence[tuple[DesignObject, float, float, float]],
+                   params: GripperParams) -> str | None:
+    """An object whose payload margin needs more grip than its force limit allows (closed
+    forms: the grip that holds it, ``margin m g / (2 mu)``, against the limit over
+    `PEAK_OVER_HOLD`), whatever the design; or None."""
+    for o, _, mass, mu in objects:
+        if o.want != "grasp" or o.max_force_n is None:
+            continue
+        need = o.payload_margin * mass * G / (2.0 * max(mu, PAD_FRICTION))
+        allowed = o.max_force_n / PEAK_OVER_HOLD
+        if need > allowed:
+            return (f"payload and force of {o.name}: holding {o.payload_margin:g} x its "
+                    f"{mass * 1e3:g} g needs a grip of {need:.3g} N per pad, its force limit "
+                    f"{o.max_force_n:g} N allows about {allowed:.3g} N (the snap's peak is "
+                    f"{PEAK_OVER_HOLD:g} x the grip), by {need / allowed:.3g} x")
+    return None
+
+
 def screen(design: Design, objects: Sequence[tuple[DesignObject, float, float, float]]
            ) -> tuple[list[Prediction], float, bool]:
     """Closed-form predictions of a design: per object, and the design's worst margin and
@@ -298,6 +316,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
     gaps, worst, binding = window_gaps(spec, sized, base.GRIPPING_TRAVEL)
     paper = [Design(g, "dragon-skin-30", base.DESIGN_TILT_DEG, base) for g in PAPER_GAPS_M]
     report: dict[str, Any] = {"objects_file": spec.source, "budget": budget}
+    binding = binding or force_conflict(facts, base)
     if binding is not None:
         report.update(design=None, feasible=False, binding=binding, trials=0,
                       objects=[], runner_up=[], wall_time_s=round(time.perf_counter() - t0, 3))
@@ -382,6 +401,10 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
         "feasible": chosen is not None,
         "margin": None if chosen is None else round(chosen["margin"], 4),
         "objects": [] if chosen is None else chosen["objects"],
+        "closest": None if chosen is not None or not evaluated else {
+            "design": (c := max(evaluated, key=lambda e: tuple(e["margins"])))[
+                "design"].to_json(), "margins": c["margins"], "fails": c["fails"],
+            "objects": c["objects"]},
         "verification": None if chosen is None else chosen["verification"],
         "binding": None if chosen is not None else _binding(evaluated, verification),
         "margins": None if chosen is None else chosen["margins"],
@@ -409,9 +432,18 @@ def _binding(evaluated: list[dict[str, Any]], verified: list[dict[str, Any]]) ->
         return (f"verification: the best design failed {len(bad)} of "
                 f"{len(e['verification']['rows'])} randomised trials, first "
                 f"{bad[0].get('fails', bad[0]['object'])}")
-    closest = max(evaluated, key=lambda e: e["margin"])
+    closest = max(evaluated, key=lambda e: tuple(e["margins"]))
+    why = []
+    for o in closest["objects"]:
+        if o["ok"]:
+            continue
+        ratio = o["payload_ratio"]
+        why.append(f"{o['name']} ({o['want']}): {o['outcome']}"
+                   + ("" if ratio is None else f", payload x{ratio:.3g}")
+                   + f", largest pad force {o['max_pad_force_n'] or 0:.3g} N")
     return (f"no evaluated design met every want; the closest "
-            f"({json.dumps(closest['design'].to_json())}) fails: " + "; ".join(closest["fails"]))
+            f"({json.dumps(closest['design'].to_json())}) fails: " + "; ".join(closest["fails"])
+            + " (" + "; ".join(why) + ")")
 
 
 def design_toml(result: DesignResult) -> str:
@@ -488,3 +520,54 @@ def combined_report(results: dict[str, DesignResult]) -> dict[str, Any]:
     return {"groups": reports, "feasible": all(r["feasible"] for r in reports),
             "trials": sum(r["trials"] for r in reports),
             "wall_time_s": round(sum(r["wall_time_s"] for r in reports), 3)}
+
+
+def design_page(results: dict[str, DesignResult], plots: dict[str, str] | None = None) -> str:
+    """A result page's body (Markdown) for `run_design_groups`' results."""
+    lines: list[str] = []
+    for group, res in results.items():
+        rep = res.report
+        title = f"## Group {group!r}" if group else "## The design"
+        lines += [title, ""]
+        d = rep["design"]
+        if d is None:
+            lines += [f"No feasible design: {rep['binding']}", ""]
+            continue
+        lines += [f"**Chosen:** gap {d['gap_mm']:g} mm, {d['chamber_silicone']}, tilt "
+                  f"{d['tilt_deg']:g}°, constants changed from the default: "
+                  f"`{json.dumps(d['params']) if d['params'] else 'none'}`; worst margin "
+                  f"{rep['margin']:.3f}, margins (sorted) {rep['margins']}. {rep['trials']} "
+                  f"trials in {rep['wall_time_s']:.0f} s (screen: {rep['screen']['designs']} "
+                  f"designs, {rep['screen']['passing']} passing).", "",
+                  "| object | want | screen | trial outcome | hold kPa | grip N | payload × "
+                  "weight | largest pad force N |", "|---|---|---|---|---:|---:|---:|---:|"]
+        for o in rep["objects"]:
+            hold = "–" if o["hold_pressure_kpa"] is None else f"{o['hold_pressure_kpa']:.2f}"
+            grip = "–" if o["grip_force_n"] is None else f"{o['grip_force_n']:.2f}"
+            ratio = "–" if o["payload_ratio"] is None else f"{o['payload_ratio']:.2f}"
+            lines.append(f"| {o['name']} | {o['want']} | {o['predicted_outcome']} | "
+                         f"{o['outcome']} | {hold} | {grip} | {ratio} | "
+                         f"{o['max_pad_force_n']:.2f} |")
+        v = rep["verification"]
+        ok = sum(r["ok"] for r in v["rows"])
+        lines += ["", f"**Verified** with seeds {list(VERIFY_SEEDS)} and "
+                  f"{VERIFY_JITTER_M * 1e3:g} mm placement jitter: {ok} of {len(v['rows'])} "
+                  "trials meet their object's want.", ""]
+        p = rep["paper_design"]
+        lines += [f"**The paper's design** ({p['design']['chamber_silicone']}, "
+                  f"{p['design']['gap_mm']:g} mm, default constants): "
+                  f"{'feasible' if p['feasible'] else 'infeasible: ' + '; '.join(p['fails'])}, "
+                  f"worst margin {p['margin']:.3f} ({p['margin_below_chosen']:+.3f} from the "
+                  f"chosen), rank {p['rank']} among the feasible designs by leximin; margins "
+                  f"{p['margins']}.", ""]
+        if rep["runner_up"]:
+            lines += ["Runners-up: " + "; ".join(
+                f"{r['design']['gap_mm']:g} mm {r['design']['chamber_silicone']} "
+                f"{json.dumps(r['design']['params']) if r['design']['params'] else ''} "
+                f"(margins {r['margins'][:4]}...)" for r in rep["runner_up"]), ""]
+        if plots and group in plots:
+            lines += [f"![The trade-off of group {group!r}]({plots[group]})", "",
+                      "*The evaluated designs' worst payload ratio against the largest pad "
+                      "force on any object, from their trials; the chosen design starred.*",
+                      ""]
+    return "\n".join(lines)

@@ -41,7 +41,9 @@ __all__ = ["COLS", "MAX_ARM", "NCOLS", "TRIAL_PARAMS", "TRIAL_STATE", "after_ste
 
 # The codes (`bistable_gripper.codes`): events of `after_step`, error codes, phases,
 # outcomes, gripper states, protocols, step policies and kinds, used as members here; the
-# records and the row's columns: `bistable_gripper.task.records`.
+# records and the row's columns: `bistable_gripper.task.records`. What returns to Python
+# is an event's or a step kind's ``.value`` (a plain integer: a returned IntEnum member
+# would be boxed into the enum at every call, 8 us a step, measured).
 STEP_KINDS = names(StepKind)
 
 _f64 = native.as_f64_ptr
@@ -105,9 +107,9 @@ def trial_reset(P: Any) -> None:
         ts.prev_force[k] = 0.0
     for k in range(4):
         ts.kind_steps[k] = 0
-    ts.step_kind = StepKind.WINDOW
+    ts.step_kind = StepKind.WINDOW.value
     if p.policy == StepPolicy.ADAPTIVE:
-        set_step(p, hs, ts, StepKind.APPROACH, _f64(p.d_addr + p.o_time)[0])
+        set_step(p, hs, ts, StepKind.APPROACH.value, _f64(p.d_addr + p.o_time)[0])
 
 
 @K.njit
@@ -223,14 +225,14 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     if not ts.window and _separation(p) <= p.approach_margin:
         ts.window = 1
     if not ts.window:
-        kind = StepKind.APPROACH
+        kind = StepKind.APPROACH.value
     elif ts.state < GripperState.GRIPPING or ts.phase < Phase.LIFT:
         # Gripping while the descent still pushes (the snap can end before the stroke
         # does): the pads on a borderline object need the base step until the lift
         # (measured: a 19.5 mm sphere at 40 mm slips at 0.25 ms, falls out at 1 ms).
-        kind = StepKind.WINDOW
+        kind = StepKind.WINDOW.value
     else:
-        if ts.step_kind == StepKind.WINDOW:
+        if ts.step_kind == StepKind.WINDOW.value:
             ts.steady_t = t  # the lift-off starts at its own step, steady or not before
         kind = _gripping_kind(p, ts, t)
     set_step(p, hs, ts, kind, t)
@@ -252,7 +254,7 @@ def _track_steadiness(p: Any, ts: Any, t: float) -> None:
 @K.njit
 def _gripping_kind(p: Any, ts: Any, t: float) -> int:
     """The gripping pads' kind of step: the hold's once steady for ``steady_time``."""
-    return StepKind.HOLD if t - ts.steady_t >= p.steady_time else StepKind.LIFTOFF
+    return StepKind.HOLD.value if t - ts.steady_t >= p.steady_time else StepKind.LIFTOFF.value
 
 
 @K.njit
@@ -347,12 +349,12 @@ def _contacts(p: Any, ts: Any) -> None:
 def _fail(ts: Any, code: int, v0: float) -> int:
     ts.err_code = code
     ts.err_val[0] = v0
-    return Event.ERROR
+    return Event.ERROR.value
 
 
 @K.njit
 def _guard(p: Any, ts: Any, qpos: Any, qvel: Any) -> int:
-    """Per-step divergence guard (0: fine, else Event.ERROR with the error recorded).
+    """Per-step divergence guard (0: fine, else Event.ERROR.value with the error recorded).
 
     MuJoCo's warning counters (autoreset is off, so a bad state is not hidden),
     finiteness of qpos, qvel and act, the membrane pads' speed, the kinetic energy
@@ -407,15 +409,15 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
 
     Counts the step, reads the pads' contacts, guards, tracks the circuit's peak
     pressure, the pads' on-object hysteresis and the gripping membranes' closure, and
-    feeds the state machine. Returns 0, or Event.ERROR with the error in ``ts``.
+    feeds the state machine. Returns 0, or Event.ERROR.value with the error in ``ts``.
     """
     ts.steps += 1
     if hs.err_code:
         ts.err_code = ErrorCode.HYDRAULICS
-        return Event.ERROR
+        return Event.ERROR.value
     _contacts(p, ts)
     if _guard(p, ts, qpos, qvel):
-        return Event.ERROR
+        return Event.ERROR.value
     pj = hs.junction
     if pj > ts.peak_pressure:
         ts.peak_pressure = pj
@@ -462,10 +464,10 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
     K.machine_update(p, ts, tr, t, push, closure, speed, lift, True,
                      1 if on0 and on1 else 0)
     if ts.err_code:
-        return Event.ERROR
+        return Event.ERROR.value
     if ts.n_transitions > p.tr_cap:
         ts.err_code = ErrorCode.CHATTER
-        return Event.ERROR
+        return Event.ERROR.value
     return 0
 
 
@@ -473,7 +475,7 @@ def _sense(p: Any, hs: Any, ts: Any, qpos: Any, qvel: Any, t: float) -> int:
 def monitor(P: Any) -> int:
     """The gripper's sensing, guard and state machine after one ``mj_step`` (no script).
 
-    For callers that drive the arm themselves (the dm_env environment): 0, or Event.ERROR.
+    For callers that drive the arm themselves (the dm_env environment): 0, or Event.ERROR.value.
     """
     p = P[0]
     ha, ta = _states(p)
@@ -482,7 +484,7 @@ def monitor(P: Any) -> int:
     qvel = K.numba.carray(_f64(_i64(d + p.o_qvel)[0]), p.nv)
     t = _f64(d + p.o_time)[0]
     if _sense(p, ha[0], ta[0], qpos, qvel, t):
-        return Event.ERROR
+        return Event.ERROR.value
     _track_steadiness(p, ta[0], t)
     return 0
 
@@ -498,7 +500,7 @@ def after_step(P: Any) -> int:
     qvel = K.numba.carray(_f64(_i64(d + p.o_qvel)[0]), p.nv)
     t = _f64(d + p.o_time)[0]
     if _sense(p, hs, ts, qpos, qvel, t):
-        return Event.ERROR
+        return Event.ERROR.value
     state = ts.state
     on0 = ts.pad_on_flag[0] != 0
     on1 = ts.pad_on_flag[1] != 0
@@ -506,7 +508,7 @@ def after_step(P: Any) -> int:
     push = ts.last_push
     lift = qpos[p.object_qadr + 2] - p.obj_z0
     hold_sample = 0.0
-    event = Event.NONE
+    event = Event.NONE.value
     ph = ts.phase
     if ph == Phase.DESCEND:
         # The membrane protocol stops on the contact membrane's position (the simulation's
@@ -526,7 +528,7 @@ def after_step(P: Any) -> int:
                 _stop(ts, p, t, Phase.SETTLE, qpos)
         elif p.protocol == Protocol.PRESSURE and sensed and not ts.stroke:
             ts.stroke = 1
-            event = Event.STROKE  # Python plans the stroke from here; descent_end follows it
+            event = Event.STROKE.value  # Python plans the stroke from here; descent_end follows it
         elif t >= p.descent_end + p.tracking_lag:
             if p.protocol == Protocol.MEMBRANE or (p.protocol == Protocol.PRESSURE
                                                 and not ts.stroke):
@@ -549,7 +551,7 @@ def after_step(P: Any) -> int:
             else:
                 ts.lift_start_t = t
                 ts.phase = Phase.LIFT
-                event = Event.LIFT  # Python plans the lift before the next step
+                event = Event.LIFT.value  # Python plans the lift before the next step
     elif ph == Phase.LIFT:
         times = K.numba.carray(_f64(p.a_times), p.n_times)
         if t >= times[p.n_times - 1]:
@@ -559,7 +561,7 @@ def after_step(P: Any) -> int:
         hold_sample = 1.0
         # The hold lasts at least hold_time (up to the times' round-off): under the
         # adaptive policy its steps need not divide it.
-        if t - ts.hold_start_t >= p.hold_time - 1e-6 * p.step_h[StepKind.WINDOW]:
+        if t - ts.hold_start_t >= p.hold_time - 1e-6 * p.step_h[StepKind.WINDOW.value]:
             ts.phase = Phase.DONE
             ok = lift >= 0.9 * p.lift_height and on0 and on1
             ts.outcome = Outcome.GRASPED if ok else Outcome.SLIPPED
@@ -579,22 +581,22 @@ def after_step(P: Any) -> int:
     rows[r, 13] = ts.phase
     # The hold's rows are weighted by their step (1 for the base step) so that the hold's
     # means are time averages under any step policy.
-    rows[r, 14] = hold_sample * (p.h / p.step_h[StepKind.WINDOW])
+    rows[r, 14] = hold_sample * (p.h / p.step_h[StepKind.WINDOW.value])
     rows[r, 15] = qpos[p.qadr[0]]  # gripping membranes after the step (snap_end_time)
     rows[r, 16] = qpos[p.qadr[1]]
     ts.nrows = r + 1
     if ts.phase == Phase.DONE:
         ts.kind_steps[ts.step_kind] += 1
-        return Event.DONE
+        return Event.DONE.value
     _policy(p, hs, ts, t)
     if t > p.max_sim_time:
-        return Event.TIMEOUT
-    if event != Event.NONE:
+        return Event.TIMEOUT.value
+    if event != Event.NONE.value:
         return event
     arm_targets(P)
     if ts.nrows >= p.rows_cap:
-        return Event.FULL
-    return Event.NONE
+        return Event.FULL.value
+    return Event.NONE.value
 
 
 @K.njit
@@ -628,10 +630,10 @@ def kind_at(addr: int, guard: float) -> int:
     ts = _states(p)[1][0]
     t = _f64(p.d_addr + p.o_time)[0]
     if ts.state == GripperState.PRIMED:
-        return StepKind.APPROACH if _separation(p) > guard else StepKind.WINDOW
+        return StepKind.APPROACH.value if _separation(p) > guard else StepKind.WINDOW.value
     if ts.state == GripperState.HOLD:  # gripped and lifted
         return _gripping_kind(p, ts, t)
-    return StepKind.WINDOW
+    return StepKind.WINDOW.value
 
 
 @K.njit
