@@ -445,7 +445,10 @@ class GripperParams:
         """
         from pathlib import Path
 
-        import tomllib
+        try:
+            import tomllib
+        except ImportError:  # pragma: no cover - Python 3.10
+            import tomli as tomllib  # type: ignore[no-redef]
 
         p = Path(path)
         try:

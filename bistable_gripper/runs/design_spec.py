@@ -324,7 +324,10 @@ def load_design_spec(path: str | Path, base: GripperParams = DEFAULT) -> DesignS
     Raises:
         ConfigError: A missing, unreadable or malformed file, or a bad key or value.
     """
-    import tomllib
+    try:
+        import tomllib
+    except ImportError:  # pragma: no cover - Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
 
     p = Path(path)
     if p.suffix.lower() != ".toml":
