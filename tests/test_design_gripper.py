@@ -18,6 +18,8 @@ from bistable_gripper.runs.design import design_toml, run_design, run_design_gro
 from bistable_gripper.runs.design_spec import load_design_spec, parse_design_spec
 
 ROOT = Path(__file__).resolve().parent.parent
+#: The default model's beam, volume margin and tilt, as fixed variables.
+FIXED = {"beam_thickness_mm": [2.04], "contact_volume_margin": [0.05], "tilt_deg": [45.0]}
 
 
 def _cyl(size_mm: float, want: str, **kw: object) -> dict[str, object]:
@@ -46,7 +48,9 @@ def test_two_to_grasp_one_to_refuse_gives_a_gap_in_the_closed_form_interval(
     f = tmp_path / "DESIGN.toml"
     f.write_text(design_toml(res), encoding="utf-8")
     assert resolve(str(f)) == res.chosen.params
-    assert res.chosen.params.BEAM_THICKNESS in (0.0018, 0.0021, 0.0024)
+    # A level of the range, or the paper's design (the default beam), always evaluated.
+    assert res.chosen.params.BEAM_THICKNESS in (0.0018, 0.0021, 0.0024,
+                                                DEFAULT.BEAM_THICKNESS)
 
 
 def test_objects_no_gap_can_hold_together_name_the_binding_constraint() -> None:
@@ -66,7 +70,8 @@ def test_a_fragile_object_refuses_the_stiffest_silicone() -> None:
     spec = parse_design_spec({"object": [_cyl(30, "grasp", max_force_n=1.7)],
                               "variables": {"gap_mm": [40.0],
                                             "chamber_silicone": ["dragon-skin-20",
-                                                                 "dragon-skin-30"]}})
+                                                                 "dragon-skin-30"],
+                                            **FIXED}})
     res = run_design(spec, budget=20, workers=2)
     rep = res.report
     assert rep["feasible"] and rep["design"]["chamber_silicone"] == "dragon-skin-20"
@@ -79,7 +84,7 @@ def test_a_fragile_object_refuses_the_stiffest_silicone() -> None:
 def test_groups_give_one_design_each() -> None:
     spec = parse_design_spec({"object": [_cyl(30, "grasp", group="a"),
                                          _cyl(90, "grasp", group="b")],
-                              "variables": {"chamber_silicone": ["dragon-skin-30"]}})
+                              "variables": {"chamber_silicone": ["dragon-skin-30"], **FIXED}})
     results = run_design_groups(spec, budget=20, workers=2)
     assert list(results) == ["a", "b"]
     assert 30.0 < results["a"].report["design"]["gap_mm"] < 50.0
@@ -114,7 +119,8 @@ def test_the_command_line_answers_a_file_with_an_object_file(tmp_path: Path) -> 
     f = tmp_path / "mine.toml"
     f.write_text(f'[[object]]\nfile = "{ROOT / "tests" / "data" / "cylinder30.xml"}"\n'
                  'want = "grasp"\n[[object]]\nname = "black-box"\nwant = "refuse"\n'
-                 '[variables]\nchamber_silicone = ["dragon-skin-30"]\n', encoding="utf-8")
+                 '[variables]\nchamber_silicone = ["dragon-skin-30"]\ntilt_deg = [45.0]\n'
+                 'contact_volume_margin = [0.05]\n', encoding="utf-8")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "design-gripper",
                         "--objects", str(f), "--budget", "12", "--workers", "2", "--quiet",

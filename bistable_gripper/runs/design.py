@@ -7,7 +7,9 @@ The search, in three steps:
    gap) (`GRIPPING_TRAVEL` per side, the window's construction), so the sizes alone give
    the gaps that can work; each design's hold pressure scales with its silicone's C10
    (the template scales every pressure with C10: `HOLD_PER_C10`, the default's stiff-object
-   hold over Dragon Skin 30's C10), its grip force is that pressure on the swept area, its
+   hold over Dragon Skin 30's C10) and with the square root of its beam's stiffness over the
+   default's (`HOLD_BEAM_EXPONENT`: the beam and the object share the squeeze), its grip
+   force is that pressure on the swept area, its
    payload ``2 mu F / (m g)`` (mu the larger of the object's and the pads' friction, as
    MuJoCo combines them), its largest pad force `PEAK_OVER_HOLD` times the grip.
 2. **Trials** on the designs the screen ranks best, one per object, on the local pool or
@@ -39,7 +41,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from bistable_gripper.params import GripperParams
+from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.materials import get_material
 from bistable_gripper.runs.backends import make_backend
 from bistable_gripper.runs.design_spec import PARAM_VARIABLES, DesignObject, DesignSpec
@@ -53,6 +55,10 @@ __all__ = ["Design", "DesignResult", "run_design", "screen", "window_gaps"]
 #: default trial's 4.96 kPa on the centrifuge tube over Dragon Skin 30's 100 kPa, rounded;
 #: the template scales every pressure with C10). The trials measure the real one.
 HOLD_PER_C10 = 0.05
+#: Exponent of the hold's growth with the fixture beam's stiffness [-] (chosen for the
+#: screen, measured on the tube at 40 mm with Dragon Skin 30: 2.69, 4.96 and 6.70 kPa on
+#: beams of 1.5, 2.04 and 2.5 mm, k_b 226, 569 and 1047 N/m, about k_b^0.5).
+HOLD_BEAM_EXPONENT = 0.5
 #: Largest pad force over the hold's grip force [-] (chosen for the screen: the snap's
 #: peak pressure over the hold's, 7.12 / 4.96 kPa on the tube).
 PEAK_OVER_HOLD = 1.45
@@ -159,13 +165,18 @@ def force_conflict(objects: Sequence[tuple[DesignObject, float, float, float]],
 
 
 def screen(design: Design, objects: Sequence[tuple[DesignObject, float, float, float]]
-           ) -> tuple[list[Prediction], float, bool]:
-    """Closed-form predictions of a design: per object, and the design's worst margin and
-    whether it passes. ``objects``: (object, size [m], mass [kg], friction)."""
+           ) -> tuple[list[Prediction], tuple[float, ...], bool]:
+    """Closed-form predictions of a design: per object, the design's margins (sorted, for
+    leximin) and whether it passes. ``objects``: (object, size [m], mass [kg], friction)."""
+    from bistable_gripper.physics.beam import default_fixture_beam
+
     p = design.params
-    hold = HOLD_PER_C10 * get_material(design.silicone).c10_pa
+    beam = (default_fixture_beam(params=p).stiffness_n_per_m
+            / default_fixture_beam(params=DEFAULT).stiffness_n_per_m)
+    hold = HOLD_PER_C10 * get_material(design.silicone).c10_pa * beam ** HOLD_BEAM_EXPONENT
     force = hold * p.GRIPPING_SWEPT_AREA
     out = []
+    every: list[float] = []
     for o, size, mass, mu in objects:
         m_size = size_margin(size, design.gap_m, p.GRIPPING_TRAVEL, o.want)
         ratio = 2.0 * max(mu, PAD_FRICTION) * force / (mass * G)
@@ -178,8 +189,9 @@ def screen(design: Design, objects: Sequence[tuple[DesignObject, float, float, f
         outcome = ("grasped" if m_size > 0 else "refused") if o.want == "grasp" else (
             "refused" if m_size > 0 else "grasped")
         out.append(Prediction(outcome, force, ratio, peak, min(margins)))
-    worst = min(pr.margin for pr in out)
-    return out, worst, worst > 0.0
+        every += margins
+    ranks = tuple(sorted(round(m, 4) for m in every))
+    return out, ranks, ranks[0] > 0.0
 
 
 # --- Trials ------------------------------------------------------------------------------
@@ -326,8 +338,8 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
     slots = max(1, (budget - verify_cost) // n_obj)
     pool = candidates(spec, _pick_gaps(gaps, worst, 3))
     screened = [(d, *screen(d, facts)) for d in pool]
-    passing = sorted((e for e in screened if e[3]), key=lambda e: -e[2])
-    ranked = passing or sorted(screened, key=lambda e: -e[2])
+    passing = sorted((e for e in screened if e[3]), key=lambda e: e[2], reverse=True)
+    ranked = passing or sorted(screened, key=lambda e: e[2], reverse=True)
     # The paper's design nearest the best gap is evaluated too, to say how far it is.
     best_gap = ranked[0][0].gap_m
     ref = min(paper, key=lambda d: abs(d.gap_m - best_gap))

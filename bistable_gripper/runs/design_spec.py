@@ -20,9 +20,10 @@ The file (``bistable-gripper design-gripper --objects FILE.toml``)::
     tilt_deg = [42.0, 45.0]
     TUBE_LENGTH_GRIPPING = [0.05, 0.1]   # any scalar GripperParams constant
 
-A variable left out keeps the default model's value (the gap and the silicone have the
-ranges above as defaults). Every bad key or value is one line naming it and the valid
-choices (`ConfigError`).
+A variable left out takes its default range (`DEFAULT_VARIABLES`: the gap over the
+fixture's range, the three silicones, beam thickness 1.5-2.5 mm, contact volume margin
+0.05-0.25, tilt 40-45 deg); a constant not named keeps the run's model's value. Every bad
+key or value is one line naming it and the valid choices (`ConfigError`).
 """
 
 from __future__ import annotations
@@ -54,19 +55,25 @@ WANTS = ("grasp", "refuse")
 #: The chambers' silicones a design may use unless the file says otherwise (the datasheet
 #: materials the paper's chambers are cast in, softest first).
 DESIGN_SILICONES = ("ecoflex-00-30", "dragon-skin-20", "dragon-skin-30")
-#: Default ranges of the design variables (contract units).
+#: The template's tilts that keep the chamber bistable: from 40° the template has its
+#: limit points (the paper's Fig. 3, README "design study"), up to the design's 45°.
+TILT_RANGE = (40.0, 45.0)
+#: Default ranges of the design variables (contract units). chosen: the fixture's gaps;
+#: the datasheet silicones; the printed beam from 1.5 mm (softer than the fitted 2.04 mm)
+#: to 2.5 mm; the contact chamber's volume margin from the default 5 % to 25 %; the
+#: template's bistable tilts (`TILT_RANGE`).
 DEFAULT_VARIABLES: dict[str, Any] = {
     "gap_mm": (GAP_RANGE[0] * 1e3, GAP_RANGE[1] * 1e3),
     "chamber_silicone": DESIGN_SILICONES,
+    "beam_thickness_mm": (1.5, 2.5),
+    "contact_volume_margin": (0.05, 0.25),
+    "tilt_deg": TILT_RANGE,
 }
 #: The named variables and the model constant (and unit scale) each sets; the others are
 #: the gap, the silicone and the tilt (trial settings).
 PARAM_VARIABLES = {"contact_volume_margin": ("CONTACT_VOLUME_MARGIN", 1.0),
                    "beam_thickness_mm": ("BEAM_THICKNESS", 1e-3)}
 SETTING_VARIABLES = ("gap_mm", "chamber_silicone", "tilt_deg")
-#: The template's tilts that keep the chamber bistable: from 40° the template has its
-#: limit points (the paper's Fig. 3, README "design study"), up to the design's 45°.
-TILT_RANGE = (40.0, 45.0)
 OBJECT_KEYS = ("name", "shape", "size_mm", "height_mm", "material", "stiffness_n_per_m",
                "mass_g", "friction", "file", "want", "payload_margin", "max_force_n", "group")
 TOP_KEYS = ("object", "variables", "params")
