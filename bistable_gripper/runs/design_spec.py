@@ -331,21 +331,8 @@ def load_design_spec(path: str | Path, base: GripperParams = DEFAULT) -> DesignS
     Raises:
         ConfigError: A missing, unreadable or malformed file, or a bad key or value.
     """
-    try:
-        import tomllib
-    except ImportError:  # pragma: no cover - Python 3.10
-        import tomli as tomllib  # type: ignore[no-redef]
+    from bistable_gripper.tomlfile import read_toml
 
     p = Path(path)
-    if p.suffix.lower() != ".toml":
-        raise ConfigError(f"--objects {str(path)!r} must end in .toml")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"--objects {str(path)!r}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"--objects {str(path)!r}: cannot read it ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"--objects {str(path)!r}: not valid TOML ({exc})") from None
-    return parse_design_spec(data, p.name, p.parent, base)
+    return parse_design_spec(read_toml(p, "--objects"), p.name, p.parent, base)
 

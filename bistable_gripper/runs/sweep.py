@@ -69,11 +69,7 @@ from bistable_gripper.task.objects import (
     parametric_object,
 )
 from bistable_gripper.task.trial import OUTCOMES, TrialConfig, TrialResult, run_trial
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+from bistable_gripper.tomlfile import read_toml
 
 __all__ = ["AXES", "SETTINGS", "SWEEP_COLUMNS", "SweepResult", "SweepSpec", "load_spec",
            "plot_sweep", "run_sweep", "sweep_table"]
@@ -350,17 +346,7 @@ def load_spec(path: str | os.PathLike[str], params: GripperParams = DEFAULT) -> 
         ConfigError: A missing, unreadable or malformed file, or a bad key or value.
     """
     p = Path(path)
-    if p.suffix.lower() != ".toml":
-        raise ConfigError(f"--spec {str(path)!r} must end in .toml")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"--spec {str(path)!r}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"--spec {str(path)!r}: cannot read it ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"--spec {str(path)!r}: not valid TOML ({exc})") from None
-    spec = parse_spec(data, p.name)
+    spec = parse_spec(read_toml(p, "--spec"), p.name)
     if params != DEFAULT:
         from dataclasses import replace
 
