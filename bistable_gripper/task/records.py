@@ -61,7 +61,7 @@ TRIAL_PARAMS = np.dtype([
     ("pad_speed_limit", "f8"), ("ke_limit", "f8"), ("penetration_limit", "f8"),
     ("max_sim_time", "f8"),
     # The step policy (TrialConfig.step_policy and its fields): POLICY_*, and the step of
-    # each kind STEP_* [s] (all the base step under the fixed policy), the pad-force
+    # each kind (`codes.StepKind`) [s] (all the base step under the fixed policy), the pad-force
     # steadiness that allows the hold's step.
     ("policy", "i8"), ("step_h", "f8", 4),
     ("steady_rel", "f8"), ("steady_abs", "f8"), ("steady_time", "f8"),
@@ -84,7 +84,7 @@ TRIAL_STATE = np.dtype([
     ("stroke", "i8"),  # the pressure protocol's final stroke is planned
     # The step policy's state: the contact window has begun (latched); since when the pad
     # forces are steady [s] (NaN: not steady); the pad forces of the previous step [N];
-    # the kind of the step being taken (STEP_*) and how many steps of each kind were taken.
+    # the kind of the step being taken (`codes.StepKind`) and how many of each were taken.
     ("window", "i8"), ("steady_t", "f8"), ("prev_force", "f8", 3),
     ("step_kind", "i8"), ("kind_steps", "i8", 4),
 ])

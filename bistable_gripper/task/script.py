@@ -114,7 +114,7 @@ def trial_reset(P: Any) -> None:
 
 @K.njit
 def set_step(p: Any, hs: Any, ts: Any, kind: int, t: float) -> None:
-    """Switches the physics step to the policy's step of ``kind`` (STEP_*) after a step.
+    """Switches the physics step to the policy's step of ``kind`` (`codes.StepKind`) after a step.
 
     The one place the step changes: MuJoCo's ``opt.timestep``, the hydraulics' ``h`` (its
     advance test and its implicit stiffness) and the script's ``h`` change together, so
@@ -491,7 +491,8 @@ def monitor(P: Any) -> int:
 
 @K.njit
 def after_step(P: Any) -> int:
-    """The trial script's step after one ``mj_step``; returns an event code (EV_*)."""
+    """The trial script's step after one ``mj_step``; returns an event (`codes.Event`'s
+    value)."""
     p = P[0]
     ha, ta = _states(p)
     hs, ts = ha[0], ta[0]
@@ -618,7 +619,7 @@ def switch_step_at(addr: int, h: float) -> None:
 @K.njit
 def kind_at(addr: int, guard: float) -> int:
     """The adaptive policy's kind of step for the next control step of a caller that
-    drives the arm itself (the environment; STEP_*), from the state after the last step.
+    drives the arm itself (the environment; `codes.StepKind`), from the state after the last step.
 
     The approach's while the gripper is PRIMED and no part of it can be within ``guard``
     [m] of the object (the arm may move anywhere in a control step: the caller's guard
