@@ -543,6 +543,51 @@ def test_a_tool_refuses_a_bad_flag_in_one_line(tool: str,
     assert len(err) == 1 and f"bistable-gripper {tool}" in err[0]
 
 
+def test_a_tool_takes_the_model_exactly_when_its_parser_has_params() -> None:
+    """`cli.main` passes BISTABLE_GRIPPER_PARAMS on as --set only to tools that say
+    TAKES_PARAMS; a tool with --params that did not say so would drop the variable."""
+    from bistable_gripper.interfaces.cli import TOOLS, _tool
+
+    takes = {}
+    for name in TOOLS:
+        mod = _tool(name)
+        has = any("--params" in a.option_strings for a in mod.build_parser()._actions)
+        assert has == getattr(mod, "TAKES_PARAMS", False), name
+        takes[name] = has
+    # The tools that run physics of a chosen model (strict-calibration compares the two
+    # named calibrations; make-object-set writes files).
+    assert {n for n, t in takes.items() if t} == {
+        "calibrate", "calibrate-grasp", "figures", "sensitivity", "draw-profiles", "bench-env"}
+
+
+def test_draw_profiles_takes_the_model(tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """A bad --set is one line and writes nothing; a thicker wall is drawn as such."""
+    from bistable_gripper.interfaces.cli import main
+
+    assert main(["draw-profiles", "--out", str(tmp_path / "p.png"),
+                 "--set", "WALL_THICKNES=0.0025"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "WALL_THICKNESS" in err[0]
+    assert list(tmp_path.iterdir()) == []
+    import matplotlib.axes
+
+    titles: list[str] = []
+    orig = matplotlib.axes.Axes.set_title
+
+    def spy(self, label, *a, **k):  # type: ignore[no-untyped-def]
+        titles.append(label)
+        return orig(self, label, *a, **k)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(matplotlib.axes.Axes, "set_title", spy)
+        assert main(["draw-profiles", "--out", str(tmp_path / "p.png"),
+                     "--set", "WALL_THICKNESS=0.0025", "--silicone", "dragon-skin-20"]) == 0
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    assert sum("wall 2.5 mm" in t for t in titles) == 2, titles
+    assert "dragon-skin-20 (C10 0.05631 MPa)" in titles[2]
+
+
 def test_a_result_page_says_how_it_was_made(tmp_path: Path) -> None:
     import mujoco
 

@@ -15,7 +15,8 @@ the environment's steps per second. The replays run the fixed step policy (every
 step the base step, like the bare baseline); the steps per second are measured under
 both policies, on the same scripted episode, with its outcome and hold pressure.
 
-    bistable-gripper bench-env [--episodes N] [--json]   (also in ``bistable-gripper bench``)
+    bistable-gripper bench-env [--episodes N] [--json] [--params NAME|FILE.toml] [--set NAME=VALUE]
+    (also in ``bistable-gripper bench``)
 """
 
 from __future__ import annotations
@@ -32,6 +33,10 @@ import numpy as np
 
 from bistable_gripper import env as E
 from bistable_gripper.env.ik import Mapping
+from bistable_gripper.params import DEFAULT, GripperParams
+
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 
 
 class _Replay:
@@ -93,9 +98,10 @@ def _bare(env: Any, ctrls: list[np.ndarray], n_sub: int, callback: bool = True) 
     return times
 
 
-def _mapping_cost(method: str, actions: list[np.ndarray], n: int = 400) -> tuple[float, float]:
+def _mapping_cost(method: str, actions: list[np.ndarray], params: GripperParams,
+                  n: int = 400) -> tuple[float, float]:
     """Median time of one mapping call [s] and the largest reference path error [m]."""
-    e = E.load(object="centrifuge-tube", randomize=False, ik=method)
+    e = E.load(params=params, object="centrifuge-tube", randomize=False, ik=method)
     try:
         e.reset()
         mapper = e.task.mapper
@@ -112,10 +118,15 @@ def _mapping_cost(method: str, actions: list[np.ndarray], n: int = 400) -> tuple
         e.close()
 
 
-def measure(episodes: int = 3) -> dict[str, Any]:
-    """Every figure of the environment benchmark (``bench`` JSON ``env``)."""
+def measure(episodes: int = 3, params: GripperParams = DEFAULT) -> dict[str, Any]:
+    """Every figure of the environment benchmark (``bench`` JSON ``env``).
+
+    Args:
+        episodes: Replays of each way (medians).
+        params: The model every environment of the benchmark loads.
+    """
     out: dict[str, Any] = {}
-    env = E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5,
+    env = E.load(params=params, object="centrifuge-tube", randomize=False, hold_time_s=0.5,
                  step_policy="fixed")
     n_sub = round(env.control_timestep() / env.physics.timestep())
     actions, ctrls, _, pol = _episode(env)
@@ -142,13 +153,14 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     out["ratio_ik_aside"] = med["env_step_ik_aside_ms"] / med["bare_mj_step_ms"]
     out["ratio_dls"] = med["env_step_dls_ms"] / med["bare_mj_step_ms"]
     for method in E.IK_METHODS:
-        cost, err = _mapping_cost(method, actions)
+        cost, err = _mapping_cost(method, actions, params)
         out[f"mapping_{method}_ms"] = cost * 1e3
         out[f"mapping_{method}_path_error_mm"] = err * 1e3
     out["ratio_mink_estimate"] = ((med["env_step_ik_aside_ms"] + out["mapping_mink_ms"])
                                   / med["bare_mj_step_ms"])
     # Accuracy in use: the whole episode with mink's mapping.
-    em = E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5, ik="mink")
+    em = E.load(params=params, object="centrifuge-tube", randomize=False, hold_time_s=0.5,
+                ik="mink")
     _, _, tm, pm = _episode(em, record=False)
     out["mink_outcome"] = pm.outcome
     out["mink_hold_pressure_kpa"] = (pm.hold_pressure_pa or 0) / 1e3
@@ -158,7 +170,7 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     em.close()
     env.close()
     # Reset with a warm scene: a new random object each time, no recompile.
-    er = E.load(seed=1)
+    er = E.load(params=params, seed=1)
     er.reset()
     rt = []
     for _ in range(30):
@@ -169,7 +181,7 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     out["reset_ms"] = statistics.median(rt) * 1e3
     out["reset_max_ms"] = max(rt) * 1e3
     # Steps per second under each policy: whole scripted episodes, interleaved.
-    envs = {pol: E.load(object="centrifuge-tube", randomize=False, hold_time_s=0.5,
+    envs = {pol: E.load(params=params, object="centrifuge-tube", randomize=False, hold_time_s=0.5,
                         step_policy=pol) for pol in ("fixed", "adaptive")}
     walls: dict[str, list[float]] = {pol: [] for pol in envs}
     for _ in range(episodes):
@@ -188,23 +200,27 @@ def measure(episodes: int = 3) -> dict[str, Any]:
     out["sim_speed_x_realtime"] = 0.02 * out["env_steps_per_s"]
     out["n_sub_steps"] = n_sub
     out["episodes"] = episodes
+    out["params_overrides"] = params.overrides()
     return out
 
 
 def build_parser() -> argparse.ArgumentParser:
     """``bistable-gripper bench-env``'s arguments."""
-    from bistable_gripper.interfaces.parser import Parser
+    from bistable_gripper.interfaces.parser import Parser, params_flags
 
     ap = Parser(prog="bistable-gripper bench-env", description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=3, help="replays of each way (medians)")
     ap.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    params_flags(ap)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``bistable-gripper bench-env`` / ``python -m bistable_gripper.env.benchmark``."""
+    from bistable_gripper.interfaces.parser import model_from_args
+
     args = build_parser().parse_args(argv)
-    out = measure(args.episodes)
+    out = measure(args.episodes, model_from_args(args))
     if args.json:
         print(json.dumps(out))
         return 0

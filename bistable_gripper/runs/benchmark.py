@@ -614,7 +614,7 @@ def run_benchmarks(quick: bool = False, params: GripperParams = DEFAULT) -> dict
     out.update(recording_cost(repeats=2 if quick else 3, params=params))
     from bistable_gripper.env.benchmark import measure as env_measure
 
-    out["env"] = env_measure(episodes=1 if quick else 3)
+    out["env"] = env_measure(episodes=1 if quick else 3, params=params)
     out.update(suite_timing(quick, params=params))
     out["work_precision"] = work_precision(quick, params=params)
     out["suite_outcomes"] = suite_outcomes(quick, params=params)

@@ -1,6 +1,7 @@
 """Draws the generated chamber profiles and the gripping chamber's deformation (docs/).
 
-    bistable-gripper draw-profiles [--out docs/derived_profiles.png]
+    bistable-gripper draw-profiles [--out docs/derived_profiles.png] [--silicone NAME]
+                                   [--params NAME|FILE.toml] [--set NAME=VALUE]
 
 Left: the gripping chamber's wall (the mesh at 45°, the outlines at 20-40°) with its
 dimensions; middle: the contact chamber's; right: the gripping chamber at 45° undeformed,
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import matplotlib
 
-from bistable_gripper.interfaces.parser import Parser
+from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -24,7 +25,11 @@ import numpy as np
 from matplotlib.collections import PolyCollection
 
 from bistable_gripper.physics.axisym import band_mesh, trace_path
+from bistable_gripper.physics.materials import MATERIALS, get_material
 from bistable_gripper.physics.profiles import contact_profile, gripping_profile
+
+#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
+TAKES_PARAMS = True
 
 
 def _mesh(ax, nodes, elements, **kw):
@@ -40,19 +45,26 @@ def _outline(ax, prof, **kw):
 
 def build_parser() -> argparse.ArgumentParser:
     """``bistable-gripper draw-profiles``'s arguments."""
-    ap = Parser(prog="bistable-gripper draw-profiles", )
-    ap.add_argument("--out", default="docs/derived_profiles.png")
+    ap = Parser(prog="bistable-gripper draw-profiles", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="docs/derived_profiles.png", help="the PNG to write")
+    ap.add_argument("--silicone", default="dragon-skin-30", choices=sorted(MATERIALS),
+                    help="the chambers' silicone for the deformed shapes (default: the "
+                         "paper's Dragon Skin 30)")
+    params_flags(ap)
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``bistable-gripper draw-profiles``; returns the exit code."""
     args = build_parser().parse_args(argv)
+    model = model_from_args(args)
+    silicone = get_material(args.silicone)
     fig, axes = plt.subplots(1, 3, figsize=(15, 5.0))
     for ax, make, label in ((axes[0], gripping_profile, "gripping"),
                             (axes[1], contact_profile, "contact")):
         for tilt, c in zip((20.0, 30.0, 40.0), ("0.75", "0.6", "0.45"), strict=True):
-            _outline(ax, make(tilt), color=c, lw=0.8, label=f"{tilt:g}°")
-        prof = make(45.0)
+            _outline(ax, make(tilt, params=model), color=c, lw=0.8, label=f"{tilt:g}°")
+        prof = make(45.0, params=model)
         mesh = band_mesh(prof, 4)
         _mesh(ax, mesh.nodes, mesh.elements, facecolor="tab:blue", edgecolor="k",
               linewidths=0.2, alpha=0.5)
@@ -64,7 +76,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         ax.set_title(f"{label} chamber, 45°: outer radius {meta['outer_radius_m'] * 1e3:g} mm, "
                      f"cap {meta['cap_radius_m'] * 1e3:g} mm,\ndepth "
                      f"{meta['depth_m'] * 1e3:.2f} mm, slant {meta['slant_m'] * 1e3:.2f} mm, "
-                     f"wall 2 mm, {len(mesh.elements)} CAX4-like elements", fontsize=9)
+                     f"wall {prof.thickness * 1e3:g} mm, {len(mesh.elements)} CAX4-like elements",
+                     fontsize=9)
         ax.axvline(0, color="0.4", lw=0.8, ls="-.")
         ax.set_aspect("equal")
         ax.set_xlabel("r [mm]")
@@ -72,13 +85,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         ax.legend(fontsize=7, loc="lower left")
         ax.autoscale()
     ax = axes[2]
-    prof = gripping_profile(45.0)
-    path = trace_path(prof, 0.1e6)
-    i_on = path.onset_index or 0
-    i_val = i_on + int(np.argmin(path.pressure_pa[i_on:])) if i_on else 0
-    for i, color, name in ((0, "0.6", "undeformed"), (i_on, "tab:orange", "onset"),
-                           (i_val, "tab:green", "valley"),
-                           (len(path.apex_m) - 1, "tab:purple", "end of path")):
+    prof = gripping_profile(45.0, params=model)
+    path = trace_path(prof, silicone.c10_pa, stop_factor=model.PV_STOP_FACTOR)
+    shapes = [(0, "0.6", "undeformed")]
+    if path.onset_index is not None:
+        # A stiff or thick wall may not snap through at all: then no onset or valley to draw.
+        i_on = path.onset_index
+        i_val = i_on + int(np.argmin(path.pressure_pa[i_on:]))
+        shapes += [(i_on, "tab:orange", "onset"), (i_val, "tab:green", "valley")]
+    shapes.append((len(path.apex_m) - 1, "tab:purple", "end of path"))
+    for i, color, name in shapes:
         _mesh(ax, path.positions[i], path.mesh.elements, facecolor=color, edgecolor=color,
               linewidths=0.1, alpha=0.55)
         ax.plot([], [], color=color, lw=6, alpha=0.55,
@@ -89,7 +105,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ax.set_xlabel("r [mm]")
     ax.set_ylabel("z [mm]")
     ax.legend(fontsize=7, loc="lower left")
-    ax.set_title("gripping chamber, 45°, Dragon Skin 30, along the equilibrium path",
+    ax.set_title(f"gripping chamber, 45°, {silicone.name} (C10 {silicone.c10_pa / 1e6:.4g} MPa),\n"
+                 "along the equilibrium path"
+                 + ("" if path.onset_index is not None else " (no snap-through on it)"),
                  fontsize=9)
     fig.tight_layout()
     out = Path(args.out)
