@@ -1,14 +1,37 @@
-"""Reading a TOML input file with one-line errors (sweep specs, design problems)."""
+"""Reading a TOML input file with one-line errors (sweep specs, design problems, sets)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
-from bistable_gripper.exceptions import ConfigError
+from bistable_gripper.exceptions import ConfigError, InvalidNameError
 
-__all__ = ["read_toml"]
+__all__ = ["check_table", "read_toml"]
+
+
+def check_table(where: str, entry: Any, keys: Collection[str],
+                form: str = "a table") -> dict[str, Any]:
+    """``entry``, checked to be a table whose every key is one of ``keys``.
+
+    Args:
+        where: What the entry is, for the message (``"object 2 in 'a.toml'"``).
+        entry: The parsed value.
+        keys: The valid keys.
+        form: What it must be, for the message when it is not a table.
+
+    Raises:
+        ConfigError: ``entry`` is not a table: one line, ``{where} must be {form}``.
+        InvalidNameError: A key not in ``keys``; the message lists the valid ones.
+    """
+    if not isinstance(entry, dict):
+        raise ConfigError(f"{where} must be {form}")
+    for key in entry:
+        if key not in keys:
+            raise InvalidNameError(f"key in {where}", key, keys)
+    return entry
 
 
 def read_toml(path: str | os.PathLike[str], flag: str) -> dict[str, Any]:

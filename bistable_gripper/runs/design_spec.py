@@ -47,6 +47,7 @@ from bistable_gripper.task.objects import (
     object_material,
     parametric_object,
 )
+from bistable_gripper.tomlfile import check_table
 
 __all__ = ["DESIGN_SILICONES", "WANTS", "DesignObject", "DesignSpec", "load_design_spec",
            "parse_design_spec"]
@@ -175,11 +176,7 @@ def _num(where: str, key: str, value: Any, lo: float = 0.0, hi: float = math.inf
 
 
 def _object(where: str, entry: Any, base_dir: Path) -> DesignObject:
-    if not isinstance(entry, dict):
-        raise ConfigError(f"{where} must be a table ([[object]])")
-    for k in entry:
-        if k not in OBJECT_KEYS:
-            raise InvalidNameError(f"key in {where}", k, OBJECT_KEYS)
+    entry = check_table(where, entry, OBJECT_KEYS, "a table ([[object]])")
     want = entry.get("want")
     if want not in WANTS:
         raise ConfigError(f"{where}: want = {want!r}; valid choices: {', '.join(WANTS)}")
@@ -293,9 +290,7 @@ def parse_design_spec(data: dict[str, Any], source: str = "design",
     Raises:
         ConfigError, InvalidNameError: Naming the bad key or value and the valid choices.
     """
-    for k in data:
-        if k not in TOP_KEYS:
-            raise InvalidNameError(f"key in {source}", k, TOP_KEYS)
+    check_table(source, data, TOP_KEYS)
     raw = data.get("object")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(f"{source}: needs at least one [[object]] (name or shape or file, "

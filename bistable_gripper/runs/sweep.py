@@ -69,7 +69,7 @@ from bistable_gripper.task.objects import (
     parametric_object,
 )
 from bistable_gripper.task.trial import OUTCOMES, TrialConfig, TrialResult, run_trial
-from bistable_gripper.tomlfile import read_toml
+from bistable_gripper.tomlfile import check_table, read_toml
 
 __all__ = ["AXES", "SETTINGS", "SWEEP_COLUMNS", "SweepResult", "SweepSpec", "load_spec",
            "plot_sweep", "run_sweep", "sweep_table"]
@@ -288,9 +288,7 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
         ConfigError, InvalidNameError: Naming the bad key or value and the valid choices.
     """
     src = source
-    for k in data:
-        if k not in TOP_KEYS:
-            raise InvalidNameError(f"key in {src}", k, TOP_KEYS)
+    check_table(src, data, TOP_KEYS)
     samples = data.get("samples")
     if samples is not None and (isinstance(samples, bool) or not isinstance(samples, int)
                                 or samples < 1):

@@ -48,6 +48,7 @@ from bistable_gripper.task.objects import (
     material_stiffness,
     object_material,
 )
+from bistable_gripper.tomlfile import check_table
 
 __all__ = ["ENTRY_KEYS", "RIGID", "ObjectSet", "load_object_set"]
 
@@ -128,11 +129,7 @@ def _num(where: str, entry: dict[str, Any], key: str, required: bool) -> float |
 
 def _entry(where: str, entry: Any, base: Path, params: GripperParams
            ) -> tuple[GraspObject, str]:
-    if not isinstance(entry, dict):
-        raise ConfigError(f"{where} must be a table/object")
-    for key in entry:
-        if key not in ENTRY_KEYS:
-            raise InvalidNameError(f"key in {where}", key, ENTRY_KEYS)
+    entry = check_table(where, entry, ENTRY_KEYS, "a table/object")
     name = entry.get("name")
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where}: name must be a non-empty string")
@@ -217,9 +214,7 @@ def load_object_set(path: str | Path, params: GripperParams = DEFAULT) -> Object
     """
     p = Path(path)
     data = _read(p)
-    for key in data:
-        if key not in _SET_KEYS:
-            raise InvalidNameError(f"key in object-set file {str(p)!r}", key, _SET_KEYS)
+    check_table(f"object-set file {str(p)!r}", data, _SET_KEYS)
     objects = data.get("objects")
     if not isinstance(objects, list) or not objects:
         raise ConfigError(f"object-set file {str(p)!r} has no objects (a list 'objects')")
