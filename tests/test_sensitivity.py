@@ -52,3 +52,23 @@ def test_unknown_parameter_is_one_line_exit_2() -> None:
         assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
         assert all(w in lines[0] for w in words), lines[0]
         assert r.stdout == ""
+
+
+def test_every_chosen_or_fitted_constant_is_studied_or_excluded_with_a_reason() -> None:
+    """Nothing the model calls chosen or fitted drops out of the study unnoticed: each is
+    in the default list or in `EXCLUDED`; that includes derived quantities whose formula
+    is a choice (the cavities' rest volumes), which are varied pinned."""
+    from bistable_gripper.params import overridable_names
+
+    names, default, notes = sens.candidates(DEFAULT)
+    valid = set(overridable_names())
+    for info in DEFAULT.describe():
+        chosen = info.label in ("chosen", "fitted") or (
+            info.label == "derived" and info.source.startswith("chosen"))
+        if chosen and info.name in valid:
+            assert (info.name in default) != (info.name in sens.EXCLUDED), info.name
+    assert {"GRIPPING_CAVITY_VOLUME", "CONTACT_CAVITY_VOLUME"} <= set(default)
+    assert names["GRIPPING_CAVITY_VOLUME"] == "chosen"
+    assert len(notes) == len(sens.EXCLUDED)
+    pinned = DEFAULT.with_overrides("GRIPPING_CAVITY_VOLUME*=0.8")
+    assert math.isclose(pinned.GRIPPING_CAVITY_VOLUME, 0.8 * DEFAULT.GRIPPING_CAVITY_VOLUME)

@@ -15,9 +15,10 @@ travels in each job, no subprocess per row.
     from brackets of +-4 mm around the nominal edges (gap - 20 mm, gap), widened if needed.
 
 The parameters are discovered from `GripperParams`: every float (or tuple of floats)
-constant labelled ``chosen`` or ``fitted``, except `EXCLUDED`; `DECLARED` names come
-first (derived ones among them are pinned: varied as themselves), and a declared name the
-model no longer has is skipped with a note. ``--names`` picks names (an unknown one is an
+constant labelled ``chosen`` or ``fitted`` (a derived one whose source says ``chosen``,
+such as a cavity's rest volume, counts as chosen), except `EXCLUDED`; `DECLARED` names
+come first. Derived names are pinned: varied as themselves. A declared name the model no
+longer has is skipped with a note. ``--names`` picks names (an unknown one is an
 error, exit 2); ``--params`` and ``--set`` give the base model (default: the default).
 
 The table: rows = parameter (value, source), columns = figure, cells = the relative change
@@ -90,7 +91,10 @@ class UsageError(Exception):
 def candidates(model: GripperParams = DEFAULT) -> tuple[dict[str, str], list[str], list[str]]:
     """(label by overridable name, default parameter list, notes), from the fields'
     labels (`GripperParams.describe`)."""
-    labels = {i.name: i.label for i in model.describe()}
+    # A derived quantity whose formula is itself a choice (the cavities' rest volumes: "a
+    # disc of radius R, 10 mm high") is studied as a chosen constant, pinned.
+    labels = {i.name: "chosen" if i.label == "derived" and i.source.startswith("chosen")
+              else i.label for i in model.describe()}
     valid = overridable_names()
     names = {n: labels[n] for n in valid}
     notes = [f"skipped {n}: declared, but the model has no such float or tuple of floats"
