@@ -124,13 +124,24 @@ def test_the_command_line_answers_a_file_with_an_object_file(tmp_path: Path) -> 
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "design-gripper",
                         "--objects", str(f), "--budget", "12", "--workers", "2", "--quiet",
-                        "--json", "--out-design", str(tmp_path / "D.toml")],
+                        "--json", "--out", str(tmp_path / "D.toml"),
+                        "--rows", str(tmp_path / "rows.jsonl")],
                        capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["feasible"], out
     assert 30.0 < out["design"]["gap_mm"] < 50.0
     assert (tmp_path / "D.toml").read_text().startswith("# Written by bistable-gripper")
+    assert out["resumed"] == 0 and out["trials"] > 0
+    # Every trial is in the durable rows: --resume runs none and gives the same answer.
+    r = subprocess.run([sys.executable, "-m", "bistable_gripper", "design-gripper",
+                        "--objects", str(f), "--budget", "12", "--workers", "2", "--quiet",
+                        "--json", "--rows", str(tmp_path / "rows.jsonl"), "--resume"],
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    again = json.loads(r.stdout)
+    assert again["resumed"] == again["trials"] == out["trials"]
+    assert again["design"] == out["design"] and again["objects"] == out["objects"]
     bad = tmp_path / "bad.toml"
     bad.write_text('[[object]]\nname = "centrifuge-tube"\nwant = "hold"\n', encoding="utf-8")
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "design-gripper",

@@ -274,9 +274,12 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("--budget", type=int, default=200,
                     help="most trials the search and its verification run (default 200)")
     _backend_flags(dg)
-    _out_flags(dg, "FILE.jsonl|.csv|.parquet")
-    dg.add_argument("--out-design", metavar="DESIGN.toml",
-                    help="write the chosen design (gap_mm, chamber_silicone, [params])")
+    # The issue's contract: --out is the answer (DESIGN.toml); the trials' durable rows,
+    # which sweeps write with --out, are --rows here.
+    dg.add_argument("--out", metavar="DESIGN.toml",
+                    help="write the chosen design (gap_mm, chamber_silicone, tilt_deg, "
+                         "[params]; --params DESIGN.toml reads it)")
+    _out_flags(dg, "FILE.jsonl|.csv|.parquet", flag="--rows")
     dg.add_argument("--plot", metavar="FILE.png",
                     help="write the trade-off of the evaluated designs (one per group)")
     dg.add_argument("--doc", metavar="FILE.md",
@@ -344,11 +347,11 @@ def _backend_flags(p: argparse.ArgumentParser) -> None:
                    help="join this Ray cluster (default: start a local instance)")
 
 
-def _out_flags(p: argparse.ArgumentParser, metavar: str) -> None:
-    p.add_argument("--out", metavar=metavar,
+def _out_flags(p: argparse.ArgumentParser, metavar: str, flag: str = "--out") -> None:
+    p.add_argument(flag, metavar=metavar,
                    help="one row per trial, appended as each ends (.json: at the end)")
     p.add_argument("--resume", action="store_true",
-                   help="skip the trials already in --out and finish the rest")
+                   help=f"skip the trials already in {flag} and finish the rest")
 
 
 class _Terminated(KeyboardInterrupt):

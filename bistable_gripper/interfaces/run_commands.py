@@ -29,16 +29,18 @@ __all__ = ["cmd_bench", "cmd_design_gripper", "cmd_env_demo", "cmd_stress", "cmd
            "cmd_sweep"]
 
 
-def _durable_out(args: argparse.Namespace, extra: Sequence[str] = ()) -> Path | None:
-    """Checks --out and --resume: a file written as it goes (.jsonl, .csv, .parquet)."""
+def _durable_out(args: argparse.Namespace, extra: Sequence[str] = (),
+                 flag: str = "--out") -> Path | None:
+    """Checks ``flag`` and --resume: a file written as it goes (.jsonl, .csv, .parquet)."""
     from bistable_gripper.runs.store import FORMATS
 
-    out = _out_path("--out", args.out, (*extra, *FORMATS))
+    given = getattr(args, flag.lstrip("-").replace("-", "_"))
+    out = _out_path(flag, given, (*extra, *FORMATS))
     if args.resume:
         if out is None:
-            raise ConfigError("--resume needs --out FILE (.jsonl, .csv or .parquet)")
+            raise ConfigError(f"--resume needs {flag} FILE (.jsonl, .csv or .parquet)")
         if out.suffix.lower() not in FORMATS:
-            raise ConfigError(f"--resume with --out {args.out!r}: the file must end in "
+            raise ConfigError(f"--resume with {flag} {given!r}: the file must end in "
                               f"{' or '.join(FORMATS)} (written as it goes)")
     return out
 
@@ -281,9 +283,9 @@ def cmd_design_gripper(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.runs.suite import progress_bar
 
     spec = load_design_spec(args.objects, args.model)
-    out_path = _durable_out(args)
+    out_path = _durable_out(args, flag="--rows")
     plot = _plot_path(args.plot)
-    design_out = _out_path("--out-design", args.out_design, (".toml",))
+    design_out = _out_path("--out", args.out, (".toml",))
     doc = _out_path("--doc", args.doc, (".md",))
     if args.budget < 1:
         raise ConfigError(f"--budget {args.budget} must be >= 1 trial")

@@ -330,7 +330,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
     report: dict[str, Any] = {"objects_file": spec.source, "budget": budget}
     binding = binding or force_conflict(facts, base)
     if binding is not None:
-        report.update(design=None, feasible=False, binding=binding, trials=0,
+        report.update(design=None, feasible=False, binding=binding, trials=0, resumed=0,
                       objects=[], runner_up=[], wall_time_s=round(time.perf_counter() - t0, 3))
         return DesignResult(report, [], None)
     n_obj = len(spec.objects)
@@ -352,6 +352,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
         res = run_trials(configs, design_row, _error_row, DESIGN_COLUMNS, be, out=out,
                          resume=resume, progress=progress)
         rows = {(r["design"], r["object"]): r for r in res.rows}
+        resumed = res.resumed
         evaluated: list[dict[str, Any]] = []
         for d in chosen_designs:
             pred = dict(zip((o.name for o in spec.objects), screen(d, facts)[0], strict=True))
@@ -387,6 +388,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
             trials += len(vconf)
             vres = run_trials(vconf, design_row, _error_row, DESIGN_COLUMNS, be, out=vout,
                               resume=resume)
+            resumed += vres.resumed
             vrows = []
             passed = True
             for cfg, r in zip(vconf, vres.rows, strict=True):
@@ -432,7 +434,8 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
                                          > tuple(ref_e["margins"]))},
         "screen": {"designs": len(pool), "passing": len(passing),
                    "gaps_mm": [round(g * 1e3, 3) for g in _pick_gaps(gaps, worst, 3)]},
-        "trials": trials, "wall_time_s": round(time.perf_counter() - t0, 3)})
+        "trials": trials, "resumed": resumed,
+        "wall_time_s": round(time.perf_counter() - t0, 3)})
     return DesignResult(report, evaluated, None if chosen is None else chosen["design"])
 
 
