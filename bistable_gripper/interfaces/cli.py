@@ -12,7 +12,7 @@ import json
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from bistable_gripper import params
@@ -70,9 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     design_geometry(pv)
     pv.add_argument("--no-cache", action="store_true",
                     help="recompute the derived law's solver path")
-    params_flags(pv)
-    pv.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    pv.set_defaults(func=cmd_pv_curve)
+    _finish(pv, cmd_pv_curve)
 
     de = sub.add_parser("design", help="tilt and material study of one chamber (Fig. 3, 4)")
     de.add_argument("--chamber", default="gripping", help=f"one of {', '.join(CHAMBER_NAMES)}")
@@ -84,9 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     design_geometry(de)
     de.add_argument("--no-cache", action="store_true", help="recompute every solver path")
     de.add_argument("--plot", metavar="FILE.png", help="write the study's figure")
-    params_flags(de)
-    de.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    de.set_defaults(func=cmd_design)
+    _finish(de, cmd_design)
 
     bc = sub.add_parser("bench-chamber", help="syringe bench of one gripping chamber")
     bc.add_argument("--block", required=True,
@@ -101,9 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     bc.add_argument("--law", default="template",
                     help="chamber law: template (calibrated) or derived (axisymmetric solver)")
     bc.add_argument("--plot", metavar="FILE.png", help="write the P-V figure with phases")
-    params_flags(bc)
-    bc.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    bc.set_defaults(func=cmd_bench_chamber)
+    _finish(bc, cmd_bench_chamber)
 
     def trial_settings(p: argparse.ArgumentParser) -> None:
         from bistable_gripper.choices import ENGINES, INTEGRATOR_NAMES, PROTOCOLS, VARIANTS
@@ -184,14 +178,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write a rendered picture of the arm and gripper (EGL or OSMesa)")
     tr.add_argument("--snapshot-at", choices=["contact", "snap", "hold"],
                     help="when the snapshot is taken (default hold: halfway through it)")
-    tr.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    tr.set_defaults(func=cmd_trial)
+    _finish(tr, cmd_trial, params=False)  # trial_settings added the model's flags
 
     ob = sub.add_parser("objects", help="the object catalogue, or an object set's objects")
     ob.add_argument("--set", metavar="FILE.toml|.json", help="list an object-set file")
-    params_flags(ob, sets=False)  # --set names the object set here
-    ob.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    ob.set_defaults(func=cmd_objects)
+    _finish(ob, cmd_objects, sets=False)  # --set names the object set here
 
     from bistable_gripper.choices import SHAPES
 
@@ -217,8 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     su.add_argument("--plot", metavar="FILE.png",
                     help="write size against outcome and hold pressure")
     trial_settings(su)
-    su.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    su.set_defaults(func=cmd_suite)
+    _finish(su, cmd_suite, params=False)  # trial_settings added the model's flags
 
     be = sub.add_parser("bench", help="benchmarks: run time against error")
     be.add_argument("--quick", action="store_true", help="a smaller, faster set")
@@ -226,9 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--doc", metavar="FILE.md",
                     help="also write the figures as a result page (docs/benchmarks_results.md "
                          "is the documentation's)")
-    params_flags(be)
-    be.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    be.set_defaults(func=cmd_bench)
+    _finish(be, cmd_bench)
 
     st = sub.add_parser("stress", help="randomised trials: every failure caught and explained")
     st.add_argument("--trials", type=int, default=100, help="number of trials")
@@ -239,9 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     arm_flag(st)
     step_flag(st)
-    params_flags(st)
-    st.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    st.set_defaults(func=cmd_stress)
+    _finish(st, cmd_stress)
 
     ed = sub.add_parser("env-demo", help="one scripted episode through the dm_env environment")
     ed.add_argument("--object", required=True, help="a catalogue object (see `objects`)")
@@ -252,9 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
     ed.add_argument("--hold-s", type=_number, default=2.0, help="hold for success [s]")
     ed.add_argument("--record", metavar="FILE.rrd", help="write a Rerun recording")
     arm_flag(ed)
-    params_flags(ed)
-    ed.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    ed.set_defaults(func=cmd_env_demo)
+    _finish(ed, cmd_env_demo)
     sw = sub.add_parser("sweep", help="a sweep described in a TOML file")
     sw.add_argument("--spec", required=True, metavar="FILE.toml",
                     help="axes (lists or ranges) and settings of the sweep")
@@ -263,9 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--plot", metavar="FILE.png",
                     help="write the grasp outcome map over the first two swept axes")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
-    params_flags(sw)
-    sw.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    sw.set_defaults(func=cmd_sweep)
+    _finish(sw, cmd_sweep)
     dg = sub.add_parser("design-gripper",
                         help="the gap, silicone and constants for objects to grasp and refuse")
     dg.add_argument("--objects", required=True, metavar="FILE.toml",
@@ -285,13 +267,9 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("--doc", metavar="FILE.md",
                     help="also write the designs as a result page (how it was made on top)")
     dg.add_argument("--quiet", action="store_true", help="no progress bar")
-    params_flags(dg)
-    dg.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    dg.set_defaults(func=cmd_design_gripper)
+    _finish(dg, cmd_design_gripper)
     pa = sub.add_parser("params", help="every constant of the model: value, unit, source")
-    params_flags(pa)
-    pa.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    pa.set_defaults(func=cmd_params)
+    _finish(pa, cmd_params)
     for name, (module, what) in TOOLS.items():
         # Listed for --help; `main` hands the line to the tool before parsing it here.
         sub.add_parser(name, help=f"{what} (python -m {module})", add_help=False)
@@ -345,6 +323,16 @@ def _backend_flags(p: argparse.ArgumentParser) -> None:
                    help="local (process pool, default) or ray")
     p.add_argument("--ray-address", metavar="ADDR",
                    help="join this Ray cluster (default: start a local instance)")
+
+
+def _finish(p: argparse.ArgumentParser, func: Callable[[argparse.Namespace], Any], *,
+            params: bool = True, sets: bool = True) -> None:
+    """The tail every command shares: the run's model (``--params``, ``--set`` unless
+    ``sets`` is False), ``--json`` and the handler."""
+    if params:
+        params_flags(p, sets=sets)
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=func)
 
 
 def _out_flags(p: argparse.ArgumentParser, metavar: str, flag: str = "--out") -> None:
