@@ -161,11 +161,28 @@ def test_the_paper_problem_file_parses_into_two_groups() -> None:
 
 
 def test_a_payload_its_force_limit_cannot_hold_is_named_before_any_trial() -> None:
-    """Holding 3 x 2 kg needs about 29 N of grip per pad; a 0.5 N limit allows about 0.34 N:
-    the closed forms say so, with the numbers, and no trial runs."""
+    """Holding 3 x 2 kg needs about 37 N of grip per pad (3 m g / (2 mu), the object's
+    friction 0.8); a 0.5 N limit allows about 0.34 N: the closed forms say so, with the
+    numbers, and no trial runs."""
     spec = parse_design_spec({"object": [_cyl(60, "grasp", mass_g=2000.0, payload_margin=3.0,
                                               max_force_n=0.5)]})
     rep = run_design(spec, budget=20).report
     assert not rep["feasible"] and rep["trials"] == 0
     assert "payload and force of cylinder-60mm-rigid" in rep["binding"]
-    assert "needs a grip of 29.4 N per pad" in rep["binding"]
+    assert "needs a grip of 36.8 N per pad" in rep["binding"]
+
+
+def test_a_failed_trial_is_neither_a_grasp_nor_a_refusal() -> None:
+    """A trial that failed twice (its error row: not grasped) does not count as refusing
+    the object; a real refusal does."""
+    from bistable_gripper.runs.design import Design, verdict
+
+    _, obj = parse_design_spec({"object": [_cyl(30, "grasp"), _cyl(15, "refuse")]}).objects
+    design = Design(0.040, "dragon-skin-30", 45.0, DEFAULT)
+    row = {"outcome": "error", "grasped": False, "error": "diverged at t = 1 s",
+           "payload_ratio": None, "max_pad_force_n": None}
+    ok, margins, fail = verdict(obj, row, 0.015, design)
+    assert not ok and margins == [-1.0] and fail is not None and "diverged" in fail
+    ok, margins, fail = verdict(obj, {**row, "outcome": "too_small", "error": None}, 0.015,
+                                design)
+    assert ok and margins[0] > 0 and fail is None

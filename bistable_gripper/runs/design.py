@@ -10,8 +10,9 @@ The search, in three steps:
    hold over Dragon Skin 30's C10) and with the square root of its beam's stiffness over the
    default's (`HOLD_BEAM_EXPONENT`: the beam and the object share the squeeze), its grip
    force is that pressure on the swept area, its
-   payload ``2 mu F / (m g)`` (mu the larger of the object's and the pads' friction, as
-   MuJoCo combines them), its largest pad force `PEAK_OVER_HOLD` times the grip.
+   payload ``2 mu F / (m g)`` (mu the object's friction: its geom has contact priority
+   over the pads', as in `bistable_gripper.task.payload`), its largest pad force
+   `PEAK_OVER_HOLD` times the grip.
 2. **Trials** on the designs the screen ranks best, one per object, on the local pool or
    Ray (durable rows, ``--resume``): each object's outcome, hold pressure, grip force,
    payload ratio (the measured grip force, as above) and largest pad force.
@@ -47,6 +48,7 @@ from bistable_gripper.runs.backends import make_backend
 from bistable_gripper.runs.design_spec import PARAM_VARIABLES, DesignObject, DesignSpec
 from bistable_gripper.runs.runner import ERROR, run_trials
 from bistable_gripper.runs.store import HASH_FIELD, Column
+from bistable_gripper.task.payload import GRAVITY
 from bistable_gripper.task.trial import TrialConfig, run_trial
 
 __all__ = ["Design", "DesignResult", "run_design", "screen", "window_gaps"]
@@ -62,9 +64,6 @@ HOLD_BEAM_EXPONENT = 0.5
 #: Largest pad force over the hold's grip force [-] (chosen for the screen: the snap's
 #: peak pressure over the hold's, 7.12 / 4.96 kPa on the tube).
 PEAK_OVER_HOLD = 1.45
-#: The gripping pads' friction (models/bistable_gripper.xml; MuJoCo takes the larger of
-#: the two geoms').
-PAD_FRICTION = 1.0
 #: Placement jitter and seeds of the verification [m] (the trial's own randomisation).
 VERIFY_JITTER_M = 0.001
 VERIFY_SEEDS = (1, 2, 3)
@@ -72,7 +71,6 @@ VERIFY_SEEDS = (1, 2, 3)
 GAP_STEP_M = 0.0005
 #: The paper's design: Dragon Skin 30 and the default model at its two gaps [m].
 PAPER_GAPS_M = (0.040, 0.100)
-G = 9.81
 
 
 @dataclass(frozen=True)
@@ -146,15 +144,15 @@ class Prediction(NamedTuple):
     margin: float
 
 
-def force_conflict(objects: Sequence[tuple[DesignObject, float, float, float]],
-                   params: GripperParams) -> str | None:
+def force_conflict(objects: Sequence[tuple[DesignObject, float, float, float]]
+                   ) -> str | None:
     """An object whose payload margin needs more grip than its force limit allows (closed
     forms: the grip that holds it, ``margin m g / (2 mu)``, against the limit over
     `PEAK_OVER_HOLD`), whatever the design; or None."""
     for o, _, mass, mu in objects:
         if o.want != "grasp" or o.max_force_n is None:
             continue
-        need = o.payload_margin * mass * G / (2.0 * max(mu, PAD_FRICTION))
+        need = o.payload_margin * mass * GRAVITY / (2.0 * mu)
         allowed = o.max_force_n / PEAK_OVER_HOLD
         if need > allowed:
             return (f"payload and force of {o.name}: holding {o.payload_margin:g} x its "
@@ -179,7 +177,7 @@ def screen(design: Design, objects: Sequence[tuple[DesignObject, float, float, f
     every: list[float] = []
     for o, size, mass, mu in objects:
         m_size = size_margin(size, design.gap_m, p.GRIPPING_TRAVEL, o.want)
-        ratio = 2.0 * max(mu, PAD_FRICTION) * force / (mass * G)
+        ratio = 2.0 * mu * force / (mass * GRAVITY)
         peak = PEAK_OVER_HOLD * force
         margins = [m_size]
         if o.want == "grasp":
@@ -213,8 +211,8 @@ def design_row(cfg: TrialConfig) -> dict[str, Any]:
     s = res.series
     peak = float(np.max(s.pad_force_n[:, :2])) if s is not None and len(s.time_s) else 0.0
     grip = res.grip_force_n
-    mu = max(cfg.obj.friction, PAD_FRICTION)
-    ratio = None if grip is None else 2.0 * mu * grip / (cfg.obj.mass_kg * G)
+    ratio = (None if grip is None
+             else 2.0 * cfg.obj.friction * grip / (cfg.obj.mass_kg * GRAVITY))
     return {"design": _design_of(cfg), "object": cfg.obj.name, "seed": cfg.seed,
             "outcome": res.outcome, "grasped": res.grasped,
             "hold_pressure_kpa": (None if res.hold_pressure_pa is None
@@ -236,6 +234,9 @@ def verdict(obj: DesignObject, row: dict[str, Any], size_m: float, design: Desig
     """Whether a trial's row meets the object's want, its margins (size, and for a grasp
     payload and force), and what fails."""
     p = design.params
+    if row["outcome"] == ERROR:
+        # A trial that failed twice says nothing about the want: not a refusal.
+        return False, [-1.0], f"{obj.want} {obj.name}: the trial failed ({row['error']})"
     m_size = size_margin(size_m, design.gap_m, p.GRIPPING_TRAVEL, obj.want)
     if obj.want == "refuse":
         ok = not row["grasped"]
@@ -328,7 +329,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
     gaps, worst, binding = window_gaps(spec, sized, base.GRIPPING_TRAVEL)
     paper = [Design(g, "dragon-skin-30", base.DESIGN_TILT_DEG, base) for g in PAPER_GAPS_M]
     report: dict[str, Any] = {"objects_file": spec.source, "budget": budget}
-    binding = binding or force_conflict(facts, base)
+    binding = binding or force_conflict(facts)
     if binding is not None:
         report.update(design=None, feasible=False, binding=binding, trials=0, resumed=0,
                       objects=[], runner_up=[], wall_time_s=round(time.perf_counter() - t0, 3))
@@ -336,8 +337,10 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
     n_obj = len(spec.objects)
     verify_cost = n_obj * len(VERIFY_SEEDS)
     slots = max(1, (budget - verify_cost) // n_obj)
-    pool = candidates(spec, _pick_gaps(gaps, worst, 3))
+    picked = _pick_gaps(gaps, worst, 3)
+    pool = candidates(spec, picked)
     screened = [(d, *screen(d, facts)) for d in pool]
+    predicted = {d.key(): preds for d, preds, _, _ in screened}
     passing = sorted((e for e in screened if e[3]), key=lambda e: e[2], reverse=True)
     ranked = passing or sorted(screened, key=lambda e: e[2], reverse=True)
     # The paper's design nearest the best gap is evaluated too, to say how far it is.
@@ -355,7 +358,8 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
         resumed = res.resumed
         evaluated: list[dict[str, Any]] = []
         for d in chosen_designs:
-            pred = dict(zip((o.name for o in spec.objects), screen(d, facts)[0], strict=True))
+            preds = predicted[d.key()] if d.key() in predicted else screen(d, facts)[0]
+            pred = dict(zip((o.name for o in spec.objects), preds, strict=True))
             objs, fails, margins = [], [], []
             for (o, size) in sized:
                 r = rows[(d.key(), o.name)]
@@ -379,10 +383,10 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
         chosen: dict[str, Any] | None = None
         verification: list[dict[str, Any]] = []
         trials = len(configs)
-        vout = None if out is None else Path(out).with_name(
-            Path(out).stem + ".verify" + Path(out).suffix)
-        for e in feasible:
+        for i, e in enumerate(feasible, start=1):
             d = e["design"]
+            # One file per verified design, so that each resumes on its own rows.
+            vout = group_path(out, f"verify{i}")
             vconf = [d.config(o, seed, VERIFY_JITTER_M) for o in spec.objects
                      for seed in VERIFY_SEEDS]
             trials += len(vconf)
@@ -433,7 +437,7 @@ def run_design(spec: DesignSpec, *, budget: int = 200, backend: str = "local",
                          "rank": 1 + sum(1 for e in feasible if tuple(e["margins"])
                                          > tuple(ref_e["margins"]))},
         "screen": {"designs": len(pool), "passing": len(passing),
-                   "gaps_mm": [round(g * 1e3, 3) for g in _pick_gaps(gaps, worst, 3)]},
+                   "gaps_mm": [round(g * 1e3, 3) for g in picked]},
         "trials": trials, "resumed": resumed,
         "wall_time_s": round(time.perf_counter() - t0, 3)})
     return DesignResult(report, evaluated, None if chosen is None else chosen["design"])
@@ -534,6 +538,7 @@ def combined_report(results: dict[str, DesignResult]) -> dict[str, Any]:
     reports = [{"group": g, **r.report} for g, r in results.items()]
     return {"groups": reports, "feasible": all(r["feasible"] for r in reports),
             "trials": sum(r["trials"] for r in reports),
+            "resumed": sum(r["resumed"] for r in reports),
             "wall_time_s": round(sum(r["wall_time_s"] for r in reports), 3)}
 
 

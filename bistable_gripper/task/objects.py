@@ -96,8 +96,8 @@ FILE_SHAPE = "file"
 #: are built for a model (`catalogue`, `get_object`, `parametric_object` take ``params``).
 RIGID_STIFFNESS = pad_silicone_stiffness(DEFAULT)
 #: Friction of silicone pads on a parametric object unless given (chosen: silicone on
-#: plastic, dry, 0.8; the pad's own friction 1.0 mixes by max in MuJoCo, so the object's
-#: value is used when it is higher only).
+#: plastic, dry, 0.8). The object's geom has contact priority over the pads' (1 against
+#: 0, scenes/grasp_scene.xml), so its friction is the contact's, whatever the pads' 1.0.
 DEFAULT_FRICTION = 0.8
 #: Mass of a parametric object unless given [kg] (chosen: the paper's objects weigh
 #: 10–60 g; a fixed mass keeps size sweeps comparable across sizes).
