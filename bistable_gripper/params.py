@@ -416,7 +416,9 @@ class GripperParams:
             ConfigError: If an item is malformed, names no constant, or its number is not
                 finite or outside the constant's range.
         """
-        items: dict[str, tuple[str, float]] = {}
+        # A derived value this model pins is where its next ``*=`` starts, as an input's
+        # current value is.
+        items: dict[str, tuple[str, float]] = {n: (op, v) for n, op, v in self.pinned}
         for name, op, number in parse_overrides(text):
             before = items.get(name)
             if op == "*=" and before is not None:
@@ -428,8 +430,7 @@ class GripperParams:
                 old = getattr(self, name)
                 base[name] = (number if op == "=" else tuple(e * number for e in old)
                               if isinstance(old, tuple) else old * number)
-        pins = {n: (op, v) for n, op, v in self.pinned}
-        pins.update({n: items[n] for n in items if n in _PINNABLE})
+        pins = {n: items[n] for n in items if n in _PINNABLE}
         return dataclasses.replace(self, **base, pinned=tuple(
             (n, op, v) for n, (op, v) in pins.items()))
 
@@ -455,6 +456,7 @@ class GripperParams:
             data = tomllib.loads(p.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise _error(f"parameters file {str(p)!r}: {exc}") from None
+        top = "params" not in data
         table = data.get("params", data)
         if not isinstance(table, dict):
             raise _error(f"parameters file {str(p)!r}: [params] is not a table")
@@ -463,7 +465,7 @@ class GripperParams:
         if base_name not in CALIBRATIONS:
             raise _error(f"parameters file {str(p)!r}: calibration={base_name!r}; valid: "
                          f"{', '.join(CALIBRATIONS)}")
-        if table is data:
+        if top:
             table.pop("gap_mm", None)  # a DESIGN.toml's top level: the gap is not physics
         try:
             return CALIBRATIONS[base_name].replace(**table)

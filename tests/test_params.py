@@ -168,3 +168,21 @@ def test_importing_the_module_imports_nothing_of_the_package() -> None:
     assert r.returncode == 0, r.stderr
     assert sorted(json.loads(r.stdout.replace("'", '"'))) == ["bistable_gripper",
                                                                "bistable_gripper.params"]
+
+
+def test_a_factor_scales_a_pinned_derived_value_from_its_pin() -> None:
+    """``NAME*=F`` after a pin scales the pin (as it scales an input's current value), in
+    one string or across calls (``--params FILE`` then ``--set``)."""
+    pinned = DEFAULT.replace(PAD_MASS=0.004)
+    assert pinned.with_overrides("PAD_MASS*=2").PAD_MASS == pytest.approx(0.008, rel=1e-12)
+    assert DEFAULT.with_overrides("PAD_MASS=0.004,PAD_MASS*=2").PAD_MASS == pytest.approx(
+        0.008, rel=1e-12)
+    assert DEFAULT.with_overrides("PAD_MASS*=2").PAD_MASS == pytest.approx(
+        2.0 * DEFAULT.PAD_MASS, rel=1e-12)
+
+
+def test_a_top_level_parameters_file_may_carry_the_gap(tmp_path: Path) -> None:
+    """Without a [params] table the top level is the table; its gap_mm is not physics."""
+    f = tmp_path / "m.toml"
+    f.write_text("gap_mm = 40.0\nBEAM_THICKNESS = 0.0025\n", encoding="utf-8")
+    assert GripperParams.from_toml(f).overrides() == {"BEAM_THICKNESS": 0.0025}
