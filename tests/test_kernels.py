@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,3 +146,15 @@ def test_purge_stale_cache_removes_only_a_stale_modules_files(tmp_path) -> None:
     assert K.purge_stale_cache(str(src), lambda: layout + 1.0, layout)
     assert not any(f.exists() for f in mine) and other.exists()
     assert K.layout_number(K.HYD_STATE) != K.layout_number(K.HYD_PARAMS)
+
+
+def test_the_layout_number_follows_the_sources_compiled_in(tmp_path: Path) -> None:
+    """numba's cache checks only a function's own file; the layout number also changes
+    when a file its code depends on (the kernels, the codes) changes, so the cache purges."""
+    f = tmp_path / "codes.py"
+    f.write_text("A = 1\n")
+    a = K.layout_number(K.HYD_STATE, depends=(str(f),))
+    assert a == K.layout_number(K.HYD_STATE, depends=(str(f),))
+    f.write_text("A = 2\n")
+    assert K.layout_number(K.HYD_STATE, depends=(str(f),)) != a
+    assert K.layout_number(K.HYD_STATE) != a

@@ -333,3 +333,34 @@ def test_a_top_that_never_pressurises_is_not_triggered() -> None:
 def test_unknown_protocol_lists_the_valid_ones() -> None:
     with pytest.raises(InvalidNameError, match=r"depth.*pressure.*membrane"):
         TrialConfig(protocol="oracle")
+
+
+def test_every_code_the_script_records_has_a_message() -> None:
+    """The binding fills every field its code's message names (``TIME_BACK`` once lacked
+    ``previous`` and raised KeyError instead of the divergence's message). ``FORCE`` is
+    the hydraulic record's code: the script reports it as ``HYDRAULICS``."""
+    from bistable_gripper.codes import ErrorCode
+    from bistable_gripper.task.trial import GraspTrial
+
+    binding = GraspTrial(TrialConfig(record=False)).binding
+    for code in ErrorCode:
+        if code in (ErrorCode.NONE, ErrorCode.FORCE):
+            continue
+        binding.record[0]["err_code"] = code.value
+        binding.record[0]["err_val"][:] = (1.0, 0.5)
+        text = binding.error_message()
+        assert text and "{" not in text, (code, text)
+        if code == ErrorCode.TIME_BACK:
+            assert "previous step at 0.5 s" in text
+
+
+def test_a_scene_of_another_model_is_refused() -> None:
+    """A passed-in scene carries its model's masses, damping and beam: a config of another
+    model is one ConfigError, not a trial that mixes the two."""
+    from bistable_gripper.params import DEFAULT
+    from bistable_gripper.sim.scene import GraspScene
+    from bistable_gripper.task.trial import GraspTrial
+
+    other = DEFAULT.replace(PAD_DAMPING=2.0 * DEFAULT.PAD_DAMPING)
+    with pytest.raises(ConfigError, match="build the scene from the config"):
+        GraspTrial(TrialConfig(record=False, params=other), scene=GraspScene(0.040))

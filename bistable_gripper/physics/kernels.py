@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from bistable_gripper import codes
 from bistable_gripper.codes import ErrorCode, GripperState
 
 __all__ = [
@@ -78,11 +79,21 @@ def purge_stale_cache(module_file: str, compiled_layout: Any, layout: float) -> 
     return True
 
 
-def layout_number(*dtypes: np.dtype) -> float:
-    """A number that changes when any of ``dtypes`` changes (for `purge_stale_cache`)."""
+def layout_number(*dtypes: np.dtype, depends: tuple[str, ...] = ()) -> float:
+    """A number that changes when any of ``dtypes`` or of the source files ``depends``
+    changes (for `purge_stale_cache`).
+
+    ``depends`` names the files whose compiled code a module's cached code holds: the
+    kernels it calls (numba compiles them into the caller) and `bistable_gripper.codes`
+    (its members are constants there). numba's cache checks only the module's own file.
+    """
     import zlib
 
-    return float(zlib.crc32(repr([d.descr for d in dtypes]).encode()))
+    crc = zlib.crc32(repr([d.descr for d in dtypes]).encode())
+    for path in depends:
+        with open(path, "rb") as fh:
+            crc = zlib.crc32(fh.read(), crc)
+    return float(crc)
 
 
 #: Chambers a circuit may have [-] (the gripper has three; the syringe bench one).
@@ -689,3 +700,15 @@ def machine_update(mp: Any, ms: Any, tr: Any, t: float, push: float, travel: flo
         if in_contact == 0 or lifted == 0:
             _go(ms, tr, GripperState.SLIPPED, t)
     return ms.state
+
+
+# The cached kernels hold the codes' values as constants: recompile when codes.py changes.
+_LAYOUT = layout_number(depends=(codes.__file__,))
+
+
+@njit
+def _compiled_layout() -> float:
+    return _LAYOUT  # frozen at compile time
+
+
+purge_stale_cache(__file__, _compiled_layout, _LAYOUT)

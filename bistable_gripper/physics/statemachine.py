@@ -30,6 +30,7 @@ from bistable_gripper.exceptions import ConfigError, DivergenceError
 from bistable_gripper.physics import kernels as K
 
 __all__ = [
+    "INPUT_NAMES",
     "BistableStateMachine",
     "GripperState",
     "Schmitt",
@@ -229,7 +230,9 @@ def machine_params(thresholds: StateThresholds) -> np.ndarray:
     return rec
 
 
-_INPUT_NAMES = ("contact_push", "grip_travel", "grip_speed", "object_lift_m")
+#: The machine's inputs in the order of `kernels.machine_update`'s input vector (the
+#: index an ``ErrorCode.SCHMITT`` names).
+INPUT_NAMES = ("contact_push", "grip_travel", "grip_speed", "object_lift_m")
 
 
 def _opt_time(v: float) -> float | None:
@@ -364,7 +367,7 @@ class BistableStateMachine:
             if code == ErrorCode.TIME_BACK:
                 raise ConfigError(error_message(code, time=time_s, previous=float(val[1])))
             if code == ErrorCode.SCHMITT:
-                raise DivergenceError(error_message(code, name=_INPUT_NAMES[int(val[0])],
+                raise DivergenceError(error_message(code, name=INPUT_NAMES[int(val[0])],
                                                     value=float(val[1])))
             raise DivergenceError(error_message(code, time=time_s))
         return GripperState(int(state))

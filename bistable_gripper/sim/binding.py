@@ -102,13 +102,15 @@ class HydraulicBinding:
                                                            air_fraction=settings.air_fraction,
                                                            params=gp))
         # Refuse (or, forced, warn about) a setting past the measured stable limit.
-        warning = check_stability(m, self.laws, force=force_unstable, params=gp)
+        report = assess(m, self.laws, gp)
+        warning = check_stability(m, self.laws, force=force_unstable, params=gp,
+                                  report=report)
         self.warnings: list[str] = [] if warning is None else [warning]
         primed = primed_force_warning(contact, settings.law, gp)
         if primed is not None:
             self.warnings.append(primed)
         self.hydraulics = callback.hydraulic_state(d)
-        self.safe_step_s = assess(m, self.laws, gp).safe_timestep_s
+        self.safe_step_s = report.safe_timestep_s
         if settings.integrator not in POLICY_INTEGRATORS:
             self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
 

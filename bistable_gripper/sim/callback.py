@@ -189,7 +189,8 @@ if K.numba is not None:
     _as_f64 = native.as_f64_ptr
     _as_i32 = native.as_i32_ptr
     _as_i64 = native.as_i64_ptr
-    _LAYOUT = K.layout_number(K.HYD_PARAMS, K.HYD_STATE)
+    _LAYOUT = K.layout_number(K.HYD_PARAMS, K.HYD_STATE,
+                              depends=(K.__file__, codes.__file__, native.__file__))
 
     @K.njit
     def _compiled_layout() -> float:

@@ -224,8 +224,11 @@ def assess(model: mujoco.MjModel, laws: tuple = (), params: GripperParams = DEFA
 
 
 def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False,
-                    params: GripperParams = DEFAULT) -> str | None:
+                    params: GripperParams = DEFAULT,
+                    report: StabilityReport | None = None) -> str | None:
     """Refuses (or, forced, warns about) a model past the measured stable limit.
+
+    ``report`` is `assess`'s for the same model, laws and params, when the caller has it.
 
     Returns:
         None when within the limits, else the warning text (only when ``force``).
@@ -234,7 +237,7 @@ def check_stability(model: mujoco.MjModel, laws: tuple = (), force: bool = False
         StabilityError: Past a limit and not forced; the message gives the largest safe
             timestep.
     """
-    rep = assess(model, laws, params)
+    rep = assess(model, laws, params) if report is None else report
     if rep.ratio <= 1.0:
         return None
     h = float(model.opt.timestep)

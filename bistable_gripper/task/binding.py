@@ -20,7 +20,7 @@ from bistable_gripper.codes import ErrorCode, StepKind, StepPolicy, error_messag
 from bistable_gripper.exceptions import ModelError
 from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics import kernels as K
-from bistable_gripper.physics.statemachine import StateThresholds, machine_params
+from bistable_gripper.physics.statemachine import INPUT_NAMES, StateThresholds, machine_params
 from bistable_gripper.sim import callback, native
 from bistable_gripper.sim.binding import HydraulicBinding
 from bistable_gripper.sim.scene import GraspScene
@@ -282,6 +282,8 @@ class GripperBinding:
         elif code == ErrorCode.CHATTER:
             fields["limit"] = MAX_TRANSITIONS
         elif code == ErrorCode.SCHMITT:
-            fields["name"] = ("contact_push", "grip_travel", "grip_speed", "object_lift_m")[int(v)]
+            fields["name"] = INPUT_NAMES[int(v)]
             fields["value"] = float(t["err_val"][1])
+        elif code == ErrorCode.TIME_BACK:
+            fields["previous"] = float(t["err_val"][1])
         return error_message(code, **fields)

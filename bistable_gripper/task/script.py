@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from bistable_gripper import codes
 from bistable_gripper.codes import (
     ErrorCode,
     Event,
@@ -30,7 +31,6 @@ from bistable_gripper.codes import (
     Protocol,
     StepKind,
     StepPolicy,
-    names,
 )
 from bistable_gripper.physics import kernels as K
 from bistable_gripper.sim import native
@@ -44,7 +44,6 @@ __all__ = ["COLS", "MAX_ARM", "NCOLS", "TRIAL_PARAMS", "TRIAL_STATE", "after_ste
 # records and the row's columns: `bistable_gripper.task.records`. What returns to Python
 # is an event's or a step kind's ``.value`` (a plain integer: a returned IntEnum member
 # would be boxed into the enum at every call, 8 us a step, measured).
-STEP_KINDS = names(StepKind)
 
 _f64 = native.as_f64_ptr
 _i32 = native.as_i32_ptr
@@ -53,7 +52,8 @@ _as_tstate = native.record_ptr(TRIAL_STATE)
 _as_tparams = native.record_ptr(TRIAL_PARAMS)
 _as_hstate = native.record_ptr(K.HYD_STATE)
 _as_hparams = native.record_ptr(K.HYD_PARAMS)
-_LAYOUT = K.layout_number(K.HYD_STATE, K.HYD_PARAMS, TRIAL_STATE, TRIAL_PARAMS)
+_LAYOUT = K.layout_number(K.HYD_STATE, K.HYD_PARAMS, TRIAL_STATE, TRIAL_PARAMS,
+                          depends=(K.__file__, codes.__file__, native.__file__))
 
 
 @K.njit

@@ -379,6 +379,11 @@ class GraspTrial:
         if self.scene.arm != cfg.arm:
             raise ConfigError(f"the scene carries the {self.scene.arm!r} arm, the config "
                               f"asks for arm={cfg.arm!r}")
+        if self.scene.params != cfg.params:
+            # The scene's masses, damping and beam are its model's; the hydraulics would be
+            # the config's.
+            raise ConfigError(f"the scene was built for {self.scene.params!r}, the config "
+                              f"carries {cfg.params!r}: build the scene from the config")
         self.ik = ik if ik is not None else WORKSPACE.arm_ik(cfg.arm)
         self.engine = "compiled"
         sc = self.scene
