@@ -543,21 +543,15 @@ def test_a_tool_refuses_a_bad_flag_in_one_line(tool: str,
     assert len(err) == 1 and f"bistable-gripper {tool}" in err[0]
 
 
-def test_a_tool_takes_the_model_exactly_when_its_parser_has_params() -> None:
-    """`cli.main` passes BISTABLE_GRIPPER_PARAMS on as --set only to tools that say
-    TAKES_PARAMS; a tool with --params that did not say so would drop the variable."""
+def test_the_tools_that_run_a_model_take_params() -> None:
+    """The tools that run physics of a chosen model have --params (strict-calibration
+    compares the two named calibrations; make-object-set writes files)."""
     from bistable_gripper.interfaces.cli import TOOLS, _tool
 
-    takes = {}
-    for name in TOOLS:
-        mod = _tool(name)
-        has = any("--params" in a.option_strings for a in mod.build_parser()._actions)
-        assert has == getattr(mod, "TAKES_PARAMS", False), name
-        takes[name] = has
-    # The tools that run physics of a chosen model (strict-calibration compares the two
-    # named calibrations; make-object-set writes files).
-    assert {n for n, t in takes.items() if t} == {
-        "calibrate", "calibrate-grasp", "figures", "sensitivity", "draw-profiles", "bench-env"}
+    takes = {name for name in TOOLS
+             if any("--params" in a.option_strings for a in _tool(name).build_parser()._actions)}
+    assert takes == {"calibrate", "calibrate-grasp", "figures", "sensitivity", "draw-profiles",
+                     "bench-env"}
 
 
 def test_draw_profiles_takes_the_model(tmp_path: Path,
@@ -586,6 +580,13 @@ def test_draw_profiles_takes_the_model(tmp_path: Path,
     assert (tmp_path / "p.png").stat().st_size > 10_000
     assert sum("wall 2.5 mm" in t for t in titles) == 2, titles
     assert "dragon-skin-20 (C10 0.05631 MPa)" in titles[2]
+    # BISTABLE_GRIPPER_PARAMS is a tool's default model too (with neither flag given).
+    titles.clear()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(matplotlib.axes.Axes, "set_title", spy)
+        mp.setenv("BISTABLE_GRIPPER_PARAMS", "WALL_THICKNESS=0.003")
+        assert main(["draw-profiles", "--out", str(tmp_path / "q.png")]) == 0
+    assert sum("wall 3 mm" in t for t in titles) == 2, titles
 
 
 def test_a_result_page_says_how_it_was_made(tmp_path: Path) -> None:

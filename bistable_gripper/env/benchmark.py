@@ -35,9 +35,6 @@ from bistable_gripper import env as E
 from bistable_gripper.env.ik import Mapping
 from bistable_gripper.params import DEFAULT, GripperParams
 
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
-
 
 class _Replay:
     """A mapper that sends recorded arm targets (the IK mapping aside)."""
@@ -254,4 +251,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("bench-env")

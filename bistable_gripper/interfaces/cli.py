@@ -380,12 +380,6 @@ def _tool(name: str) -> Any:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     line = list(sys.argv[1:] if argv is None else argv)
-    env_text = os.environ.get(params.PARAMS_ENV, "").strip()
-    if (env_text and line and line[0] in TOOLS
-            and getattr(_tool(line[0]), "TAKES_PARAMS", False)
-            and not {"--params", "--set"} & {a.split("=")[0] for a in line}):
-        # The variable is the default of the tool's --set too.
-        line = [line[0], "--set", env_text, *line[1:]]
     if line and line[0] in TOOLS:
         try:
             code: int = _tool(line[0]).main(line[1:])

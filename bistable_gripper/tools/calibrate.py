@@ -22,7 +22,6 @@ Usage: bistable-gripper calibrate [--fit] [--params NAME|FILE.toml] [--set NAME=
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 
 from scipy.optimize import brentq
@@ -34,8 +33,6 @@ from bistable_gripper.physics.materials import BLOCK_NAMES
 from bistable_gripper.physics.pvcurve import pv_curve
 from bistable_gripper.task.syringe_bench import BenchConfig, run_bench
 
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
 TARGET = ("dragon-skin-30", 14.0)  # [kPa] docs/facts.md: about 14 kPa for stiff blocks.
 
 
@@ -96,4 +93,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("calibrate")

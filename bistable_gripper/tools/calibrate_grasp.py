@@ -19,7 +19,6 @@ Usage: bistable-gripper calibrate-grasp [--target-kpa 6.0] [--tol-kpa 0.02]
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -27,9 +26,6 @@ from bistable_gripper.interfaces.parser import Parser, model_from_args, params_f
 from bistable_gripper.params import GripperParams
 from bistable_gripper.task.objects import PAPER_GAPS, PAPER_OBJECTS, PAPER_STIFF, get_object
 from bistable_gripper.task.trial import TrialConfig, run_trial
-
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
 
 Row = tuple[str, float | None, float | None, float, float | None, float | None]
 
@@ -108,4 +104,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("calibrate-grasp")

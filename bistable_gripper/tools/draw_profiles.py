@@ -11,7 +11,6 @@ at the snap-through onset, at the valley and at the end of the path.
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -27,9 +26,6 @@ from matplotlib.collections import PolyCollection
 from bistable_gripper.physics.axisym import band_mesh, trace_path
 from bistable_gripper.physics.materials import MATERIALS, get_material
 from bistable_gripper.physics.profiles import contact_profile, gripping_profile
-
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
 
 
 def _mesh(ax, nodes, elements, **kw):
@@ -118,4 +114,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("draw-profiles")

@@ -46,8 +46,6 @@ from bistable_gripper.task.payload import payload_limit
 from bistable_gripper.task.syringe_bench import BenchConfig, BenchResult, run_bench
 from bistable_gripper.task.trial import TrialConfig, TrialResult, run_trial
 
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
 SOFT_BLOCKS = ("ecoflex-gel-2", "ecoflex-00-10", "ecoflex-00-30")
 KPA = 1e3
 
@@ -345,4 +343,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("figures")

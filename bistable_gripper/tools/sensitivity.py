@@ -46,8 +46,6 @@ from typing import Any
 from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
 from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
 
-#: This tool takes ``--params`` and ``--set`` (the command line passes the model on).
-TAKES_PARAMS = True
 BASELINE = "baseline"
 FACTORS = (0.8, 1.2)
 
@@ -569,4 +567,6 @@ DOC_INTRO = (
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from bistable_gripper.interfaces.parser import tool_main
+
+    tool_main("sensitivity")
