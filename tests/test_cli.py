@@ -650,3 +650,24 @@ def test_help_builds_without_the_heavy_layers() -> None:
                        env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("argv", [["draw-profiles", "--out", "x.txt"],
+                                  ["sensitivity", "--out", "missing/x.json"],
+                                  ["sensitivity", "--out", "x.csv"]])
+def test_a_tool_checks_its_output_path_before_any_work(argv: list[str], tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]
+                                                       ) -> None:
+    """One line naming --out, exit 2, nothing written (sensitivity used to run every row
+    first, then fail on the path with a traceback)."""
+    from bistable_gripper.interfaces.cli import main
+
+    argv = [argv[0], argv[1], str(tmp_path / argv[2])]
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's error (draw-profiles)
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0], err
+    assert list(tmp_path.iterdir()) == []

@@ -105,6 +105,7 @@ def test_groups_give_one_design_each() -> None:
      "BEAM_THICKNESS=-0.001 m is outside its valid range"),
     ({"object": [_cyl(30, "grasp")], "variables": {"BEAM_THICKNES": [1.0, 2.0]}},
      "unknown variable in design 'BEAM_THICKNES'"),
+    ({"object": [_cyl(30, "grasp", group="a/b")]}, "group = 'a/b' must be a name of letters"),
 ])
 def test_bad_design_files_are_one_config_error(data: dict[str, object], words: str) -> None:
     with pytest.raises(ConfigError) as err:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -67,14 +66,10 @@ def _record_fps(value: float | None, recording: bool) -> float:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    """Writes ``text`` to a temporary name beside ``path``, then renames it."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    """Writes ``text`` through `paths.write_atomic` (no partial file, ever)."""
+    from bistable_gripper.interfaces.paths import write_atomic
+
+    write_atomic(path, lambda tmp: tmp.write_text(text))
 
 
 def _positive(flag: str, value: float | None, unit: str = "") -> float | None:

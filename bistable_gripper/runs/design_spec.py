@@ -29,6 +29,7 @@ key or value is one line naming it and the valid choices (`ConfigError`).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -51,6 +52,8 @@ from bistable_gripper.tomlfile import check_table
 
 __all__ = ["DESIGN_SILICONES", "WANTS", "DesignObject", "DesignSpec", "load_design_spec",
            "parse_design_spec"]
+
+_GROUP_NAME = re.compile(r"[A-Za-z0-9_.-]+")
 
 WANTS = ("grasp", "refuse")
 #: The chambers' silicones a design may use unless the file says otherwise (the datasheet
@@ -187,8 +190,10 @@ def _object(where: str, entry: Any, base_dir: Path) -> DesignObject:
     if name is not None and not isinstance(name, str):
         raise ConfigError(f"{where}: name = {name!r} must be a string")
     group = entry.get("group", "")
-    if not isinstance(group, str):
-        raise ConfigError(f"{where}: group = {group!r} must be a string")
+    if not isinstance(group, str) or not _GROUP_NAME.fullmatch(group or "x"):
+        # A group names its output files (DESIGN.<group>.toml): letters, digits, - _ .
+        raise ConfigError(f"{where}: group = {group!r} must be a name of letters, digits, "
+                          "'-', '_' or '.'")
     shape, file = entry.get("shape"), entry.get("file")
     if shape is None and file is None:
         if name is None:

@@ -17,6 +17,7 @@ from pathlib import Path
 import matplotlib
 
 from bistable_gripper.interfaces.parser import Parser, model_from_args, params_flags
+from bistable_gripper.interfaces.paths import write_atomic
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -52,7 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``bistable-gripper draw-profiles``; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    if out.suffix.lower() != ".png" or out.is_dir():
+        ap.error(f"--out {args.out!r} must be a .png file")
     model = model_from_args(args)
     silicone = get_material(args.silicone)
     fig, axes = plt.subplots(1, 3, figsize=(15, 5.0))
@@ -106,9 +111,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                  + ("" if path.onset_index is not None else " (no snap-through on it)"),
                  fontsize=9)
     fig.tight_layout()
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
+    write_atomic(out, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     print(out)
     return 0
 

@@ -476,14 +476,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                 raise UsageError(f"unknown paper object {o!r}; valid: {', '.join(PAPER_OBJECTS)}")
         blocks = [] if args.no_bench or args.quick else list(BENCH_BLOCKS)
         gaps = [] if args.no_edges else list(EDGE_GAPS_M)
-        doc = None
-        if args.doc is not None:
-            from bistable_gripper.interfaces.paths import check_output_path
+        doc = out = None
+        from bistable_gripper.interfaces.paths import check_output_path
 
-            try:
+        try:
+            # Both checked before any row runs: a bad path costs nothing.
+            if args.doc is not None:
                 doc = check_output_path("--doc", args.doc, (".md",))
-            except ConfigError as exc:
-                raise UsageError(str(exc)) from None
+            if args.out is not None:
+                out = check_output_path("--out", args.out, (".json",))
+        except ConfigError as exc:
+            raise UsageError(str(exc)) from None
     except UsageError as e:
         print(f"bistable-gripper sensitivity: error: {e}", file=sys.stderr)
         return 2
@@ -529,13 +532,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         for f in FACTORS:
             if (row["name"], f) in results:
                 row["results"][repr(f)] = results[(row["name"], f)]
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as fh:
-            json.dump({"factors": FACTORS, "base_params": base.overrides(),
-                       "objects": objects, "bench_blocks": blocks,
-                       "edge_gaps_mm": [g * 1e3 for g in gaps], "edge_tol_mm": tol,
-                       "baseline": baseline, "params": rows, "notes": notes,
-                       "wall_s": round(time.perf_counter() - t0, 1)}, fh, indent=1)
+    if out is not None:
+        from bistable_gripper.interfaces.paths import write_atomic
+
+        text = json.dumps({"factors": FACTORS, "base_params": base.overrides(),
+                           "objects": objects, "bench_blocks": blocks,
+                           "edge_gaps_mm": [g * 1e3 for g in gaps], "edge_tol_mm": tol,
+                           "baseline": baseline, "params": rows, "notes": notes,
+                           "wall_s": round(time.perf_counter() - t0, 1)}, indent=1)
+        write_atomic(out, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     if "error" in baseline:
         print(f"bistable-gripper sensitivity: error: the baseline failed: {baseline['error']}",
               file=sys.stderr)
