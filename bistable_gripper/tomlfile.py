@@ -1,4 +1,5 @@
-"""Reading a TOML input file with one-line errors (sweep specs, design problems, sets)."""
+"""Reading a TOML input file (sweep specs, design problems) and checking a table's keys
+(those and object sets), with one-line errors."""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """The command line's commands that run many trials: ``suite``, ``sweep``, ``stress``,
-``bench`` and ``env-demo`` (`bistable_gripper.interfaces.commands` holds the others).
+``bench``, ``env-demo`` and ``design-gripper`` (`bistable_gripper.interfaces.commands`
+holds the others).
 
 Each ``cmd_<name>(args)`` returns the command's JSON object; ``args.model`` is the run's
 `GripperParams` (`cli.main` resolves ``--params`` and ``--set``).

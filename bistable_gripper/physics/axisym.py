@@ -5,8 +5,8 @@ The paper's chambers were analysed in ABAQUS with 2D axisymmetric hybrid element
 Riks solver (paper §II-B). This module is the same analysis in numpy/scipy:
 
 * **Geometry.** A chamber's wall is a band of constant thickness about a mid-surface
-  polyline in the (r, z) half-plane, from the clamped base to the axis; `gripping_profile`
-  and `contact_profile` build it from the paper's dimensions (construction in README
+  polyline in the (r, z) half-plane, from the clamped base to the axis;
+  `bistable_gripper.physics.profiles` builds it from the model's dimensions (construction in README
   "Derived chamber law"). `band_mesh` meshes the band with 4-node quadrilaterals, ``n_thick``
   through the wall (the paper: at least four), mitred at the corners so that the corner is
   the exact sharp solid corner.

@@ -53,7 +53,8 @@ def design_study(chamber: str, tilts_deg: Sequence[float], materials: Sequence[s
         law: ``derived`` (the solver) or ``template`` (the calibrated reduced law).
         n_thick: Elements through the wall (derived law).
         cache: Use the disk cache of solver paths.
-        wall_m: Wall thickness [m] (derived law; default the paper's 2 mm).
+        wall_m: Wall thickness [m] (derived law; default the model's WALL_THICKNESS, the
+            paper's 2 mm).
         edge: The membrane's edge, ``wall`` or ``rim`` (derived law; `profiles.EDGES`).
         membrane_m: The membrane's and cap's own thickness [m] under the side wall
             (derived law; default the wall's).

@@ -87,9 +87,10 @@ def gripping_profile(tilt_deg: float | None = None,
     ``slant``: r = 13 mm is the bore radius, w = 8.5 mm the membrane's slant from a roof lip,
     h = w sin beta, k = w cos beta (kept for comparison; see the README).
 
-    ``thickness_m`` replaces the paper's 2 mm wall (membrane, wall and cap) for design
-    studies; ``membrane_m`` then gives the membrane and the cap their own thickness under
-    that side wall (the diameter reading only); the outer dimensions stay the paper's.
+    ``thickness_m`` replaces the model's wall (``WALL_THICKNESS``, the paper's 2 mm: membrane,
+    wall and cap) for design studies; ``membrane_m`` then gives the membrane and the cap
+    their own thickness under that side wall (the diameter reading only); the outer
+    dimensions stay the model's.
     The dimensions, the wall and the default tilt are the model's (``params``).
     """
     tilt_deg = params.DESIGN_TILT_DEG if tilt_deg is None else tilt_deg

@@ -115,7 +115,7 @@ def chamber_profile(chamber: str, tilt_deg: float, *, wall_m: float | None = Non
     Args:
         chamber: ``gripping`` or ``contact``.
         tilt_deg: Tilt [deg].
-        wall_m: Wall thickness [m] (default the paper's 2 mm).
+        wall_m: Wall thickness [m] (default the model's WALL_THICKNESS, the paper's 2 mm).
         edge: ``wall`` (the paper's) or ``rim`` (`profiles.EDGES`).
         membrane_m: The membrane's and cap's thickness [m] under the side wall (default:
             the wall's).
@@ -159,7 +159,7 @@ def derived_path(chamber: str, material: str | Material, tilt_deg: float, *,
         tilt_deg: Tilt [deg].
         n_thick: Elements through the wall.
         cache: Read the cache (``False`` recomputes); the result is always written.
-        wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        wall_m: Wall thickness [m] (default the model's WALL_THICKNESS; a design variant).
         membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
         params: The model's dimensions and the path's stop factor (``PV_STOP_FACTOR``).
@@ -283,7 +283,7 @@ def derived_law(chamber: str = "gripping", material: str | Material = "dragon-sk
         tilt_deg: Tilt [deg] in (0, 90).
         n_thick: Elements through the wall.
         cache: Use the disk cache.
-        wall_m: Wall thickness [m] (default the paper's 2 mm; a design variant).
+        wall_m: Wall thickness [m] (default the model's WALL_THICKNESS; a design variant).
         membrane_m: The membrane's and cap's own thickness [m] (default the wall's).
         edge: The membrane's edge, ``wall`` (the paper's) or ``rim`` (a design variant).
         params: The model's dimensions (and default tilt, ``DESIGN_TILT_DEG``).

@@ -87,8 +87,8 @@ def run_trials(trials: Sequence[TrialConfig], row_fn: RowFn, error_row: ErrorRow
         foreign = set(done) - set(by_key)
         if foreign:
             raise ConfigError(f"--resume: {str(Path(out or ''))!r} holds {len(foreign)} trials "
-                              "that are not in this run (a run under another calibration, "
-                              "BISTABLE_GRIPPER_PARAMS, is another run); valid: the file of "
+                              "that are not in this run (a run under another calibration or "
+                              "model, --params or --set, is another run); valid: the file of "
                               "this same run, or a new file")
         resumed = len(done)
         todo = [k for k in unique if k not in done]

@@ -83,7 +83,8 @@ def _canonical(value: Any) -> Any:
 def config_hash(config: Any) -> str:
     """Stable key of a trial config: 16 hex digits of SHA-256 over its canonical JSON.
 
-    Every dataclass field takes part (nested dataclasses too), so a field added to
+    Every dataclass field but the model takes part (nested dataclasses too), so a field
+    added to
     `TrialConfig` later changes the key of the configs that set it; Python's ``hash`` is
     not used (it is salted per process for strings). The model's constants take part too
     where they differ from the default (the config's ``params``,

@@ -18,7 +18,7 @@ An object read from a file (`bistable_gripper.task.object_files`) brings its own
 MuJoCo cannot add geoms to a compiled model, so `GraspScene` with a ``source`` compiles
 the scene once more with those geoms in the object body (and the built-in ones kept,
 so ids and the built-in path stay as they are); `place` then switches them on like the
-built-in shapes. The trial keeps one such scene per (file, orientation, gap) per process.
+built-in shapes. The trial keeps one such scene per (gap, object geometry, arm, model) per process.
 """
 
 from __future__ import annotations

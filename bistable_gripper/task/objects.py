@@ -424,7 +424,7 @@ def _paper_objects(params: GripperParams) -> dict[str, GraspObject]:
             description="biscuit pack: thin flexible film wrapper (34 mm across) loosely "
                         "around a firm stack of biscuits (25 mm): the 30 um BOPP wrapper's "
                         "4.5 mm of slack per side bends like a film ring (next to no "
-                        "stiffness, BISCUIT_WRAPPER_STIFFNESS), then the pad meets the "
+                        "stiffness, biscuit_wrapper_stiffness), then the pad meets the "
                         "stack (rigid against silicone); 40 g; film on silicone ~0.9."),
         GraspObject(
             "black-box", "box", 0.088, 0.090, 0.060, 0.040, friction=0.6,
@@ -438,7 +438,7 @@ def _paper_objects(params: GripperParams) -> dict[str, GraspObject]:
             description="water-soaked paper cup, 86 mm diameter, 95 mm tall, ~20 g wet. Its "
                         "soaked 0.4 mm wall (0.2 GPa wet, estimated) is a shell held round "
                         "by its bottom and rim, pinched by the pads "
-                        "(PAPER_CUP_WALL_STIFFNESS, the pinched-cylinder formula); a pad "
+                        "(paper_cup_wall_stiffness, the pinched-cylinder formula); a pad "
                         "dents it at most 3 mm, far from its 70 mm core, which stands for "
                         "the rim's stiffness along the cup's axis (what presses the contact "
                         "chamber); wet paper on silicone ~1.0."),

@@ -57,10 +57,10 @@ TRIAL_PARAMS = np.dtype([
     ("h", "f8"), ("lift_height", "f8"), ("hold_time", "f8"), ("force_limit", "f8"),
     ("settle_timeout", "f8"), ("descent_end", "f8"), ("tracking_lag", "f8"),
     ("trigger_push", "f8"), ("pad_on", "f8"), ("pad_off", "f8"),
-    ("protocol", "i8"), ("onset_pressure", "f8"),  # PROTO_*; the sensor's onset [Pa]
+    ("protocol", "i8"), ("onset_pressure", "f8"),  # codes.Protocol; the sensor's onset [Pa]
     ("pad_speed_limit", "f8"), ("ke_limit", "f8"), ("penetration_limit", "f8"),
     ("max_sim_time", "f8"),
-    # The step policy (TrialConfig.step_policy and its fields): POLICY_*, and the step of
+    # The step policy (TrialConfig.step_policy and its fields): codes.StepPolicy, and the step of
     # each kind (`codes.StepKind`) [s] (all the base step under the fixed policy), the pad-force
     # steadiness that allows the hold's step.
     ("policy", "i8"), ("step_h", "f8", 4),

@@ -215,8 +215,8 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
     object (`_separation`); then the base step through the contact, trigger and snap
     until the state machine reports gripping and the lift began; then the lift-off step,
     or the hold step once all three pad forces have changed by at most ``steady_rel`` of
-    their value plus ``steady_abs`` per step for ``steady_time``. Thresholds and steps: TrialConfig
-    (their sources there).
+    their value plus ``steady_abs`` per step for ``steady_time``. Thresholds and steps:
+    `bistable_gripper.sim.settings.PhysicsSettings` (their sources there).
     """
     ts.kind_steps[ts.step_kind] += 1
     if p.policy != StepPolicy.ADAPTIVE:

@@ -166,8 +166,8 @@ class TrialConfig(PhysicsSettings):
             result then carries the pre-check's warning.
         engine: ``auto`` or ``compiled``: both run the one compiled implementation
             (kept so existing calls and ``--engine`` stay valid).
-        protocol: How the descent ends (`PROTOCOLS`): ``depth`` (the default: to a depth
-            planned from the object's height, `push_depth_m`), ``pressure`` (on the
+        protocol: How the descent ends (`PROTOCOLS`): ``depth`` (to a depth planned from
+            the object's height, `push_depth_m`), ``pressure`` (the default: on the
             circuit pressure's onset, then `push_stroke_m`) or ``membrane`` (on the
             contact membrane's position: the simulation's internals, for comparisons).
         push_depth_m: Planned push of the contact pad's face below the object's top
@@ -191,10 +191,10 @@ class TrialConfig(PhysicsSettings):
         kinetic_energy_limit_j: Kinetic energy of the whole scene above which a trial
             has diverged [J] (chosen: the arm at its trial speeds carries ~0.02 J; 1 J is
             a 100 g object at 4.5 m/s).
-        pad_speed_limit_m_s: Fastest a membrane pad may move [m/s]. A snap releases at
-            most ~1 mJ per chamber (the 45° P-V loop encloses 0.81 mJ) and trials
-            measure at most 0.38 m/s; 1 m/s on the pad is energy no snap can supply: a
-            contact or the hydraulics made it up.
+        pad_speed_limit_m_s: Fastest a membrane pad may move [m/s]; None: the model's
+            `bistable_gripper.task.binding.pad_speed_limit` (5 mJ on the lightest pad,
+            1.86 m/s for the default model: energy no snap can supply; trials measure
+            <= 1.5 m/s).
         penetration_limit_m: Deepest contact penetration a trial accepts [m] (chosen: a
             soft object's legitimate dent under the contact pad stays below 15 mm).
         thresholds: The bistable state machine's hysteresis bands.
@@ -313,7 +313,8 @@ class TrialSeries(NamedTuple):
 
 
 class TrialResult(NamedTuple):
-    """Outcome and figures of one trial (SI units; `to_json` gives the contract's)."""
+    """Outcome and figures of one trial (SI units; `bistable_gripper.runs.results.trial_json`
+    gives the command line's JSON)."""
 
     config: TrialConfig
     outcome: str

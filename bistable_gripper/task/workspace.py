@@ -67,7 +67,7 @@ def warm_caches(configs: list[TrialConfig]) -> None:
     from bistable_gripper.task.trial import GraspTrial  # the trial runs on the workspace
 
     for cfg in configs:
-        WORKSPACE.scene(cfg)  # cached by gap: built once each
+        WORKSPACE.scene(cfg)  # cached by gap, object geometry, arm and model: built once each
         WORKSPACE.arm_ik(cfg.arm)
     if configs:
         # One short trial runs every code path once (numba loads the cached code on its

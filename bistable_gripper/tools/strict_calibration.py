@@ -6,7 +6,7 @@ figures: two fitted by scripts (the beam's thickness, `calibrate.py`; the air fr
 built (its peak, ``TEMPLATE_PEAK`` = 0.06 C10 for the ~6 kPa onset, and
 ``GRIPPING_SWEPT_AREA`` = 280 mm^2 for the end of phase II near 3500 mm^3). Issue 13
 asks for at most two. The strict calibration (`bistable_gripper.params.STRICT`,
-``--params strict`` on any command) has exactly two:
+``--params strict`` on any command that runs a model) has exactly two:
 
   - ``TEMPLATE_PEAK`` is **predicted**: the axisymmetric solver's snap-through onset of the
     paper's gripping chamber (45°, Dragon Skin 30, `tables.derived_path`) over C10;
