@@ -368,18 +368,22 @@ class GripperParams:
                                                 * slant / 3.0))
         block = put("GRIPPING_PAD_BLOCK_MASS", (self.CHAMBER_SILICONE_DENSITY * math.pi
                                                 * cap_r**2 * self.GRIPPING_z))
+        def added_water(radius: float) -> float:
+            # The water a membrane carries on the disc of its swept area: 4/3 rho r^3 [kg].
+            return 4.0 / 3.0 * self.WATER_DENSITY * radius**3
+
         try:
             pad_radius = put("PAD_RADIUS", math.sqrt(self.GRIPPING_SWEPT_AREA / math.pi))
-            water = put("PAD_ADDED_WATER", 4.0 / 3.0 * self.WATER_DENSITY * pad_radius**3)
+            water = put("PAD_ADDED_WATER", added_water(pad_radius))
             put("PAD_MASS", membrane + block + water)
             cm = put("CONTACT_MEMBRANE_MASS", (self.CHAMBER_SILICONE_DENSITY
                                                * self.WALL_THICKNESS * self.CONTACT_a
                                                * self.CONTACT_b / 5.0))
-            put("CONTACT_PAD_MASS", (cm + 4.0 / 3.0 * self.WATER_DENSITY
-                                     * math.sqrt(self.CONTACT_SWEPT_AREA / math.pi)**3))
+            put("CONTACT_PAD_MASS",
+                cm + added_water(math.sqrt(self.CONTACT_SWEPT_AREA / math.pi)))
         except (ArithmeticError, ValueError) as exc:
             raise _error(f"parameters make a derived quantity invalid ({exc})") from None
-        put("PAD_CONTACT_RADIUS", 0.5 * self.GRIPPING_r)
+        put("PAD_CONTACT_RADIUS", cap_r)
         bad = [m for m in (_check(f, getattr(self, f.name)) for f in _FIELDS if not f.init)
                if m]
         if bad:

@@ -218,8 +218,7 @@ def load(task: str = "grasp", *, gap_mm: float = 40.0, object: str | GraspObject
         # Far from the object: no part can come within the trial's approach margin within
         # three control steps at the TCP's top speed (the servos' lag included).
         physics.set_step_policy(
-            st.step_policy, (st.approach_step_s, st.timestep_s, st.liftoff_step_s,
-                             st.hold_step_s),
+            st.step_policy, st.policy_steps(),
             APPROACH_MARGIN + 3.0 * st.max_speed_m_s * n_sub * st.timestep_s)
         return GraspEnvironment(physics, grasp, st, time_limit=limit, n_sub_steps=n_sub,
                                 legacy_step=False)

@@ -377,7 +377,7 @@ def _refine_peak(s: np.ndarray, p: np.ndarray, i: int) -> float:
 
 
 def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | None = None,
-               bulk_ratio: float = 1000.0, stop_factor: float = DEFAULT.PV_STOP_FACTOR,
+               bulk_ratio: float = 1000.0, stop_factor: float | None = None,
                max_apex: float | None = None, max_volume: float | None = None,
                step: float = 0.05, max_step: float = 0.25, max_points: int = 600,
                tol: float = 1e-8) -> EquilibriumPath:
@@ -393,7 +393,8 @@ def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | 
         n_thick: Elements through the wall.
         h: Element length along the wall [m] (default square elements).
         bulk_ratio: K / (2 C10) of the mean-dilatation term [-].
-        stop_factor: Stop at this multiple of the onset pressure after the valley [-].
+        stop_factor: Stop at this multiple of the onset pressure after the valley [-];
+            None: the default model's ``PV_STOP_FACTOR``.
         max_apex: Stop when the apex has moved this far [m] (default 3 x the wall's depth
             for chambers, 0.5 x the radius for spheres).
         max_volume: Stop when the cavity volume change exceeds this [m^3].
@@ -408,6 +409,8 @@ def trace_path(profile: Profile, c10_pa: float, *, n_thick: int = 4, h: float | 
     import scipy.sparse as sp  # imported when used: a trial never traces a path
     import scipy.sparse.linalg as spla
 
+    if stop_factor is None:
+        stop_factor = DEFAULT.PV_STOP_FACTOR
     c10 = check_finite("c10_pa", c10_pa, positive=True, unit="Pa")
     mesh = band_mesh(profile, n_thick, h)
     model = _Model(mesh, c10, bulk_ratio)

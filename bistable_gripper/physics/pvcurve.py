@@ -15,7 +15,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from bistable_gripper.params import DEFAULT
+from bistable_gripper.params import GripperParams
 from bistable_gripper.physics.axisym import first_peak, first_valley, isochoric_jumps
 from bistable_gripper.physics.chamber import ChamberLaw
 
@@ -23,7 +23,10 @@ __all__ = ["PVCurve", "PVLaw", "SnapJump", "path_pv_curve", "pv_curve", "stored_
 
 
 class PVLaw(ChamberLaw, Protocol):
-    """A chamber law with its equilibrium pressure and its slope (both laws have them)."""
+    """A chamber law with its equilibrium pressure and its slope, and the model it was
+    built for (both laws have them)."""
+
+    params: GripperParams
 
     def elastic_pressure(self, x: float) -> float:
         """F / (dV/dx) [Pa]."""
@@ -112,7 +115,7 @@ def pv_curve(law: PVLaw, samples: int = 4001) -> PVCurve:
         valley = float(p[after])
         # Stop at 1.5 p_s after the valley.
         # The law's own model says where (`GripperParams.PV_STOP_FACTOR`).
-        factor = getattr(law, "params", DEFAULT).PV_STOP_FACTOR
+        factor = law.params.PV_STOP_FACTOR
         stop = next((i for i in range(after, samples)
                      if p[i] >= factor * float(p[peak_i])), samples - 1)
     else:

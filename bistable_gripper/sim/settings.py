@@ -138,3 +138,8 @@ class PhysicsSettings:
             raise InvalidNameError("step policy", self.step_policy, STEP_POLICIES)
         for name in ("approach_step_s", "liftoff_step_s", "hold_step_s"):
             _step(name, getattr(self, name))
+
+    def policy_steps(self) -> tuple[float, float, float, float]:
+        """The adaptive policy's step of each kind, in `codes.StepKind` order [s]: approach,
+        window (the base step), lift-off, hold."""
+        return (self.approach_step_s, self.timestep_s, self.liftoff_step_s, self.hold_step_s)

@@ -160,9 +160,8 @@ class GripperBinding:
         if adaptive:
             # Every step the policy can take is within the measured stable limit.
             safe = self.safe_step_s
-            steps = [max(base, min(h, safe)) for h in (settings.approach_step_s, base,
-                                                        settings.liftoff_step_s,
-                                                        settings.hold_step_s)]
+            # The window's step is the scene's (m.opt.timestep: the config's timestep_s).
+            steps = [max(base, min(h, safe)) for h in settings.policy_steps()]
         else:
             steps = [base] * 4
         self.steps_s = tuple(steps)
