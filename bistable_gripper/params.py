@@ -523,6 +523,12 @@ def overridable_names() -> tuple[str, ...]:
                  if (f.init or f.metadata["pinnable"]) and ok(getattr(DEFAULT, f.name)))
 
 
+def scalar_names() -> tuple[str, ...]:
+    """The overridable names whose value is one number: what a sweep or a design search
+    may vary as an axis (a tuple is scaled with ``--set NAME*=F`` instead)."""
+    return tuple(n for n in overridable_names() if not isinstance(getattr(DEFAULT, n), tuple))
+
+
 def _unknown(name: str) -> str:
     import difflib
 

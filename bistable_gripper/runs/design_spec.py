@@ -28,6 +28,7 @@ key or value is one line naming it and the valid choices (`ConfigError`).
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -35,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
-from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
+from bistable_gripper.params import DEFAULT, GripperParams, scalar_names
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.sim.geometry import GAP_RANGE
 from bistable_gripper.task.objects import (
@@ -105,10 +106,7 @@ class DesignObject:
         if self.kind == "catalogue":
             return get_object(r["name"], params)
         if self.kind == "file":
-            from bistable_gripper.task.object_files import load_object_file
-
-            src = load_object_file(r["file"], None)
-            return file_object(src, name=self.name, material=r.get("material"),
+            return file_object(_file_source(r["file"]), name=self.name, material=r.get("material"),
                                stiffness_n_per_m=r.get("stiffness_n_per_m"),
                                mass_kg=r.get("mass_kg"), friction=r.get("friction"),
                                params=params)
@@ -117,6 +115,15 @@ class DesignObject:
                                 mass_kg=r.get("mass_kg"), height_m=r.get("height_m"),
                                 friction=r.get("friction"), params=params)
         return obj if obj.name == self.name else _renamed(obj, self.name)
+
+
+@functools.lru_cache(maxsize=64)
+def _file_source(path: str) -> Any:
+    """An object file's parsed source, read once per process (the search builds each
+    object once per design and seed; the source is the same for every model)."""
+    from bistable_gripper.task.object_files import load_object_file
+
+    return load_object_file(path, None)
 
 
 def _renamed(obj: GraspObject, name: str) -> GraspObject:
@@ -314,9 +321,7 @@ def parse_design_spec(data: dict[str, Any], source: str = "design",
     raw_vars = data.get("variables", {})
     if not isinstance(raw_vars, dict):
         raise ConfigError(f"{source}: [variables] must be a table")
-    valid = (*SETTING_VARIABLES, *PARAM_VARIABLES, *(n for n in overridable_names()
-                                                      if not isinstance(getattr(DEFAULT, n),
-                                                                        tuple)))
+    valid = (*SETTING_VARIABLES, *PARAM_VARIABLES, *scalar_names())
     variables = {k: tuple(v) for k, v in DEFAULT_VARIABLES.items()}
     for k, v in raw_vars.items():
         if k not in valid:

@@ -54,7 +54,7 @@ import mujoco
 import numpy as np
 
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
-from bistable_gripper.params import DEFAULT, GripperParams, overridable_names
+from bistable_gripper.params import DEFAULT, GripperParams, scalar_names
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.physics.materials import MATERIALS
 from bistable_gripper.runs.backends import make_backend
@@ -313,10 +313,9 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
                           "(bistable-gripper params lists them)")
     params_axes = {}
     for k, v in raw_params.items():
-        if k not in overridable_names() or isinstance(getattr(DEFAULT, k), tuple):
-            scalar = [n for n in overridable_names() if not isinstance(getattr(DEFAULT, n),
-                                                                         tuple)]
-            raise InvalidNameError(f"scalar model constant in [params] of {src}", k, scalar)
+        if k not in scalar_names():
+            raise InvalidNameError(f"scalar model constant in [params] of {src}", k,
+                                   scalar_names())
         params_axes[k] = _axis(src, k, v, samples is not None, "float")
     raw_settings = data.get("settings", {})
     if not isinstance(raw_settings, dict):
