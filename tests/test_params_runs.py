@@ -2,8 +2,8 @@
 
 Two trials with different `GripperParams` in one process, interleaved, give bit for bit
 what two separate processes give; ``--set NAME=VALUE`` on the command line equals the same
-run under ``BISTABLE_GRIPPER_PARAMS=NAME=VALUE``; a change made after another model ran
-reaches the next trial (nothing was copied at import).
+run under ``BISTABLE_GRIPPER_PARAMS=NAME=VALUE``; a TrialConfig resolves its defaults from
+its own model (nothing was copied at import).
 """
 
 from __future__ import annotations
@@ -106,9 +106,10 @@ def test_a_bad_set_is_one_line_exit_2_and_writes_nothing(tmp_path: Path) -> None
     assert not plot.exists() and r.stdout == ""
 
 
-def test_a_model_built_after_another_ran_reaches_the_trial() -> None:
-    """Nothing is copied at import: the push stroke, the pad's speed limit and the default
-    object follow the config's model."""
+def test_a_config_resolves_its_defaults_from_its_model() -> None:
+    """Nothing is copied at import: a TrialConfig's push stroke, timestep, pad speed limit
+    and default object follow its own model (no trial runs here; the interleaved-trials
+    test above runs them)."""
     cfg = TrialConfig(params=DEFAULT.replace(CONTACT_c=0.010, TIMESTEP=0.0005))
     assert cfg.push_stroke_m == 0.010 and cfg.timestep_s == 0.0005
     assert cfg.pad_speed_limit_m_s != TrialConfig().pad_speed_limit_m_s

@@ -156,7 +156,8 @@ def test_scene_runs_one_second_of_random_control_without_warnings(gap: float) ->
 
 def test_the_model_files_hold_the_default_models_values() -> None:
     """The XML files hold the live values (the default model's, to the 6 digits written),
-    never a stale copy; assembly writes the run's model over them."""
+    never a stale copy (that assembly writes the run's model over them is the model tests'
+    job: tests/test_params_runs.py)."""
     import mujoco
 
     from bistable_gripper.physics.beam import default_fixture_beam

@@ -161,7 +161,7 @@ def test_the_strict_model_predicts_the_grasp_figures_the_default_meets() -> None
     assert out["paper-cup"][1] < out["biscuit-pack"][1] < min(out[n][1] for n in PAPER_STIFF)
 
 
-def test_every_command_json_names_its_model() -> None:
+def test_pv_curve_json_names_its_model() -> None:
     """`pv-curve --json` under the strict calibration: the template's onset is the solver's
     (5.364 kPa, the predicted peak) and the JSON says which constants made it."""
     r = subprocess.run([sys.executable, "-m", "bistable_gripper", "pv-curve", "--json"],
