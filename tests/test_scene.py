@@ -156,8 +156,7 @@ def test_scene_runs_one_second_of_random_control_without_warnings(gap: float) ->
 
 def test_the_model_files_hold_the_default_models_values() -> None:
     """The XML files hold the live values (the default model's, to the 6 digits written),
-    never a stale copy (that assembly writes the run's model over them is the model tests'
-    job: tests/test_params_runs.py)."""
+    never a stale copy; assembly writes the run's model over them."""
     import mujoco
 
     from bistable_gripper.physics.beam import default_fixture_beam
@@ -190,3 +189,11 @@ def test_the_model_files_hold_the_default_models_values() -> None:
     assert b.jnt_stiffness[j] == pytest.approx(k_b, rel=1e-6)
     assert body_mass(b, "chamber_base") == DEFAULT.BEAM_BODY_MASS
     assert body_mass(b, "membrane_pad") == pytest.approx(DEFAULT.PAD_MASS, rel=1e-5)
+    # Assembly: another model's pad masses and damping replace the files' values.
+    from bistable_gripper.sim.scene import GraspScene
+
+    other = DEFAULT.replace(PAD_MASS=0.005, PAD_DAMPING=4.0)
+    m = GraspScene(0.040, params=other).model
+    for side in ("left", "right"):
+        assert body_mass(m, f"{side}_pad") == pytest.approx(0.005, rel=1e-12)
+        assert m.dof_damping[m.jnt_dofadr[joint(m, f"{side}_pad_joint")]] == 4.0
