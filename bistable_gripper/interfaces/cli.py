@@ -181,7 +181,8 @@ def build_parser() -> argparse.ArgumentParser:
     _finish(tr, cmd_trial, params=False)  # trial_settings added the model's flags
 
     ob = sub.add_parser("objects", help="the object catalogue, or an object set's objects")
-    ob.add_argument("--set", metavar="FILE.toml|.json", help="list an object-set file")
+    ob.add_argument("--set", dest="object_set", metavar="FILE.toml|.json",
+                    help="list an object-set file")
     _finish(ob, cmd_objects, sets=False)  # --set names the object set here
 
     from bistable_gripper.choices import SHAPES
@@ -383,19 +384,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     if line and line[0] in TOOLS:
         try:
             code: int = _tool(line[0]).main(line[1:])
-        except (ConfigError, BistableGripperError) as exc:
+        except DivergenceError as exc:
+            print(f"bistable-gripper: diverged: {exc}", file=sys.stderr)
+            return 3
+        except BistableGripperError as exc:  # ConfigError among them
             print(f"bistable-gripper: error: {exc}", file=sys.stderr)
             return 2
         return code
     args = build_parser().parse_args(line)
-    if hasattr(args, "params"):
-        # The run's model: --params, then each --set; without either, PARAMS_ENV.
-        try:
-            sets = getattr(args, "set", []) if args.func is not cmd_objects else []
-            args.model = params.from_cli(args.params, sets, os.environ)
-        except ConfigError as exc:
-            print(f"bistable-gripper: error: {exc}", file=sys.stderr)
-            return 2
+    # The run's model (every subcommand has --params): --params, then each --set; without
+    # either, PARAMS_ENV.
+    try:
+        args.model = params.from_cli(args.params, getattr(args, "set", []), os.environ)
+    except ConfigError as exc:
+        print(f"bistable-gripper: error: {exc}", file=sys.stderr)
+        return 2
     # SIGTERM ends a run as Ctrl-C does: the rows written so far stay, workers stop.
     try:
         previous: Any = signal.signal(signal.SIGTERM, _on_sigterm)
@@ -411,7 +414,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DivergenceError as exc:
         print(f"bistable-gripper: diverged: {exc}", file=sys.stderr)
         return 3
-    except (ConfigError, BistableGripperError) as exc:
+    except BistableGripperError as exc:  # ConfigError among them
         print(f"bistable-gripper: error: {exc}", file=sys.stderr)
         return 2
     finally:
@@ -427,8 +430,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _print(args: argparse.Namespace, out: dict[str, Any]) -> None:
     if args.json:
         # Every command's JSON says which model made it (the runs' objects already do).
-        model = getattr(args, "model", params.DEFAULT)
-        out.setdefault("params_overrides", model.overrides())
+        out.setdefault("params_overrides", args.model.overrides())
         print(json.dumps(out, allow_nan=False))
     elif args.func is cmd_design:
         print(f"design: {len(out['rows'])} designs in {out['wall_time_s']:.2f} s",

@@ -464,10 +464,10 @@ def cmd_objects(args: argparse.Namespace) -> dict[str, Any]:
     from bistable_gripper.physics.indentation import pad_silicone_stiffness
     from bistable_gripper.task.objects import PAPER_OBJECTS, SHAPES, catalogue
 
-    if args.set is not None:
+    if args.object_set is not None:
         from bistable_gripper.task.object_sets import load_object_set
 
-        return load_object_set(args.set, args.model).to_json()
+        return load_object_set(args.object_set, args.model).to_json()
 
     objs = []
     for name, o in catalogue(args.model).items():
