@@ -33,15 +33,9 @@ VARIANTS = ("tubes", "single-node")
 #: callback and script); ``auto`` and ``compiled`` both name it. ``python`` named the
 #: removed Python mirror: it is refused with a message that says so.
 ENGINES = ("auto", "compiled")
-#: Descent protocols (TrialConfig.protocol): ``depth`` (the robot's program: descend to a
-#: depth planned from the object's known height), ``pressure`` (descend until the
-#: circuit's pressure sensor reads the onset, then a planned stroke) and ``membrane``
-#: (stop when the contact membrane's position, read from the simulation, passes
-#: ``trial.TRIGGER_PUSH``: an oracle no robot has, kept to compare with earlier results).
+#: Descent protocols (TrialConfig.protocol; each described at `codes.Protocol`).
 PROTOCOLS = names(Protocol)
-#: Step policies (TrialConfig.step_policy): ``adaptive`` (the step follows the trial's
-#: phase, decided in the compiled script, ``task.script.set_step``) or ``fixed`` (every
-#: step is ``timestep_s``).
+#: Step policies (TrialConfig.step_policy; each described at `codes.StepPolicy`).
 STEP_POLICIES = names(StepPolicy)
 #: Chamber laws (``physics.tables.chamber_law``): the calibrated template, or the law the
 #: axisymmetric solver derives from the geometry.

@@ -12,14 +12,16 @@ from dataclasses import dataclass
 
 from bistable_gripper.exceptions import ConfigError, check_finite
 
-__all__ = ["FIXTURE_THICKNESS", "GAP_RANGE", "PAD_RADIUS", "GripperLayout", "gripper_layout",
-           "solid_inertia"]
+__all__ = ["FIXTURE_THICKNESS", "GAP_RANGE", "PAD_CAPSULE_RADIUS", "GripperLayout",
+           "gripper_layout", "solid_inertia"]
 
 #: Gaps the fixture takes [m]. chosen: the window's lower edge (gap - 20 mm) must stay
 #: above 5 mm; above 150 mm the palm plate is wider than the Panda's flange can carry.
 GAP_RANGE = (0.025, 0.150)
 FIXTURE_THICKNESS = 0.010  # [m] chosen: printed PLA plate.
-PAD_RADIUS = 0.006  # [m] capsule radius of a gripping pad (models/bistable_gripper.xml).
+#: Capsule radius of a gripping pad's collision geom [m] (models/bistable_gripper.xml; not
+#: `GripperParams.PAD_RADIUS`, the swept area's disc that sets the pad's added water).
+PAD_CAPSULE_RADIUS = 0.006
 _PAD_TOP = 0.006  # [m] depth of the pad strip's upper end below the palm (chosen).
 _PAD_TIP_CLEARANCE = 0.012  # [m] pad strip ends this far above the fixture tip (chosen).
 

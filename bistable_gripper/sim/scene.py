@@ -40,7 +40,7 @@ from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
 from bistable_gripper.sim.geometry import (
     FIXTURE_THICKNESS,
     GAP_RANGE,
-    PAD_RADIUS,
+    PAD_CAPSULE_RADIUS,
     GripperLayout,
     gripper_layout,
     solid_inertia,
@@ -177,7 +177,7 @@ def gripper_spec(gap_m: float, beam_stiffness_n_per_m: float | None = None,
         geom.size = [0.5 * FIXTURE_THICKNESS, 0.02, 0.5 * layout.fixture_depth_m]
         geom.pos = [0.0, 0.0, 0.5 * layout.fixture_depth_m]
         spec.body(f"{side}_pad").pos = [0.0, 0.0, layout.pad_center_depth_m]
-        spec.geom(f"{side}_pad").size = [PAD_RADIUS, layout.pad_half_length_m, 0.0]
+        spec.geom(f"{side}_pad").size = [PAD_CAPSULE_RADIUS, layout.pad_half_length_m, 0.0]
         x = spec.geom(f"{side}_pad").pos[0]
         spec.geom(f"{side}_pad_upper").pos = [x, 0.0, -layout.pad_half_length_m]
         spec.geom(f"{side}_pad_lower").pos = [x, 0.0, layout.pad_half_length_m]

@@ -91,9 +91,12 @@ class _Limits(NamedTuple):
     def of(cls, trial: TrialConfig | None, params: GripperParams) -> _Limits:
         if trial is not None:
             return cls(*(getattr(trial, f) for f in cls._fields))
-        return cls(APPROACH_MARGIN, PAD_CONTACT_ON, PAD_CONTACT_OFF, pad_speed_limit(params),
-                   KINETIC_ENERGY_LIMIT, PENETRATION_LIMIT, STEADY_FORCE_REL,
-                   STEADY_FORCE_ABS, STEADY_TIME, StateThresholds())
+        return cls(approach_margin_m=APPROACH_MARGIN, pad_contact_on_n=PAD_CONTACT_ON,
+                   pad_contact_off_n=PAD_CONTACT_OFF, pad_speed_limit_m_s=pad_speed_limit(params),
+                   kinetic_energy_limit_j=KINETIC_ENERGY_LIMIT,
+                   penetration_limit_m=PENETRATION_LIMIT, steady_force_rel=STEADY_FORCE_REL,
+                   steady_force_abs_n=STEADY_FORCE_ABS, steady_time_s=STEADY_TIME,
+                   thresholds=StateThresholds())
 
 
 class GripperBinding:
