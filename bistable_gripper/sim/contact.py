@@ -15,12 +15,16 @@ penetration under a known force). So a material stiffness ``k`` maps to
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import mujoco
 
 from bistable_gripper.exceptions import ModelError, check_finite
 
-__all__ = ["direct_solref", "effective_mass", "resolvable_stiffness", "solimp"]
+if TYPE_CHECKING:
+    from bistable_gripper.params import GripperParams
+
+__all__ = ["direct_solref", "effective_mass", "model_solref", "resolvable_stiffness", "solimp"]
 
 
 def solimp(d: float) -> tuple[float, float, float, float, float]:
@@ -63,6 +67,13 @@ def direct_solref(stiffness_n_per_m: float, effective_mass_kg: float,
     big_k = k * (1.0 - d) / m
     big_b = 2.0 * damping_ratio * math.sqrt(big_k / d)
     return (-big_k, -big_b)
+
+
+def model_solref(stiffness_n_per_m: float, effective_mass_kg: float, params: GripperParams,
+                 timestep_s: float | None = None) -> tuple[float, float]:
+    """`direct_solref` with the model's contact damping ratio and impedance."""
+    return direct_solref(stiffness_n_per_m, effective_mass_kg, params.CONTACT_DAMPING_RATIO,
+                         params.CONTACT_SOLIMP_D, timestep_s)
 
 
 def effective_mass(model: mujoco.MjModel, body_a: str, body_b: str | None = None) -> float:

@@ -36,7 +36,7 @@ from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.beam import default_fixture_beam
 from bistable_gripper.physics.indentation import pad_silicone_stiffness
 from bistable_gripper.sim import callback
-from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
+from bistable_gripper.sim.contact import effective_mass, model_solref, solimp
 from bistable_gripper.sim.geometry import (
     FIXTURE_THICKNESS,
     GAP_RANGE,
@@ -340,7 +340,7 @@ class GraspScene:
                                        if beam_stiffness_n_per_m is None
                                        else beam_stiffness_n_per_m)
         spec = assemble(gap_m, visual=visual, timestep_s=timestep_s, integrator=integrator,
-                        beam_stiffness_n_per_m=beam_stiffness_n_per_m, source=source,
+                        beam_stiffness_n_per_m=self.beam_stiffness_n_per_m, source=source,
                         flex=flex, arm=arm, params=params)
         try:
             self.model = spec.compile()
@@ -687,9 +687,8 @@ class GraspScene:
 
     def _solref(self, k: float, m_eff: float, timestep_s: float | None = None
                 ) -> tuple[float, float]:
-        """`direct_solref` with the model's contact impedance and damping ratio."""
-        return direct_solref(k, m_eff, self.params.CONTACT_DAMPING_RATIO,
-                             self.params.CONTACT_SOLIMP_D, timestep_s)
+        """`model_solref` with the scene's model."""
+        return model_solref(k, m_eff, self.params, timestep_s)
 
     def _reset_home(self) -> None:
         mujoco.mj_resetData(self.model, self.data)

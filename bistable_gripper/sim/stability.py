@@ -25,7 +25,7 @@ import numpy as np
 
 from bistable_gripper.exceptions import ConfigError
 from bistable_gripper.params import DEFAULT, GripperParams
-from bistable_gripper.sim.contact import direct_solref, solimp
+from bistable_gripper.sim.contact import model_solref, solimp
 
 __all__ = [
     "FLEX_LIMITS",
@@ -109,8 +109,7 @@ def probe(stiffness_n_per_m: float, timestep_s: float, integrator: str,
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     m_eff = 1.0 / float(m.body_invweight0[1, 0])
     m.geom_solimp[0] = solimp(params.CONTACT_SOLIMP_D)
-    m.geom_solref[0] = direct_solref(stiffness_n_per_m, m_eff, params.CONTACT_DAMPING_RATIO,
-                                     params.CONTACT_SOLIMP_D)
+    m.geom_solref[0] = model_solref(stiffness_n_per_m, m_eff, params)
     s = -float(m.geom_solref[0, 0]) * timestep_s**2
     d = mujoco.MjData(m)
     d.qpos[0] = 0.0005

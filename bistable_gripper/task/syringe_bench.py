@@ -30,7 +30,7 @@ from bistable_gripper.physics.indentation import (
 from bistable_gripper.physics.materials import BLOCK_NAMES, MATERIALS, get_material
 from bistable_gripper.physics.tables import LAW_KINDS, chamber_law
 from bistable_gripper.sim import callback
-from bistable_gripper.sim.contact import direct_solref, effective_mass, solimp
+from bistable_gripper.sim.contact import effective_mass, model_solref, solimp
 
 __all__ = ["BenchConfig", "BenchResult", "build_bench", "run_bench"]
 
@@ -164,8 +164,7 @@ def build_bench(config: BenchConfig) -> _Bench:
         assert block_k is not None
         m_eff = effective_mass(model, "membrane_pad")
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "block")
-        model.geom_solref[gid] = direct_solref(block_k, m_eff, gp.CONTACT_DAMPING_RATIO,
-                                               gp.CONTACT_SOLIMP_D)
+        model.geom_solref[gid] = model_solref(block_k, m_eff, gp)
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     return _Bench(model, data, law, block_k, beam_k, block_alone)
 
