@@ -18,6 +18,7 @@ __all__ = [
     "PROTOCOLS",
     "SHAPES",
     "STEP_POLICIES",
+    "TABLES",
     "VARIANTS",
 ]
 
@@ -40,5 +41,9 @@ STEP_POLICIES = names(StepPolicy)
 #: Chamber laws (``physics.tables.chamber_law``): the calibrated template, or the law the
 #: axisymmetric solver derives from the geometry.
 LAW_KINDS = ("template", "derived")
+#: What the table collides as (``TrialConfig.table``; ``sim.scene.GraspScene.set_table``):
+#: a plane at its top (the default; closed-form contacts with every object shape), or
+#: its finite box (an object can fall past its edge).
+TABLES = ("plane", "box")
 #: Parametric object shapes (``task.objects``).
 SHAPES = ("cylinder", "box", "sphere")

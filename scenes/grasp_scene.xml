@@ -9,7 +9,7 @@
   the pair an object needs and sets sizes, mass, friction and contact stiffness in the
   compiled model (GraspScene.place), so one compiled scene serves a whole suite.
 
-  Collision bits: 1 = table, 2 = arm, 4 = gripper (palm, fixtures, contact pad), 8 = object,
+  Collision bits: 1 = table (the plane, or the box: GraspScene.set_table), 2 = arm, 4 = gripper (palm, fixtures, contact pad), 8 = object,
   16 = the gripping pads' two-point spheres, 32 = their strip capsules. Table: contype 1,
   conaffinity 10 (arm, object). Object: contype 8, conaffinity 1|2|4 plus 16 for boxes and
   cylinders or 32 for spheres (set by GraspScene.place).
@@ -56,8 +56,20 @@
     <light name="fill" pos="0.4 0.8 1.2" dir="0 -0.5 -1" diffuse="0.4 0.4 0.4"/>
     <geom name="floor" type="plane" size="1.5 1.5 0.05" pos="0 0 -0.75" rgba="0.4 0.42 0.45 1"
           contype="0" conaffinity="0" group="2"/>
-    <!-- Table top at z = 0: the Panda's base stands on it at the origin. -->
-    <geom name="table" class="table" size="0.45 0.45 0.02" pos="0.35 0 -0.02"/>
+    <!-- Table top at z = 0: the Panda's base stands on it at the origin. What collides is
+         a plane at the top (table="plane", the default: a plane meets a cylinder, box,
+         sphere or mesh in closed form, where the box needs the general convex test; the
+         approach's and contact window's steps cost 10-35 % less, measured with
+         `bistable-gripper bench`), or the finite box (table="box", GraspScene.set_table,
+         for a task that moves an object past the table's edge). "table", the visual
+         box, is what is drawn either way. -->
+    <geom name="table_plane" class="table" type="plane" size="0.45 0.45 0.02" pos="0.35 0 0"/>
+    <!-- conaffinity 64, a bit in no geom's contype: it collides with nothing, but MuJoCo
+         compiles it as a geom that may collide, so set_table can switch it on. -->
+    <geom name="table_box" class="table" size="0.45 0.45 0.02" pos="0.35 0 -0.02"
+          contype="0" conaffinity="64"/>
+    <geom name="table" type="box" size="0.45 0.45 0.02" pos="0.35 0 -0.02"
+          contype="0" conaffinity="0" group="2" rgba="0.75 0.72 0.68 1"/>
     <body name="object" pos="0.5 0 0.05" childclass="object">
       <freejoint name="object_joint"/>
       <inertial pos="0 0 0" mass="0.03" diaginertia="1e-5 1e-5 1e-5"/>

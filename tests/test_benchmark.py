@@ -46,8 +46,12 @@ def test_adaptive_speedup_is_the_paired_median_and_counts_each_policy() -> None:
     w = out["policy_wall_s"]
     assert out["adaptive_speedup"] == pytest.approx(w["adaptive"] / w["fixed"], rel=1e-9)
     steps = out["steps_per_trial"]
-    assert steps["adaptive"] == steps["adaptive_arm_collisions"] < steps["fixed"]
-    assert steps["fixed"] == steps["fixed_no_arm_collisions"]
+    assert steps["policy_alone"] < steps["fixed"]
+    assert steps["adaptive"] < steps["fixed"]
+    # The arm's collisions change nothing in a trial (bitwise), so neither do its steps.
+    assert steps["fixed"] == steps["arm_collisions_off"]
+    for key in ("policy_alone", "arm_collisions_off", "table_plane"):
+        assert out[f"{key}_ratio"] == pytest.approx(w[key] / w["fixed"], rel=1e-9)
     assert out["realtime_factor"] > 0.0
 
 

@@ -617,17 +617,18 @@ def test_a_bad_result_page_path_is_one_line(argv: list[str], tmp_path: Path,
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_step_policy_and_arm_collisions_flags_reach_the_trial() -> None:
+def test_the_step_policy_arm_collisions_and_table_flags_reach_the_trial() -> None:
     """`--step-policy fixed` takes every step at --timestep-ms; the default adapts; both
     say so in the JSON, with the steps of each kind. A bad policy is one line, exit 2."""
     outs = {}
-    for extra in ((), ("--step-policy", "fixed", "--arm-collisions")):
+    for extra in ((), ("--step-policy", "fixed", "--arm-collisions", "--table", "box")):
         r = run("trial", "--gap-mm", "40", "--object", "centrifuge-tube", "--json", *extra)
         assert r.returncode == 0, r.stderr
         outs[extra[1] if extra else "adaptive"] = json.loads(r.stdout)
     a, f = outs["adaptive"], outs["fixed"]
     assert a["step_policy"] == "adaptive" and a["arm_collisions"] is False
     assert f["step_policy"] == "fixed" and f["arm_collisions"] is True
+    assert a["table"] == "plane" and f["table"] == "box"
     assert f["steps_by_kind"] == {"approach": 0, "window": f["steps"], "liftoff": 0, "hold": 0}
     assert set(f["step_ms"].values()) == {0.25}
     assert sum(a["steps_by_kind"].values()) == a["steps"] < f["steps"]

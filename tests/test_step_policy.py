@@ -1,4 +1,5 @@
-"""The adaptive step policy (task/script.py `set_step`) and the arm-collision switch.
+"""The adaptive step policy (task/script.py `set_step`), the arm-collision switch and the
+table's collision shape.
 
 References: the fixed-step trial at the base step (a refined run), the hydraulics'
 own advance count (one advance per physics step, a bookkeeping invariant), the measured
@@ -141,6 +142,37 @@ def test_the_arm_collisions_change_nothing_in_a_trial_but_the_cost() -> None:
     assert (trial.scene.model.geom_contype[trial.scene.arm_geoms] == 0).all()
 
 
+def _table_contacts(trial: GraspTrial) -> set[str]:
+    """Names of the world geoms the object touches after the trial's first steps."""
+    m, d = trial.scene.model, trial.scene.data
+    while d.time < 0.2:
+        trial.step()
+    names = set()
+    for i in range(d.ncon):
+        for g in (d.contact[i].geom1, d.contact[i].geom2):
+            if m.geom_bodyid[g] == 0:
+                names.add(m.geom(g).name)
+    return names
+
+
+def test_the_table_collides_as_the_chosen_shape_and_agrees_with_the_other() -> None:
+    """The object stands on the plane by default, on the box when asked; the two tables
+    give the same trial within the noise of a contact's geometry (reference: the box, the
+    table as it was; tolerances: 1 um of placement jitter moves the snap by 1.4 %)."""
+    assert _table_contacts(GraspTrial(_cfg())) == {"table_plane"}
+    trial = GraspTrial(_cfg(table="box"))
+    assert trial.scene.table == "box"
+    assert _table_contacts(trial) == {"table_box"}
+    plane, box = run_trial(_cfg()), run_trial(_cfg(table="box"))
+    assert plane.outcome == box.outcome == "grasped"
+    assert plane.hold_pressure_pa == pytest.approx(box.hold_pressure_pa, rel=5e-3)
+    assert plane.peak_pressure_pa == pytest.approx(box.peak_pressure_pa, rel=5e-3)
+    assert plane.snap_duration_s == pytest.approx(box.snap_duration_s, rel=0.02)
+    assert plane.lift_height_m == pytest.approx(box.lift_height_m, rel=1e-3)
+    # A reused scene switches back: the next default trial stands on the plane again.
+    assert _table_contacts(GraspTrial(_cfg())) == {"table_plane"}
+
+
 def test_bad_policy_settings_are_refused_in_one_line() -> None:
     with pytest.raises(InvalidNameError, match="adaptive, fixed"):
         _cfg(step_policy="variable")
@@ -150,3 +182,5 @@ def test_bad_policy_settings_are_refused_in_one_line() -> None:
         _cfg(approach_margin_m=-1.0)
     with pytest.raises(ConfigError, match="arm_collisions"):
         _cfg(arm_collisions="yes")
+    with pytest.raises(InvalidNameError, match="plane, box"):
+        _cfg(table="round")

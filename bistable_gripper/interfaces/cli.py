@@ -100,7 +100,13 @@ def build_parser() -> argparse.ArgumentParser:
     _finish(bc, cmd_bench_chamber)
 
     def trial_settings(p: argparse.ArgumentParser) -> None:
-        from bistable_gripper.choices import ENGINES, INTEGRATOR_NAMES, PROTOCOLS, VARIANTS
+        from bistable_gripper.choices import (
+            ENGINES,
+            INTEGRATOR_NAMES,
+            PROTOCOLS,
+            TABLES,
+            VARIANTS,
+        )
 
         p.add_argument("--protocol", choices=list(PROTOCOLS),
                        help="how the descent ends: pressure (the default: on the circuit "
@@ -126,6 +132,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="let the arm's links collide with the table and the object "
                             "(off by default: a trial's motion keeps them clear; on costs "
                             "about 1.2x per step, see the benchmark page)")
+        p.add_argument("--table", choices=list(TABLES), default=TABLES[0],
+                       help="what the table collides as: plane (the default: its top, "
+                            "closed-form contacts, a cheaper step) or box (the finite "
+                            "table, edges an object can fall past)")
         params_flags(p)
 
     def step_flag(p: argparse.ArgumentParser) -> None:

@@ -376,6 +376,7 @@ def _trial_base(args: argparse.Namespace) -> dict[str, Any]:
     kw["arm"] = args.arm
     kw["step_policy"] = args.step_policy
     kw["arm_collisions"] = args.arm_collisions
+    kw["table"] = args.table
     kw["params"] = args.model
     return kw
 

@@ -202,8 +202,6 @@ def _drawn_geoms(model: mujoco.MjModel) -> dict[int, list[int]]:
     out = {}
     for b, geoms in by_body.items():
         visual = [g for g in geoms if model.geom_group[g] <= _VISUAL_GROUP]
-        if b == 0:  # the world: the table only (the floor is a visual plane)
-            visual = []
         out[b] = visual or geoms
     return out
 

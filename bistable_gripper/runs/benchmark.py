@@ -12,9 +12,10 @@ process as its baseline (machines here are shared and noisy):
 * ``trial_vs_physics_ratio``: a whole trial's wall time (build, plan, simulate; caches
   cleared) over bare stepping of the same scene for the same number of steps;
 * ``realtime_factor``: simulated over wall time of a default trial (scene reused);
-* ``adaptive_speedup``: a default trial's wall time (the adaptive step policy) over the
-  same trial with the fixed 0.25 ms step and the arm's collisions on (the default before
-  the policy; interleaved repeats, median of the ratios), and ``phase_budget``: per
+* ``adaptive_speedup``: a default trial's wall time (the adaptive step policy, the arm's
+  collisions off, the table a plane) over the same trial as it ran before (the fixed
+  0.25 ms step, the arm's collisions on, the table a box; interleaved repeats, median of
+  the ratios), with each change alone, and ``phase_budget``: per
   phase and per kind of step, the simulated time, steps and wall time of a trial under
   each policy;
 * ``suite_seconds`` and ``suite_speedup``: the standard 180-trial suite on all cores, and
@@ -244,15 +245,21 @@ def trial_vs_physics(repeats: int = 5, params: GripperParams = DEFAULT) -> dict[
 
 
 def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[str, Any]:
-    """The default trial (adaptive policy, arm collisions off) over the fixed 0.25 ms trial.
+    """The default trial over the trial as it ran before issue 24, and each change alone.
 
-    Also each change alone: the policy with the arm's collisions on, and the fixed step
-    with them off. Interleaved repeats in one process; medians of the per-repeat ratios.
+    The baseline (``fixed``): the fixed 0.25 ms step, the arm's links colliding, the
+    table a box. The default (``adaptive``): the adaptive policy, the arm's collisions
+    off, the table a plane. Each change alone against the baseline: the policy
+    (``policy_alone_ratio``), the arm's collisions off (``arm_collisions_off_ratio``),
+    the table a plane (``table_plane_ratio``). Interleaved repeats in one process;
+    medians of the per-repeat ratios.
     """
+    before = {"step_policy": "fixed", "arm_collisions": True, "table": "box"}
     cfgs = {"adaptive": _default(params=params),
-            "adaptive_arm_collisions": _default(params=params, arm_collisions=True),
-            "fixed_no_arm_collisions": _default(params=params, step_policy="fixed"),
-            "fixed": _default(params=params, step_policy="fixed", arm_collisions=True)}
+            "policy_alone": _default(params=params, **{**before, "step_policy": "adaptive"}),
+            "arm_collisions_off": _default(params=params, **{**before, "arm_collisions": False}),
+            "table_plane": _default(params=params, **{**before, "table": "plane"}),
+            "fixed": _default(params=params, **before)}
     for cfg in cfgs.values():
         run_trial(cfg)  # warm
     walls: dict[str, list[float]] = {k: [] for k in cfgs}
@@ -266,7 +273,7 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     res = run_trial(cfgs["adaptive"])
     out: dict[str, Any] = {"adaptive_speedup": statistics.median(
         a / b for a, b in zip(walls["adaptive"], walls["fixed"], strict=True))}
-    for key in ("adaptive_arm_collisions", "fixed_no_arm_collisions"):
+    for key in ("policy_alone", "arm_collisions_off", "table_plane"):
         out[f"{key}_ratio"] = statistics.median(
             a / b for a, b in zip(walls[key], walls["fixed"], strict=True))
     out["policy_wall_s"] = {k: statistics.median(v) for k, v in walls.items()}

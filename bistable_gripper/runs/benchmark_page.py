@@ -30,11 +30,11 @@ def benchmark_page(out: dict[str, Any]) -> str:
          "without", f(out["observer_ratio"]), "≤ 1.5"),
         ("`recorded_trial_ratio`: a recorded trial over the same on the visual scene",
          f(out["recorded_trial_ratio"]), ""),
-        ("`adaptive_speedup`: a default trial (adaptive policy, arm collisions off) over "
-         "the same trial at the fixed 0.25 ms step with arm collisions on; the policy alone; "
-         "the arm's collisions off alone",
-         f"{f(out['adaptive_speedup'], '.3f')}; {f(out['adaptive_arm_collisions_ratio'])}; "
-         f"{f(out['fixed_no_arm_collisions_ratio'])}", "≤ 0.30"),
+        ("`adaptive_speedup`: a default trial (adaptive policy, arm collisions off, table "
+         "a plane) over the same trial as before (fixed 0.25 ms step, arm collisions on, "
+         "table a box); each change alone: the policy; the arm's collisions off; the plane",
+         f"{f(out['adaptive_speedup'], '.3f')}; {f(out['policy_alone_ratio'])}; "
+         f"{f(out['arm_collisions_off_ratio'])}; {f(out['table_plane_ratio'])}", "≤ 0.30"),
         ("steps per default trial: adaptive, fixed",
          f"{out['steps_per_trial']['adaptive']}, {out['steps_per_trial']['fixed']}", ""),
         ("`realtime_factor`: simulated over wall time, default trial (adaptive); fixed",

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from bistable_gripper.choices import ARMS, DEFAULT_ARM, INTEGRATOR_NAMES
+from bistable_gripper.choices import ARMS, DEFAULT_ARM, INTEGRATOR_NAMES, TABLES
 from bistable_gripper.exceptions import ConfigError, InvalidNameError, ModelError, check_finite
 from bistable_gripper.params import DEFAULT, GripperParams
 from bistable_gripper.physics.beam import default_fixture_beam
@@ -88,6 +88,7 @@ _OBJECT_GEOM_FIELDS = ("geom_size", "geom_rbound", "geom_aabb", "geom_pos", "geo
 
 # Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
 _ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
+_TABLE_CONTYPE, _TABLE_CONAFFINITY = 1, 10  # the table against the arm and the object
 
 
 def check_arm(arm: str) -> str:
@@ -390,6 +391,26 @@ class GraspScene:
         self.model.geom_contype[self.arm_geoms] = _ARM_CONTYPE if on else 0
         self.arm_collisions = bool(on)
 
+    def set_table(self, table: str) -> None:
+        """What the table collides as: ``plane`` (its top) or ``box`` (no recompile).
+
+        Both are geoms of the scene with the table's class; the one not chosen
+        collides with nothing. The plane meets every object shape in closed form
+        (the box needs the general convex test against a cylinder or a mesh), so a
+        step with an object on the table is cheaper (`bistable-gripper bench`); the box
+        has edges an object can fall past.
+        """
+        if table not in TABLES:
+            raise InvalidNameError("table", table, TABLES)
+        m = self.model
+        on, off = ((self.table_geom, self.table_box_geom) if table == "plane"
+                   else (self.table_box_geom, self.table_geom))
+        m.geom_contype[on], m.geom_conaffinity[on] = _TABLE_CONTYPE, _TABLE_CONAFFINITY
+        # Off: no contype, and a conaffinity bit no geom has (MuJoCo refuses to let a
+        # geom compiled without any collide later; see table_box in the scene's XML).
+        m.geom_contype[off], m.geom_conaffinity[off] = 0, _NO_COLLISION_BIT
+        self.table = table
+
     def _resolve(self) -> None:
         """Resolves every name the trial uses to an id, once per compiled model."""
         m = self.model
@@ -428,7 +449,9 @@ class GraspScene:
                                 for i in range(n_file))
         self.file_twins = tuple(self._id(mujoco.mjtObj.mjOBJ_GEOM, f"{FILE_TWIN_PREFIX}{i}")
                                 for i in range(n_file))
-        self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table")
+        self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table_plane")
+        self.table_box_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table_box")
+        self.table = "plane"
         # The arm's collision geoms (the only ones of the arm's contype): a trial switches
         # them off (`set_arm_collisions`), since in a trial nothing reaches the links.
         self.arm_geoms = np.flatnonzero((m.geom_contype == _ARM_CONTYPE)

@@ -38,10 +38,11 @@ __all__ = [
 #: object moves; 2 ms is the scene's stable limit on the tube's 33.7 kN/m contact,
 #: `sim.stability`); the base step through contact, trigger and snap (the 3 g pads on
 #: 33.7 kN/m contacts need 0.25 ms while they press: 0.5 ms there flips 3 of 180 suite
-#: outcomes); 0.5 ms for the gripping pads while their forces change (the lift-off: 1 ms
-#: there lets the fish-oil bottle slip and the pads chatter); 1 ms once all three pad
-#: forces changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the
-#: biscuit pack's hold by 14.5 % or lets it slip).
+#: outcomes); 0.5 ms for the gripping pads, both in contact, while the descent still
+#: pushes and, after it, while their forces change (the lift-off: 1 ms there lets the
+#: fish-oil bottle slip and the pads chatter); 1 ms once, lifting, all three pad forces
+#: changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the biscuit
+#: pack's hold by 14.5 % or lets it slip).
 APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1e-3
 #: The integrators those steps were measured for; under the others the policy's steps
 #: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
@@ -90,7 +91,8 @@ class PhysicsSettings:
         approach_step_s: The adaptive policy's step before any gripper part is near the
             object [s] (`APPROACH_STEP`). Each of the policy's steps is at least
             ``timestep_s`` and at most the scene's stable limit (`sim.stability`).
-        liftoff_step_s: Its step while the gripping pads' forces change [s].
+        liftoff_step_s: Its step while the gripping pads (both in contact) grip as the
+            descent still pushes, and while their forces change after it [s].
         hold_step_s: Its step while they are steady [s].
     """
 

@@ -213,9 +213,9 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
 
     The approach step until a gripper part may be within the approach margin of the
     object (`_separation`); then the base step through the contact, trigger and snap
-    until the state machine reports gripping and the lift began; then the lift-off step,
-    or the hold step once all three pad forces have changed by at most ``steady_rel`` of
-    their value plus ``steady_abs`` per step for ``steady_time``. Thresholds and steps:
+    until the state machine reports gripping; then the lift-off step, and once the lift
+    began the hold step when all three pad forces have changed by at most ``steady_rel``
+    of their value plus ``steady_abs`` per step for ``steady_time``. Thresholds and steps:
     `bistable_gripper.sim.settings.PhysicsSettings` (their sources there).
     """
     ts.kind_steps[ts.step_kind] += 1
@@ -226,11 +226,20 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
         ts.window = 1
     if not ts.window:
         kind = StepKind.APPROACH.value
-    elif ts.state < GripperState.GRIPPING or ts.phase < Phase.LIFT:
-        # Gripping while the descent still pushes (the snap can end before the stroke
-        # does): the pads on a borderline object need the base step until the lift
-        # (measured: a 19.5 mm sphere at 40 mm slips at 0.25 ms, falls out at 1 ms).
+    elif ts.state < GripperState.GRIPPING or ts.phase == Phase.SETTLE:
         kind = StepKind.WINDOW.value
+    elif ts.phase == Phase.DESCEND:
+        # Gripping while the descent still pushes (the snap can end before the stroke
+        # does): with both gripping pads in contact the lift-off's step, never the hold's,
+        # and the steadiness clock starts at the lift (measured: a 19.5 mm sphere at 40 mm
+        # slips at 0.25 and 0.5 ms, as in the reference, and falls out at the hold's
+        # 1 ms). A pad not in contact keeps the base step: whether it reaches the object
+        # decides the outcome at the settle's end (a 79.5 mm sphere at 100 mm touches at
+        # the contact threshold there: too small at 0.25 ms and in the reference,
+        # lifted at 0.5 ms).
+        both = ts.pad_on_flag[0] != 0 and ts.pad_on_flag[1] != 0
+        kind = StepKind.LIFTOFF.value if both else StepKind.WINDOW.value
+        ts.steady_t = t
     else:
         if ts.step_kind == StepKind.WINDOW.value:
             ts.steady_t = t  # the lift-off starts at its own step, steady or not before

@@ -35,7 +35,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from bistable_gripper.choices import ENGINES, PROTOCOLS
+from bistable_gripper.choices import ENGINES, PROTOCOLS, TABLES
 from bistable_gripper.codes import Event, GripperState, Outcome, Phase, StepKind, names
 from bistable_gripper.exceptions import (
     ConfigError,
@@ -201,6 +201,9 @@ class TrialConfig(PhysicsSettings):
         arm_collisions: Let the arm's links collide with the table and the object
             (off by default: a trial's motion keeps them clear, and off makes a step
             cheaper; `GraspScene.set_arm_collisions`).
+        table: What the table collides as (`choices.TABLES`): ``plane``, its top, in
+            closed form against every object shape (cheaper), or ``box``, the finite
+            table an object can fall past (`GraspScene.set_table`).
         approach_margin_m: How near a gripper part may come to the object before the
             contact window's step starts [m] (`APPROACH_MARGIN`).
         steady_force_rel, steady_force_abs_n: A pad force is steady while it changes by
@@ -236,6 +239,7 @@ class TrialConfig(PhysicsSettings):
     penetration_limit_m: float = PENETRATION_LIMIT
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     arm_collisions: bool = False
+    table: str = "plane"
     approach_margin_m: float = APPROACH_MARGIN
     steady_force_rel: float = STEADY_FORCE_REL
     steady_force_abs_n: float = STEADY_FORCE_ABS
@@ -255,6 +259,8 @@ class TrialConfig(PhysicsSettings):
         gripper_layout(self.gap_m)
         if not isinstance(self.arm_collisions, bool):
             raise ConfigError(f"arm_collisions={self.arm_collisions!r} must be true or false")
+        if self.table not in TABLES:
+            raise InvalidNameError("table", self.table, TABLES)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError(f"seed={self.seed!r} must be a non-negative integer")
         check_finite("placement_jitter", self.placement_jitter_m, nonnegative=True, unit="m")
@@ -391,6 +397,7 @@ class GraspTrial:
         m, d = sc.model, sc.data
         sc.set_integration(cfg.timestep_s, cfg.integrator)
         sc.set_arm_collisions(cfg.arm_collisions)
+        sc.set_table(cfg.table)
         rng = np.random.default_rng(cfg.seed)
         jitter = rng.uniform(-1.0, 1.0, 2) * cfg.placement_jitter_m
         sc.place(cfg.obj, (float(jitter[0]), float(jitter[1])))  # mj_resetData: userdata too
