@@ -254,7 +254,7 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     the table a plane (``table_plane_ratio``). Interleaved repeats in one process;
     medians of the per-repeat ratios.
     """
-    before = {"step_policy": "fixed", "arm_collisions": True, "table": "box"}
+    before: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True, "table": "box"}
     cfgs = {"adaptive": _default(params=params),
             "policy_alone": _default(params=params, **{**before, "step_policy": "adaptive"}),
             "arm_collisions_off": _default(params=params, **{**before, "arm_collisions": False}),
