@@ -88,7 +88,6 @@ _OBJECT_GEOM_FIELDS = ("geom_size", "geom_rbound", "geom_aabb", "geom_pos", "geo
 
 # Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
 _ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
-_TABLE_CONTYPE, _TABLE_CONAFFINITY = 1, 10  # the table against the arm and the object
 
 
 def check_arm(arm: str) -> str:
@@ -405,7 +404,7 @@ class GraspScene:
         m = self.model
         on, off = ((self.table_geom, self.table_box_geom) if table == "plane"
                    else (self.table_box_geom, self.table_geom))
-        m.geom_contype[on], m.geom_conaffinity[on] = _TABLE_CONTYPE, _TABLE_CONAFFINITY
+        m.geom_contype[on], m.geom_conaffinity[on] = self._table_bits
         # Off: no contype, and a conaffinity bit no geom has (MuJoCo refuses to let a
         # geom compiled without any collide later; see table_box in the scene's XML).
         m.geom_contype[off], m.geom_conaffinity[off] = 0, _NO_COLLISION_BIT
@@ -451,6 +450,9 @@ class GraspScene:
                                 for i in range(n_file))
         self.table_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table_plane")
         self.table_box_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "table_box")
+        # The scene's XML compiles the plane on (the table class's bits) and the box off.
+        self._table_bits = (int(m.geom_contype[self.table_geom]),
+                            int(m.geom_conaffinity[self.table_geom]))
         self.table = "plane"
         # The arm's collision geoms (the only ones of the arm's contype): a trial switches
         # them off (`set_arm_collisions`), since in a trial nothing reaches the links.
