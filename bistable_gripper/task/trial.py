@@ -239,7 +239,7 @@ class TrialConfig(PhysicsSettings):
     penetration_limit_m: float = PENETRATION_LIMIT
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     arm_collisions: bool = False
-    table: str = "plane"
+    table: str = TABLES[0]  # "plane": one default, choices.TABLES, as the CLI uses
     approach_margin_m: float = APPROACH_MARGIN
     steady_force_rel: float = STEADY_FORCE_REL
     steady_force_abs_n: float = STEADY_FORCE_ABS
