@@ -57,7 +57,7 @@ def test_the_adaptive_trial_matches_the_fixed_step_within_the_targets(pair: tupl
 def test_every_kind_of_step_is_taken_at_its_configured_step(pair: tuple) -> None:
     fixed, adaptive = pair
     assert dict(zip(STEP_KINDS, adaptive.step_sizes_s, strict=True)) == {
-        "approach": 2e-3, "window": 0.25e-3, "liftoff": 0.5e-3, "hold": 1e-3}
+        "approach": 2e-3, "window": 0.25e-3, "liftoff": 0.5e-3, "hold": 1.5e-3}
     assert all(n > 0 for n in adaptive.steps_by_kind)
     assert sum(adaptive.steps_by_kind) == adaptive.steps
     assert fixed.step_sizes_s == (0.25e-3,) * 4
@@ -113,7 +113,7 @@ def test_a_stiff_object_caps_the_approach_step_at_its_stable_limit() -> None:
 
 
 def test_the_hold_means_are_time_averages() -> None:
-    """The hold's pressure is its series' step-weighted mean (steps of 0.5 and 1 ms: a
+    """The hold's pressure is its series' step-weighted mean (steps of 0.5 and 1.5 ms: a
     20 mm lift is over before the pads have been steady for 0.6 s)."""
     res = run_trial(dataclasses.replace(_cfg(), record=True, lift_height_m=0.02,
                                         steady_time_s=0.6))
@@ -123,7 +123,7 @@ def test_the_hold_means_are_time_averages() -> None:
     # A row holds the phase after its step: the hold's steps are those taken in the hold.
     idx = np.flatnonzero(s.phase[:-1] == Phase.HOLD) + 1
     dt = s.time_s[idx] - s.time_s[idx - 1]
-    assert len(np.unique(np.round(dt, 9))) == 2  # 0.5 and 1 ms steps
+    assert len(np.unique(np.round(dt, 9))) == 2  # 0.5 and 1.5 ms steps
     mean = float(np.sum(s.circuit_pressure_pa[idx] * dt) / np.sum(dt))
     assert res.hold_pressure_pa == pytest.approx(mean, rel=1e-9)
 

@@ -40,10 +40,11 @@ __all__ = [
 #: 33.7 kN/m contacts need 0.25 ms while they press: 0.5 ms there flips 3 of 180 suite
 #: outcomes); 0.5 ms for the gripping pads, both in contact, while the descent still
 #: pushes and, after it, while their forces change (the lift-off: 1 ms there lets the
-#: fish-oil bottle slip and the pads chatter); 1 ms once, lifting, all three pad forces
-#: changed by at most 2 % + 2 mN per step for 50 ms (1.5-2 ms there moves the biscuit
-#: pack's hold by 14.5 % or lets it slip).
-APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1e-3
+#: fish-oil bottle slip and the pads chatter); 1.5 ms once, lifting, all three pad forces
+#: changed by at most 2 % + 2 mN per step for 50 ms (on the plane table with the lift-off
+#: rule: the six objects' holds within 0.48 % and all 180 suite outcomes equal at 1.5 and
+#: 1.75 ms; 2 ms lets 4 of the 180 slip, the rigid sizes at each gap's upper edge).
+APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1.5e-3
 #: The integrators those steps were measured for; under the others the policy's steps
 #: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
 #: hold, against the fixed 0.25 ms run: RK4 at 1 ms in the hold is 6 % low, Euler at 1 ms
