@@ -262,14 +262,15 @@ def test_refined_timestep_and_other_integrators_agree_with_the_default() -> None
 
 def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
     """A 12 s hold (over one 8192-row chunk) without a series: the same figures as with
-    it, from 7 of the 17 columns and only the rows the figures need."""
+    it, from 7 of the 17 columns and only the rows the figures need (the response's
+    plateau is the 50 ms before the lift: the rows from the settle to the lift stay)."""
     base = TrialConfig(obj=get_object("centrifuge-tube"), hold_time_s=12.0)
     with_series = GraspTrial(base)
     a = with_series.run()
     lean = GraspTrial(dataclasses.replace(base, record=False))
     b = lean.run()
     for f in ("hold_pressure_pa", "grip_force_n", "snap_duration_s", "peak_pressure_pa",
-              "steps", "outcome"):
+              "response_time_s", "pressure_trigger_time_s", "steps", "outcome"):
         assert getattr(a, f) == getattr(b, f), f
     assert b.series is None
     assert lean.rows().shape[1] == 7 and with_series.rows().shape[1] == 17

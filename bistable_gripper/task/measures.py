@@ -92,12 +92,17 @@ def response_time(signal: np.ndarray, onset_s: float | None,
     return float(reached - onset_s)
 
 
-def compact(rows: np.ndarray, settled_s: float | None) -> np.ndarray:
-    """The rows of a full chunk that the figures still need (`FIGURE_COLS`): the snap's
-    track until it settled. (The hold's rows are summed at the flush, `HoldSums`.)"""
-    if settled_s is None:  # the snap has not settled: every row may still be its track
+def compact(rows: np.ndarray, settled_s: float | None, lift_start_s: float | None
+            ) -> np.ndarray:
+    """The rows of a full chunk that the figures still need (`FIGURE_COLS`): every row
+    until the lift starts, the later of the two ends the figures read (the snap's track
+    ends at its settle, `snap_end_time`; the pressure signal's plateau is the 50 ms
+    before the lift, `response_time`). The hold's rows are summed at the flush
+    (`HoldSums`)."""
+    if lift_start_s is None:  # no lift yet: every row may still be the signal's plateau
         return rows[:, FIGURE_COLS]
-    return rows[rows[:, 0] <= settled_s][:, FIGURE_COLS]  # the hold starts after the settle
+    until = lift_start_s if settled_s is None else max(settled_s, lift_start_s)
+    return rows[rows[:, 0] <= until][:, FIGURE_COLS]
 
 
 class HoldSums:
