@@ -15,11 +15,17 @@ import pytest
 
 from bistable_gripper.codes import StepKind
 from bistable_gripper.exceptions import ConfigError, InvalidNameError
+from bistable_gripper.params import DEFAULT
 from bistable_gripper.runs.results import trial_json
 from bistable_gripper.sim import callback
-from bistable_gripper.sim.settings import OTHER_STEP_FACTOR
+from bistable_gripper.sim.settings import (
+    GRIP_STABLE_FRACTION,
+    HOLD_STEP,
+    LIFTOFF_STEP,
+    OTHER_STEP_FACTOR,
+)
 from bistable_gripper.sim.stability import assess
-from bistable_gripper.task.objects import get_object
+from bistable_gripper.task.objects import get_object, parametric_object
 from bistable_gripper.task.trial import (
     STEP_KINDS,
     GraspTrial,
@@ -110,6 +116,27 @@ def test_a_stiff_object_caps_the_approach_step_at_its_stable_limit() -> None:
     safe = assess(trial.scene.model, trial.laws).safe_timestep_s
     assert 0.25e-3 < safe < 2e-3
     assert trial.binding.steps_s[StepKind.APPROACH] == pytest.approx(safe, rel=1e-12)
+
+
+def test_the_gripping_steps_stay_below_the_stable_limit_where_friction_holds() -> None:
+    """With the contacts' impedance at 0.8 x (CONTACT_SOLIMP_D 0.76) the stable limit
+    is 1.10 ms; a hold at that limit let a 38 mm rigid cylinder slip from the 40 mm gap.
+    The gripping kinds take GRIP_STABLE_FRACTION of the limit, and the trial grasps as
+    the fixed 0.25 ms one does (the refined reference)."""
+    params = dataclasses.replace(DEFAULT, CONTACT_SOLIMP_D=0.95 * 0.8)
+    obj = parametric_object("cylinder", 0.038, params=params)
+    cfg = TrialConfig(obj=obj, gap_m=0.040, params=params, record=False, hold_time_s=1.0)
+    trial = GraspTrial(cfg)
+    safe = trial.binding.safe_step_s
+    assert 1e-3 < safe < HOLD_STEP
+    steps = trial.binding.steps_s
+    assert steps[StepKind.APPROACH] == pytest.approx(safe, rel=1e-12)
+    assert steps[StepKind.HOLD] == pytest.approx(GRIP_STABLE_FRACTION * safe, rel=1e-12)
+    assert steps[StepKind.LIFTOFF] == LIFTOFF_STEP
+    adaptive = trial.run()
+    fixed = run_trial(dataclasses.replace(cfg, step_policy="fixed"))
+    assert adaptive.steps_by_kind[StepKind.HOLD] > 0
+    assert adaptive.outcome == fixed.outcome == "grasped"
 
 
 def test_the_hold_means_are_time_averages() -> None:

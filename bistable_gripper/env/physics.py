@@ -19,6 +19,7 @@ from bistable_gripper.codes import GripperState, StepKind
 from bistable_gripper.env.hydraulics import HydraulicReading, Hydraulics
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.sim.scene import GraspScene
+from bistable_gripper.sim.settings import step_caps
 from bistable_gripper.task import script
 
 __all__ = ["GraspPhysics"]
@@ -58,9 +59,9 @@ class GraspPhysics(Physics):
         ``guard_m`` of the object; the lift-off's or the hold's while it grips; else the
         base step), and the control step is taken in steps of up to that kind's step in
         ``steps_s`` (`trial.STEP_KINDS` order): a whole number of base steps dividing the
-        control step, within the scene's stable limit. The control step is the same
-        simulated time either way, and between control steps the model's step is the
-        base step.
+        control step, within the scene's stable limit (`settings.step_caps`). The control
+        step is the same simulated time either way, and between control steps the
+        model's step is the base step.
         """
         self._steps_s = tuple(steps_s) if policy == "adaptive" else ()
         self._guard_m = guard_m
@@ -115,7 +116,7 @@ class GraspPhysics(Physics):
         if kind == StepKind.WINDOW:
             return 1
         base = b.steps_s[StepKind.WINDOW]
-        limit = min(self._steps_s[kind], b.safe_step_s)
+        limit = min(self._steps_s[kind], step_caps(b.safe_step_s)[kind])
         return max((r for r in range(1, nstep + 1) if nstep % r == 0
                     and r * base <= limit * (1 + 1e-9)), default=1)
 

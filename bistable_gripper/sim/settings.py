@@ -24,11 +24,13 @@ from bistable_gripper.params import DEFAULT, GripperParams
 
 __all__ = [
     "APPROACH_STEP",
+    "GRIP_STABLE_FRACTION",
     "HOLD_STEP",
     "LIFTOFF_STEP",
     "OTHER_STEP_FACTOR",
     "POLICY_INTEGRATORS",
     "PhysicsSettings",
+    "step_caps",
 ]
 
 #: The adaptive policy's steps [s] (`PhysicsSettings` fields of the same meaning).
@@ -45,6 +47,13 @@ __all__ = [
 #: rule: the six objects' holds within 0.48 % and all 180 suite outcomes equal at 1.5 and
 #: 1.75 ms; 2 ms lets 4 of the 180 slip, the rigid sizes at each gap's upper edge).
 APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1.5e-3
+#: While the pads grip (the lift-off's and the hold's steps) a step is also at most this
+#: fraction of the scene's stable limit [-]: S = K h^2 <= 0.7 x 0.75^2 = 0.39 there, about
+#: ten steps per period of the stiffest contact. At the stable limit itself friction
+#: holds badly (measured: with CONTACT_SOLIMP_D x 0.8 the limit is 1.10 ms, and 38 and
+#: 40 mm rigid cylinders at the 40 mm gap slip at a 1.10 ms hold, where 1 ms, 0.83 ms
+#: and the fixed 0.25 ms hold them). The approach, where nothing grips, takes the limit.
+GRIP_STABLE_FRACTION = 0.75
 #: The integrators those steps were measured for; under the others the policy's steps
 #: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s
 #: hold, against the fixed 0.25 ms run: RK4 at 1 ms in the hold is 6 % low, Euler at 1 ms
@@ -146,3 +155,11 @@ class PhysicsSettings:
         """The adaptive policy's step of each kind, in `codes.StepKind` order [s]: approach,
         window (the base step), lift-off, hold."""
         return (self.approach_step_s, self.timestep_s, self.liftoff_step_s, self.hold_step_s)
+
+
+def step_caps(safe_step_s: float) -> tuple[float, float, float, float]:
+    """The largest step of each kind (`codes.StepKind` order) on a scene whose stable
+    limit is ``safe_step_s`` [s]: the limit for the approach and the window (whose step
+    is the base step anyway), `GRIP_STABLE_FRACTION` of it while the pads grip."""
+    grip = GRIP_STABLE_FRACTION * safe_step_s
+    return (safe_step_s, safe_step_s, grip, grip)

@@ -24,7 +24,7 @@ from bistable_gripper.physics.statemachine import INPUT_NAMES, StateThresholds, 
 from bistable_gripper.sim import callback, native
 from bistable_gripper.sim.binding import HydraulicBinding
 from bistable_gripper.sim.scene import GraspScene
-from bistable_gripper.sim.settings import PhysicsSettings
+from bistable_gripper.sim.settings import PhysicsSettings, step_caps
 from bistable_gripper.task import script as S
 from bistable_gripper.task.motion import JointTrajectory
 
@@ -161,10 +161,11 @@ class GripperBinding:
         adaptive = trial is not None and settings.step_policy == "adaptive"
         base = float(m.opt.timestep)
         if adaptive:
-            # Every step the policy can take is within the measured stable limit.
-            safe = self.safe_step_s
-            # The window's step is the scene's (m.opt.timestep: the config's timestep_s).
-            steps = [max(base, min(h, safe)) for h in settings.policy_steps()]
+            # Every step the policy can take is within the measured stable limit (the
+            # gripping kinds within a fraction of it). The window's step is the scene's
+            # (m.opt.timestep: the config's timestep_s).
+            steps = [max(base, min(h, cap)) for h, cap in
+                     zip(settings.policy_steps(), step_caps(self.safe_step_s), strict=True)]
         else:
             steps = [base] * 4
         self.steps_s = tuple(steps)
