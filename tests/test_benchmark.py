@@ -53,6 +53,10 @@ def test_adaptive_speedup_is_the_paired_median_and_counts_each_policy() -> None:
     for key in ("policy_alone", "arm_collisions_off", "table_plane"):
         assert out[f"{key}_ratio"] == pytest.approx(w[key] / w["fixed"], rel=1e-9)
     assert out["realtime_factor"] > 0.0
+    # The same trial's simulated time (to a step) over each wall: the two factors' ratio
+    # is the speed-up.
+    assert out["realtime_factor_baseline"] == pytest.approx(
+        out["realtime_factor"] * w["adaptive"] / w["fixed"], rel=1e-3)
 
 
 def test_startup_times_fresh_processes() -> None:

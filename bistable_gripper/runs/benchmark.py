@@ -11,7 +11,9 @@ process as its baseline (machines here are shared and noisy):
   a trial whose observer reads the per-step state over an unobserved one;
 * ``trial_vs_physics_ratio``: a whole trial's wall time (build, plan, simulate; caches
   cleared) over bare stepping of the same scene for the same number of steps;
-* ``realtime_factor``: simulated over wall time of a default trial (scene reused);
+* ``realtime_factor``: simulated over wall time of a default trial (scene reused), and
+  ``realtime_factor_baseline`` the same for the trial as it ran before (below), the
+  machine's speed in this run;
 * ``adaptive_speedup``: a default trial's wall time (the adaptive step policy, the arm's
   collisions off, the table a plane) over the same trial as it ran before (the fixed
   0.25 ms step, the arm's collisions on, the table a box; interleaved repeats, median of
@@ -264,12 +266,14 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
         run_trial(cfg)  # warm
     walls: dict[str, list[float]] = {k: [] for k in cfgs}
     steps: dict[str, int] = {}
+    sims: dict[str, float] = {}
     for _ in range(repeats):
         for key, cfg in cfgs.items():
             t0 = time.perf_counter()
             res = run_trial(cfg)
             walls[key].append(time.perf_counter() - t0)
             steps[key] = res.steps
+            sims[key] = res.sim_time_s
     res = run_trial(cfgs["adaptive"])
     out: dict[str, Any] = {"adaptive_speedup": statistics.median(
         a / b for a, b in zip(walls["adaptive"], walls["fixed"], strict=True))}
@@ -279,6 +283,9 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     out["policy_wall_s"] = {k: statistics.median(v) for k, v in walls.items()}
     out["steps_per_trial"] = steps
     out["realtime_factor"] = res.sim_time_s / out["policy_wall_s"]["adaptive"]
+    # The trial as before, at this run's machine speed: what `realtime_factor` is read
+    # against on a shared machine whose speed changes from run to run.
+    out["realtime_factor_baseline"] = sims["fixed"] / out["policy_wall_s"]["fixed"]
     return out
 
 

@@ -37,9 +37,10 @@ def benchmark_page(out: dict[str, Any]) -> str:
          f"{f(out['arm_collisions_off_ratio'])}; {f(out['table_plane_ratio'])}", "≤ 0.30"),
         ("steps per default trial: adaptive, fixed",
          f"{out['steps_per_trial']['adaptive']}, {out['steps_per_trial']['fixed']}", ""),
-        ("`realtime_factor`: simulated over wall time, default trial (adaptive); fixed",
-         f"{f(out['realtime_factor'], '.1f')}; {f(out['realtime_factor_fixed'], '.1f')}",
-         "≥ 50"),
+        ("`realtime_factor`: simulated over wall time, default trial (adaptive); fixed; "
+         "the trial as before (`adaptive_speedup`'s baseline, this run's machine speed)",
+         f"{f(out['realtime_factor'], '.1f')}; {f(out['realtime_factor_fixed'], '.1f')}; "
+         f"{f(out.get('realtime_factor_baseline'), '.1f')}", "≥ 50"),
         ("`suite_seconds`: the 180-trial suite on every core; `suite_speedup` 1 over 2 "
          "workers", f"{f(out.get('suite_seconds'), '.1f')} s; {f(out.get('suite_speedup'))}",
          "≤ 10 s"),
