@@ -19,7 +19,6 @@ from bistable_gripper.codes import GripperState, StepKind
 from bistable_gripper.env.hydraulics import HydraulicReading, Hydraulics
 from bistable_gripper.exceptions import DivergenceError
 from bistable_gripper.sim.scene import GraspScene
-from bistable_gripper.sim.settings import step_caps
 from bistable_gripper.task import script
 
 __all__ = ["GraspPhysics"]
@@ -116,7 +115,7 @@ class GraspPhysics(Physics):
         if kind == StepKind.WINDOW:
             return 1
         base = b.steps_s[StepKind.WINDOW]
-        limit = min(self._steps_s[kind], step_caps(b.safe_step_s)[kind])
+        limit = min(self._steps_s[kind], b.step_caps_s[kind])
         return max((r for r in range(1, nstep + 1) if nstep % r == 0
                     and r * base <= limit * (1 + 1e-9)), default=1)
 

@@ -17,7 +17,12 @@ from bistable_gripper.physics.circuit import CircuitConfig
 from bistable_gripper.physics.tables import chamber_law
 from bistable_gripper.sim import callback
 from bistable_gripper.sim.scene import GRIPPER_PREFIX, GraspScene
-from bistable_gripper.sim.settings import OTHER_STEP_FACTOR, POLICY_INTEGRATORS, PhysicsSettings
+from bistable_gripper.sim.settings import (
+    OTHER_STEP_FACTOR,
+    POLICY_INTEGRATORS,
+    PhysicsSettings,
+    step_caps,
+)
 from bistable_gripper.sim.stability import assess, check_stability
 
 __all__ = ["PRIMED_FORCE_TOLERANCE", "GripperLaw", "HydraulicBinding", "gripper_chambers",
@@ -86,6 +91,8 @@ class HydraulicBinding:
         safe_step_s: The largest step every stability limit allows [s] (any caller's
             coarser step), at most `OTHER_STEP_FACTOR` x the base step under integrators
             the step policy was not measured for.
+        step_caps_s: The largest step of each kind of the step policy
+            (`settings.step_caps`) [s].
     """
 
     def __init__(self, scene: GraspScene, settings: PhysicsSettings, *,
@@ -113,6 +120,7 @@ class HydraulicBinding:
         self.safe_step_s = report.safe_timestep_s
         if settings.integrator not in POLICY_INTEGRATORS:
             self.safe_step_s = min(self.safe_step_s, OTHER_STEP_FACTOR * float(m.opt.timestep))
+        self.step_caps_s = step_caps(report.safe_timestep_s, self.safe_step_s)
 
     def error_message(self, time_s: float) -> str:
         """The message of the error the control callback recorded."""

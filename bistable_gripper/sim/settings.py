@@ -157,9 +157,18 @@ class PhysicsSettings:
         return (self.approach_step_s, self.timestep_s, self.liftoff_step_s, self.hold_step_s)
 
 
-def step_caps(safe_step_s: float) -> tuple[float, float, float, float]:
-    """The largest step of each kind (`codes.StepKind` order) on a scene whose stable
-    limit is ``safe_step_s`` [s]: the limit for the approach and the window (whose step
-    is the base step anyway), `GRIP_STABLE_FRACTION` of it while the pads grip."""
-    grip = GRIP_STABLE_FRACTION * safe_step_s
+def step_caps(stable_step_s: float, safe_step_s: float) -> tuple[float, float, float, float]:
+    """The largest step of each kind (`codes.StepKind` order) [s].
+
+    Args:
+        stable_step_s: The scene's stable limit (`sim.stability.assess`) [s].
+        safe_step_s: The largest step any kind may take: the stable limit, or less under
+            an integrator the policy was not measured for (`OTHER_STEP_FACTOR`) [s].
+
+    Returns:
+        ``safe_step_s`` for the approach and the window (whose step is the base step
+        anyway); while the pads grip `GRIP_STABLE_FRACTION` of the stable limit, within
+        ``safe_step_s``.
+    """
+    grip = min(GRIP_STABLE_FRACTION * stable_step_s, safe_step_s)
     return (safe_step_s, safe_step_s, grip, grip)

@@ -24,7 +24,7 @@ from bistable_gripper.physics.statemachine import INPUT_NAMES, StateThresholds, 
 from bistable_gripper.sim import callback, native
 from bistable_gripper.sim.binding import HydraulicBinding
 from bistable_gripper.sim.scene import GraspScene
-from bistable_gripper.sim.settings import PhysicsSettings, step_caps
+from bistable_gripper.sim.settings import PhysicsSettings
 from bistable_gripper.task import script as S
 from bistable_gripper.task.motion import JointTrajectory
 
@@ -154,6 +154,7 @@ class GripperBinding:
         role[[gg["left_fixture"], gg["right_fixture"], gg["palm"]]] = -1
         self._role = role
         self.safe_step_s = self.hyd.safe_step_s
+        self.step_caps_s = self.hyd.step_caps_s
         self._parts = np.flatnonzero(role >= -1).astype(np.int64)
         # The object's geoms that collide (an unused core slot is the object's too).
         collides = (m.geom_contype != 0) | (m.geom_conaffinity != 0)
@@ -165,7 +166,7 @@ class GripperBinding:
             # gripping kinds within a fraction of it). The window's step is the scene's
             # (m.opt.timestep: the config's timestep_s).
             steps = [max(base, min(h, cap)) for h, cap in
-                     zip(settings.policy_steps(), step_caps(self.safe_step_s), strict=True)]
+                     zip(settings.policy_steps(), self.step_caps_s, strict=True)]
         else:
             steps = [base] * 4
         self.steps_s = tuple(steps)
