@@ -48,8 +48,9 @@ __all__ = [
 #: 1.75 ms; 2 ms lets 4 of the 180 slip, the rigid sizes at each gap's upper edge).
 APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1.5e-3
 #: While the pads grip (the lift-off's and the hold's steps) a step is also at most this
-#: fraction of the scene's stable limit [-]: S = K h^2 <= 0.7 x 0.75^2 = 0.39 there, about
-#: ten steps per period of the stiffest contact. At the stable limit itself friction
+#: fraction of the scene's stable limit [-]: under the implicit family (limit S = K h^2
+#: = 0.7) S <= 0.7 x 0.75^2 = 0.39 there, about ten steps per period of the stiffest
+#: contact. At the stable limit itself friction
 #: holds badly (measured: with CONTACT_SOLIMP_D x 0.8 the limit is 1.10 ms, and 38 and
 #: 40 mm rigid cylinders at the 40 mm gap slip at a 1.10 ms hold, where 1 ms, 0.83 ms
 #: and the fixed 0.25 ms hold them). The approach, where nothing grips, takes the limit.
@@ -100,7 +101,8 @@ class PhysicsSettings:
             step ``timestep_s``).
         approach_step_s: The adaptive policy's step before any gripper part is near the
             object [s] (`APPROACH_STEP`). Each of the policy's steps is at least
-            ``timestep_s`` and at most the scene's stable limit (`sim.stability`).
+            ``timestep_s`` and at most the scene's stable limit (`sim.stability`); the
+            lift-off's and the hold's at most `GRIP_STABLE_FRACTION` of it (`step_caps`).
         liftoff_step_s: Its step while the gripping pads (both in contact) grip as the
             descent still pushes, and while their forces change after it [s].
         hold_step_s: Its step while they are steady [s].
