@@ -106,8 +106,13 @@ def test_every_step_the_policy_takes_is_within_the_stability_limits() -> None:
                 assert assess(m, trial.laws).ratio <= 1.0, (integrator, h)
         finally:
             m.opt.timestep = saved
+        assert all(h <= cap * (1 + 1e-12)
+                   for h, cap in zip(steps, trial.binding.step_caps_s, strict=True))
         if integrator != "implicitfast":  # steps measured for the implicit family only
             assert max(steps) <= OTHER_STEP_FACTOR * 0.25e-3 + 1e-15
+            # The gripping kinds' fraction is of the stable limit, not of this clip.
+            assert steps[StepKind.HOLD] == pytest.approx(OTHER_STEP_FACTOR * 0.25e-3,
+                                                         rel=1e-12)
 
 
 def test_a_stiff_object_caps_the_approach_step_at_its_stable_limit() -> None:

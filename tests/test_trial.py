@@ -244,13 +244,15 @@ def test_snap_end_is_the_later_membranes_90_percent_rise() -> None:
 def test_refined_timestep_and_other_integrators_agree_with_the_default() -> None:
     """Whole trials between timesteps and integrators (one implementation serves all).
 
-    The default (1 ms, implicitfast) against a 4x finer step: the work-precision table's
-    worst errors at 1 ms are 0.23 % hold, 0.86 % peak, 1.1 % snap against 1/16 ms, so
-    1 %, 2 % and 3 % bound them here. The implicit integrator and RK4 at 0.25 ms run the
-    same callback and must end the same way within the same bounds.
+    The default (its 0.25 ms base step, implicitfast) against the fixed step at a quarter
+    of it: the work-precision table's worst errors of the default against 1/16 of the step
+    are 0.48 % hold, 0.37 % peak, 1.51 % snap, so 1 %, 2 % and 3 % bound them here. The
+    implicit integrator and RK4 at 0.25 ms run the same callback and must end the same
+    way within the same bounds.
     """
     base = TrialConfig(obj=get_object("centrifuge-tube"), record=False, hold_time_s=0.5)
-    ref = run_trial(dataclasses.replace(base, timestep_s=0.25e-3))
+    ref = run_trial(dataclasses.replace(base, timestep_s=base.timestep_s / 4,
+                                        step_policy="fixed"))
     for cfg in (base, dataclasses.replace(base, integrator="implicit"),
                 dataclasses.replace(base, integrator="rk4", timestep_s=0.25e-3)):
         res = run_trial(cfg)
@@ -261,10 +263,10 @@ def test_refined_timestep_and_other_integrators_agree_with_the_default() -> None
 
 
 def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
-    """A 12 s hold (over one 8192-row chunk) without a series: the same figures as with
+    """A 20 s hold (over one 8192-row chunk) without a series: the same figures as with
     it, from 7 of the 17 columns and only the rows the figures need (the response's
     plateau is the 50 ms before the lift: the rows from the settle to the lift stay)."""
-    base = TrialConfig(obj=get_object("centrifuge-tube"), hold_time_s=12.0)
+    base = TrialConfig(obj=get_object("centrifuge-tube"), hold_time_s=20.0)
     with_series = GraspTrial(base)
     a = with_series.run()
     lean = GraspTrial(dataclasses.replace(base, record=False))
@@ -274,13 +276,39 @@ def test_a_trial_without_a_series_keeps_only_the_figures_columns() -> None:
         assert getattr(a, f) == getattr(b, f), f
     assert b.series is None
     assert lean.rows().shape[1] == 7 and with_series.rows().shape[1] == 17
-    assert lean.rows().nbytes < 0.45 * with_series.rows().nbytes
-    # The hold's rows are summed as chunks fill, not kept: of the 12 s hold (48 000 steps)
-    # at most the last, partial chunk's rows remain.
+    # The hold's rows are summed as chunks fill, not kept: of the 20 s hold (13 300 steps
+    # at 1.5 ms; column 14, the row's hold weight, > 0) at most the last, partial
+    # chunk's rows remain.
     from bistable_gripper.task.binding import CHUNK_ROWS
 
-    assert a.hold_duration_s > 11.0
-    assert int(np.count_nonzero(lean.rows()[:, 4] == 1.0)) < CHUNK_ROWS
+    assert a.hold_duration_s > 19.0
+    held = int(np.count_nonzero(with_series.rows()[:, 14] > 0.0))
+    kept = int(np.count_nonzero(lean.rows()[:, 4] > 0.0))
+    assert held > CHUNK_ROWS > kept
+    # Every row up to the lift's start stays, as the series has it (the figures' columns).
+    from bistable_gripper.task.measures import FIGURE_COLS
+
+    lift = a.lift_start_s
+    assert lift is not None
+    full, lean_rows = with_series.rows(), lean.rows()
+    np.testing.assert_array_equal(lean_rows[lean_rows[:, 0] <= lift],
+                                  full[full[:, 0] <= lift][:, FIGURE_COLS])
+
+
+def test_compact_keeps_every_row_until_the_settle_and_the_lift_have_passed() -> None:
+    """A full chunk without a series keeps the rows the figures read: up to the later of
+    the settle (the snap's track) and the lift's start (the response's plateau), and
+    every row while either is still ahead (a settle timeout lifts before the settle)."""
+    from bistable_gripper.task.measures import FIGURE_COLS, compact
+
+    rows = np.zeros((100, 17))
+    rows[:, 0] = np.arange(100) * 0.01  # 0 .. 0.99 s
+    assert len(compact(rows, None, None)) == 100
+    assert len(compact(rows, 0.30, None)) == 100  # the lift still ahead
+    assert len(compact(rows, None, 0.30)) == 100  # the settle still ahead
+    assert len(compact(rows, 0.30, 0.60)) == 61  # settle, then lift: up to 0.60 s
+    assert len(compact(rows, 0.60, 0.30)) == 61  # lift, then settle
+    assert compact(rows, 0.30, 0.60).shape[1] == len(FIGURE_COLS)
 
 
 def test_response_time_from_a_synthetic_signal() -> None:

@@ -90,7 +90,8 @@ class HydraulicBinding:
         hydraulics: The hydraulic state record in ``mjData.userdata``.
         safe_step_s: The largest step every stability limit allows [s] (any caller's
             coarser step), at most `OTHER_STEP_FACTOR` x the base step under integrators
-            the step policy was not measured for.
+            the step policy was not measured for; the step policy's kinds take
+            ``step_caps_s``.
         step_caps_s: The largest step of each kind of the step policy
             (`settings.step_caps`) [s].
     """

@@ -95,14 +95,14 @@ def response_time(signal: np.ndarray, onset_s: float | None,
 def compact(rows: np.ndarray, settled_s: float | None, lift_start_s: float | None
             ) -> np.ndarray:
     """The rows of a full chunk that the figures still need (`FIGURE_COLS`): every row
-    until the lift starts, the later of the two ends the figures read (the snap's track
-    ends at its settle, `snap_end_time`; the pressure signal's plateau is the 50 ms
-    before the lift, `response_time`). The hold's rows are summed at the flush
+    until both ends the figures read have passed, the snap's settle (its track,
+    `snap_end_time`) and the lift's start (the pressure signal's plateau is the 50 ms
+    before it, `response_time`). A settle timeout starts the lift before the membranes
+    settle, so either may come first. The hold's rows are summed at the flush
     (`HoldSums`)."""
-    if lift_start_s is None:  # no lift yet: every row may still be the signal's plateau
+    if lift_start_s is None or settled_s is None:  # an end still ahead: keep every row
         return rows[:, FIGURE_COLS]
-    until = lift_start_s if settled_s is None else max(settled_s, lift_start_s)
-    return rows[rows[:, 0] <= until][:, FIGURE_COLS]
+    return rows[rows[:, 0] <= max(settled_s, lift_start_s)][:, FIGURE_COLS]
 
 
 class HoldSums:
