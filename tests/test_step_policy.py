@@ -107,7 +107,7 @@ def test_every_step_the_policy_takes_is_within_the_stability_limits() -> None:
         finally:
             m.opt.timestep = saved
         assert all(h <= cap * (1 + 1e-12)
-                   for h, cap in zip(steps, trial.binding.step_caps_s, strict=True))
+                   for h, cap in zip(steps, trial.binding.hyd.step_caps_s, strict=True))
         if integrator != "implicitfast":  # steps measured for the implicit family only
             assert max(steps) <= OTHER_STEP_FACTOR * 0.25e-3 + 1e-15
             # The gripping kinds' fraction is of the stable limit, not of this clip.
@@ -132,7 +132,7 @@ def test_the_gripping_steps_stay_below_the_stable_limit_where_friction_holds() -
     obj = parametric_object("cylinder", 0.038, params=params)
     cfg = TrialConfig(obj=obj, gap_m=0.040, params=params, record=False, hold_time_s=1.0)
     trial = GraspTrial(cfg)
-    safe = trial.binding.safe_step_s
+    safe = trial.binding.hyd.safe_step_s
     assert 1e-3 < safe < HOLD_STEP
     steps = trial.binding.steps_s
     assert steps[StepKind.APPROACH] == pytest.approx(safe, rel=1e-12)

@@ -115,7 +115,7 @@ class GraspPhysics(Physics):
         if kind == StepKind.WINDOW:
             return 1
         base = b.steps_s[StepKind.WINDOW]
-        limit = min(self._steps_s[kind], b.step_caps_s[kind])
+        limit = min(self._steps_s[kind], b.hyd.step_caps_s[kind])
         return max((r for r in range(1, nstep + 1) if nstep % r == 0
                     and r * base <= limit * (1 + 1e-9)), default=1)
 

@@ -50,10 +50,10 @@ APPROACH_STEP, LIFTOFF_STEP, HOLD_STEP = 2e-3, 0.5e-3, 1.5e-3
 #: While the pads grip (the lift-off's and the hold's steps) a step is also at most this
 #: fraction of the scene's stable limit [-]: under the implicit family (limit S = K h^2
 #: = 0.7) S <= 0.7 x 0.75^2 = 0.39 there, about ten steps per period of the stiffest
-#: contact. At the stable limit itself friction
-#: holds badly (measured: with CONTACT_SOLIMP_D x 0.8 the limit is 1.10 ms, and 38 and
-#: 40 mm rigid cylinders at the 40 mm gap slip at a 1.10 ms hold, where 1 ms, 0.83 ms
-#: and the fixed 0.25 ms hold them). The approach, where nothing grips, takes the limit.
+#: contact. At the stable limit itself friction holds badly (measured: with
+#: CONTACT_SOLIMP_D x 0.8 the limit is 1.10 ms, and 38 and 40 mm rigid cylinders at the
+#: 40 mm gap slip at a 1.10 ms hold, where 1 ms, 0.83 ms and the fixed 0.25 ms hold
+#: them). The approach, where nothing grips, takes the limit.
 GRIP_STABLE_FRACTION = 0.75
 #: The integrators those steps were measured for; under the others the policy's steps
 #: are at most `OTHER_STEP_FACTOR` x the base step (measured on the centrifuge tube, 0.5 s

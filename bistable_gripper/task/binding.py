@@ -153,8 +153,6 @@ class GripperBinding:
         role[gg["contact_pad"]] = 2
         role[[gg["left_fixture"], gg["right_fixture"], gg["palm"]]] = -1
         self._role = role
-        self.safe_step_s = self.hyd.safe_step_s
-        self.step_caps_s = self.hyd.step_caps_s
         self._parts = np.flatnonzero(role >= -1).astype(np.int64)
         # The object's geoms that collide (an unused core slot is the object's too).
         collides = (m.geom_contype != 0) | (m.geom_conaffinity != 0)
@@ -166,7 +164,7 @@ class GripperBinding:
             # gripping kinds within a fraction of it). The window's step is the scene's
             # (m.opt.timestep: the config's timestep_s).
             steps = [max(base, min(h, cap)) for h, cap in
-                     zip(settings.policy_steps(), self.step_caps_s, strict=True)]
+                     zip(settings.policy_steps(), self.hyd.step_caps_s, strict=True)]
         else:
             steps = [base] * 4
         self.steps_s = tuple(steps)

@@ -515,14 +515,15 @@ class GraspTrial:
             self._flush_if_full()
             return False
         if code == Event.FULL:
-            # Without a series only what the figures need is kept: the figures' columns
-            # until the lift starts; the hold's pressure and pad forces are summed (a
-            # long hold then costs no memory per step, not a whole row).
+            # Without a series only what the figures need is kept (`compact`: the
+            # figures' columns until the settle and the lift's start have passed); the
+            # hold's pressure and pad forces are summed (a long hold then costs no
+            # memory per step, not a whole row).
             self._hold_sums.add(self._rows)
             t = self.record[0]
             self._chunks.append(self._rows.copy() if self.config.record else compact(
                 self._rows, opt(t["settled_t"]), opt(t["lift_start_t"])))
-            self.record[0]["nrows"] = 0
+            t["nrows"] = 0
             return False
         if code == Event.TIMEOUT:
             raise DivergenceError(f"the trial did not finish in "
@@ -626,9 +627,10 @@ class GraspTrial:
         """Every row of the time series so far, the initial state first (see script.COLS).
 
         Without ``TrialConfig.record`` the full chunks keep only the rows and columns the
-        figures need (`FIGURE_COLS`, the rows until the lift starts: the snap's track and
-        the pressure signal's plateau; the hold's rows are summed as chunks fill,
-        `HoldSums`), and this returns those columns.
+        figures need (`compact`: `FIGURE_COLS`, the rows until the settle and the lift's
+        start have passed, for the snap's track and the pressure signal's plateau; the
+        hold's rows are summed as chunks fill, `HoldSums`), and this returns those
+        columns.
         """
         n = int(self.record[0]["nrows"])
         if self.config.record:
