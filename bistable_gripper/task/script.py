@@ -232,11 +232,11 @@ def _policy(p: Any, hs: Any, ts: Any, t: float) -> None:
         # Gripping while the descent still pushes (the snap can end before the stroke
         # does): with both gripping pads in contact the lift-off's step, never the hold's,
         # and the steadiness clock starts at the lift (measured: a 19.5 mm sphere at 40 mm
-        # slips at 0.25 and 0.5 ms, as in the reference, and falls out at the hold's
-        # then 1 ms). A pad not in contact keeps the base step: whether it reaches the object
-        # decides the outcome at the settle's end (a 79.5 mm sphere at 100 mm touches at
-        # the contact threshold there: too small at 0.25 ms and in the reference,
-        # lifted at 0.5 ms).
+        # slips at 0.25 and 0.5 ms, as in the reference, and falls out at the 1 ms hold
+        # step of that time). A pad not in contact keeps the base step: whether it reaches
+        # the object decides the outcome at the settle's end (a 79.5 mm sphere at 100 mm
+        # touches at the contact threshold there: too small at 0.25 ms and in the
+        # reference, lifted at 0.5 ms).
         both = ts.pad_on_flag[0] != 0 and ts.pad_on_flag[1] != 0
         kind = StepKind.LIFTOFF.value if both else StepKind.WINDOW.value
         ts.steady_t = t
