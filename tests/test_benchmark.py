@@ -50,7 +50,9 @@ def test_adaptive_speedup_is_the_paired_median_and_counts_each_policy() -> None:
     assert steps["adaptive"] < steps["fixed"]
     # The arm's collisions change nothing in a trial (bitwise), so neither do its steps.
     assert steps["fixed"] == steps["arm_collisions_off"]
-    for key in ("policy_alone", "arm_collisions_off", "table_plane"):
+    # Nor do the islands (the figures to the solver's tolerance, test_step_policy).
+    assert steps["fixed"] == steps["islands_off"]
+    for key in ("policy_alone", "arm_collisions_off", "table_plane", "islands_off"):
         assert out[f"{key}_ratio"] == pytest.approx(w[key] / w["fixed"], rel=1e-9)
     assert out["realtime_factor"] > 0.0
     # The same trial's simulated time (to a step) over each wall: the two factors' ratio

@@ -1,5 +1,5 @@
-"""The adaptive step policy (task/script.py `set_step`), the arm-collision switch and the
-table's collision shape.
+"""The adaptive step policy (task/script.py `set_step`), the arm-collision switch, the
+table's collision shape and the constraint-island switch.
 
 References: the fixed-step trial at the base step (a refined run), the hydraulics'
 own advance count (one advance per physics step, a bookkeeping invariant), the measured
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -174,6 +175,26 @@ def test_the_arm_collisions_change_nothing_in_a_trial_but_the_cost() -> None:
     assert (trial.scene.model.geom_contype[trial.scene.arm_geoms] == 0).all()
 
 
+def test_constraint_islands_change_the_figures_only_at_the_solver_tolerance() -> None:
+    """Island discovery only splits the constraint solve: on and off, the same trial to
+    the Newton solver's tolerance (reference: the islands-on trial, as before issue 24;
+    tolerance 1e-9, far below the 1 um placement jitter's 1.4 % on the snap)."""
+    on = run_trial(_cfg(step_policy="fixed", constraint_islands=True))
+    off = run_trial(_cfg(step_policy="fixed"))
+    assert on.outcome == off.outcome == "grasped"
+    assert on.steps == off.steps
+    for name in ("hold_pressure_pa", "peak_pressure_pa", "grip_force_n", "lift_height_m",
+                 "snap_duration_s"):
+        assert getattr(off, name) == pytest.approx(getattr(on, name), rel=1e-9), name
+    flag = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+    trial = GraspTrial(_cfg(constraint_islands=True))
+    assert trial.scene.islands and not trial.scene.model.opt.disableflags & flag
+    # A reused scene switches back: the next default trial runs without islands.
+    trial = GraspTrial(_cfg())
+    assert not trial.scene.islands and trial.scene.model.opt.disableflags & flag
+    assert trial_json(off)["constraint_islands"] is False
+
+
 def _table_contacts(trial: GraspTrial) -> set[str]:
     """Names of the world geoms the object touches after the trial's first steps."""
     m, d = trial.scene.model, trial.scene.data
@@ -214,5 +235,7 @@ def test_bad_policy_settings_are_refused_in_one_line() -> None:
         _cfg(approach_margin_m=-1.0)
     with pytest.raises(ConfigError, match="arm_collisions"):
         _cfg(arm_collisions="yes")
+    with pytest.raises(ConfigError, match="constraint_islands='no' must be true or false"):
+        _cfg(constraint_islands="no")
     with pytest.raises(InvalidNameError, match="plane, box"):
         _cfg(table="round")

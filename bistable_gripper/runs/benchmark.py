@@ -250,17 +250,20 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     """The default trial over the trial as it ran before issue 24, and each change alone.
 
     The baseline (``fixed``): the fixed 0.25 ms step, the arm's links colliding, the
-    table a box. The default (``adaptive``): the adaptive policy, the arm's collisions
-    off, the table a plane. Each change alone against the baseline: the policy
-    (``policy_alone_ratio``), the arm's collisions off (``arm_collisions_off_ratio``),
-    the table a plane (``table_plane_ratio``). Interleaved repeats in one process;
-    medians of the per-repeat ratios.
+    table a box, MuJoCo's constraint islands on. The default (``adaptive``): the
+    adaptive policy, the arm's collisions off, the table a plane, no islands. Each
+    change alone against the baseline: the policy (``policy_alone_ratio``), the arm's
+    collisions off (``arm_collisions_off_ratio``), the table a plane
+    (``table_plane_ratio``), the islands off (``islands_off_ratio``). Interleaved
+    repeats in one process; medians of the per-repeat ratios.
     """
-    before: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True, "table": "box"}
+    before: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True, "table": "box",
+                              "constraint_islands": True}
     cfgs = {"adaptive": _default(params=params),
             "policy_alone": _default(params=params, **{**before, "step_policy": "adaptive"}),
             "arm_collisions_off": _default(params=params, **{**before, "arm_collisions": False}),
             "table_plane": _default(params=params, **{**before, "table": "plane"}),
+            "islands_off": _default(params=params, **{**before, "constraint_islands": False}),
             "fixed": _default(params=params, **before)}
     for cfg in cfgs.values():
         run_trial(cfg)  # warm
@@ -277,7 +280,7 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     res = run_trial(cfgs["adaptive"])
     out: dict[str, Any] = {"adaptive_speedup": statistics.median(
         a / b for a, b in zip(walls["adaptive"], walls["fixed"], strict=True))}
-    for key in ("policy_alone", "arm_collisions_off", "table_plane"):
+    for key in ("policy_alone", "arm_collisions_off", "table_plane", "islands_off"):
         out[f"{key}_ratio"] = statistics.median(
             a / b for a, b in zip(walls[key], walls["fixed"], strict=True))
     out["policy_wall_s"] = {k: statistics.median(v) for k, v in walls.items()}

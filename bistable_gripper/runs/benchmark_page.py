@@ -31,10 +31,12 @@ def benchmark_page(out: dict[str, Any]) -> str:
         ("`recorded_trial_ratio`: a recorded trial over the same on the visual scene",
          f(out["recorded_trial_ratio"]), ""),
         ("`adaptive_speedup`: a default trial (adaptive policy, arm collisions off, table "
-         "a plane) over the same trial as before (fixed 0.25 ms step, arm collisions on, "
-         "table a box); each change alone: the policy; the arm's collisions off; the plane",
+         "a plane, no constraint islands) over the same trial as before (fixed 0.25 ms "
+         "step, arm collisions on, table a box, islands); each change alone: the policy; "
+         "the arm's collisions off; the plane; the islands off",
          f"{f(out['adaptive_speedup'], '.3f')}; {f(out['policy_alone_ratio'])}; "
-         f"{f(out['arm_collisions_off_ratio'])}; {f(out['table_plane_ratio'])}", "≤ 0.30"),
+         f"{f(out['arm_collisions_off_ratio'])}; {f(out['table_plane_ratio'])}; "
+         f"{f(out.get('islands_off_ratio'))}", "≤ 0.30"),
         ("steps per default trial: adaptive, fixed",
          f"{out['steps_per_trial']['adaptive']}, {out['steps_per_trial']['fixed']}", ""),
         ("`realtime_factor`: simulated over wall time, default trial (adaptive); fixed; "

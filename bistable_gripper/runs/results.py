@@ -51,6 +51,7 @@ def trial_json(res: TrialResult) -> dict[str, object]:
         "step_policy": cfg.step_policy,
         "arm_collisions": cfg.arm_collisions,
         "table": cfg.table,
+        "constraint_islands": cfg.constraint_islands,
         "steps_by_kind": dict(zip(STEP_KINDS, res.steps_by_kind, strict=False)),
         "step_ms": {k: round(h * 1e3, 9)
                     for k, h in zip(STEP_KINDS, res.step_sizes_s, strict=False)},

@@ -390,6 +390,23 @@ class GraspScene:
         self.model.geom_contype[self.arm_geoms] = _ARM_CONTYPE if on else 0
         self.arm_collisions = bool(on)
 
+    def set_islands(self, on: bool) -> None:
+        """Switches MuJoCo's constraint-island discovery on or off (no recompile).
+
+        Off by default: in a grasp the pads, the object and the table are one island with
+        the gripper, so the discovery finds nothing to split and only costs (measured from
+        saved states of the default trial: a step 2-7 % cheaper off, a trial 3 %; a flex
+        sphere's trial 2-5 %), while the figures agree to the solver's tolerance (the
+        tube's hold pressure to 2e-13). On, the solver works island by island, for a scene
+        with independent groups of contacts (`bistable-gripper bench`, ``islands_off``).
+        """
+        flag = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+        if on:
+            self.model.opt.disableflags &= ~flag
+        else:
+            self.model.opt.disableflags |= flag
+        self.islands = bool(on)
+
     def set_table(self, table: str) -> None:
         """What the table collides as: ``plane`` (its top) or ``box`` (no recompile).
 
@@ -414,6 +431,7 @@ class GraspScene:
         """Resolves every name the trial uses to an id, once per compiled model."""
         m = self.model
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        self.set_islands(False)
         # Kinetic and potential energy each step, for the trials' divergence guard.
         m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
         self.data = mujoco.MjData(m)

@@ -204,6 +204,9 @@ class TrialConfig(PhysicsSettings):
         table: What the table collides as (`choices.TABLES`): ``plane``, its top, in
             closed form against every object shape (cheaper), or ``box``, the finite
             table an object can fall past (`GraspScene.set_table`).
+        constraint_islands: Let MuJoCo split the constraints into islands and solve them
+            one by one (off by default: a grasp's contacts are one island, and off makes
+            a step cheaper; `GraspScene.set_islands`).
         approach_margin_m: How near a gripper part may come to the object before the
             contact window's step starts [m] (`APPROACH_MARGIN`).
         steady_force_rel, steady_force_abs_n: A pad force is steady while it changes by
@@ -240,6 +243,7 @@ class TrialConfig(PhysicsSettings):
     thresholds: StateThresholds = field(default_factory=StateThresholds)
     arm_collisions: bool = False
     table: str = TABLES[0]  # "plane": one default, choices.TABLES, as the CLI uses
+    constraint_islands: bool = False
     approach_margin_m: float = APPROACH_MARGIN
     steady_force_rel: float = STEADY_FORCE_REL
     steady_force_abs_n: float = STEADY_FORCE_ABS
@@ -257,8 +261,9 @@ class TrialConfig(PhysicsSettings):
         if not isinstance(self.obj, GraspObject):
             raise ConfigError(f"obj={self.obj!r} is not a GraspObject")
         gripper_layout(self.gap_m)
-        if not isinstance(self.arm_collisions, bool):
-            raise ConfigError(f"arm_collisions={self.arm_collisions!r} must be true or false")
+        for name in ("arm_collisions", "constraint_islands"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name}={getattr(self, name)!r} must be true or false")
         if self.table not in TABLES:
             raise InvalidNameError("table", self.table, TABLES)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
@@ -398,6 +403,7 @@ class GraspTrial:
         sc.set_integration(cfg.timestep_s, cfg.integrator)
         sc.set_arm_collisions(cfg.arm_collisions)
         sc.set_table(cfg.table)
+        sc.set_islands(cfg.constraint_islands)
         rng = np.random.default_rng(cfg.seed)
         jitter = rng.uniform(-1.0, 1.0, 2) * cfg.placement_jitter_m
         sc.place(cfg.obj, (float(jitter[0]), float(jitter[1])))  # mj_resetData: userdata too
