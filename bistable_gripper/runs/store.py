@@ -83,11 +83,12 @@ def _canonical(value: Any) -> Any:
 def config_hash(config: Any) -> str:
     """Stable key of a trial config: 16 hex digits of SHA-256 over its canonical JSON.
 
-    Every dataclass field but the model takes part (nested dataclasses too), so a field
-    added to
-    `TrialConfig` later changes the key of the configs that set it; Python's ``hash`` is
-    not used (it is salted per process for strings). The model's constants take part too
-    where they differ from the default (the config's ``params``,
+    Every dataclass field but the model takes part (nested dataclasses too), at its
+    value even when that is the default: a field added to `TrialConfig` later, or a
+    changed default, changes every config's key, so a file written before is not resumed
+    into rows of other settings (the runner names its trials as not in this run).
+    Python's ``hash`` is not used (it is salted per process for strings). The model's
+    constants take part too where they differ from the default (the config's ``params``,
     `GripperParams.overrides`), so a file written under another model holds other trials
     (the runner refuses to resume it) instead of mixing two models' rows; for the default
     model the key is the config's alone, as before the model was a value.
