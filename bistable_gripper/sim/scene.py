@@ -88,6 +88,8 @@ _OBJECT_GEOM_FIELDS = ("geom_size", "geom_rbound", "geom_aabb", "geom_pos", "geo
 
 # Collision bits (scenes/grasp_scene.xml): 1 table, 2 arm, 4 gripper, 8 object.
 _ARM_CONTYPE, _ARM_CONAFFINITY = 2, 0
+# The model option that switches MuJoCo's constraint-island discovery off (`set_islands`).
+_ISLAND_OFF = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
 
 
 def check_arm(arm: str) -> str:
@@ -400,12 +402,15 @@ class GraspScene:
         tube's hold pressure to 2e-13). On, the solver works island by island, for a scene
         with independent groups of contacts (`bistable-gripper bench`, ``islands_off``).
         """
-        flag = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
         if on:
-            self.model.opt.disableflags &= ~flag
+            self.model.opt.disableflags &= ~_ISLAND_OFF
         else:
-            self.model.opt.disableflags |= flag
-        self.islands = bool(on)
+            self.model.opt.disableflags |= _ISLAND_OFF
+
+    @property
+    def islands(self) -> bool:
+        """Whether MuJoCo's constraint-island discovery is on (the model's flag)."""
+        return not self.model.opt.disableflags & _ISLAND_OFF
 
     def set_table(self, table: str) -> None:
         """What the table collides as: ``plane`` (its top) or ``box`` (no recompile).
