@@ -36,7 +36,7 @@ def benchmark_page(out: dict[str, Any]) -> str:
          "the arm's collisions off; the plane; the islands off",
          f"{f(out['adaptive_speedup'], '.3f')}; {f(out['policy_alone_ratio'])}; "
          f"{f(out['arm_collisions_off_ratio'])}; {f(out['table_plane_ratio'])}; "
-         f"{f(out.get('islands_off_ratio'))}", "≤ 0.30"),
+         f"{f(out['islands_off_ratio'])}", "≤ 0.30"),
         ("steps per default trial: adaptive, fixed",
          f"{out['steps_per_trial']['adaptive']}, {out['steps_per_trial']['fixed']}", ""),
         ("`realtime_factor`: simulated over wall time, default trial (adaptive); fixed; "

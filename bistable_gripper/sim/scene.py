@@ -400,7 +400,7 @@ class GraspScene:
         saved states of the default trial: a step 2-7 % cheaper off, a trial 3 %; a flex
         sphere's trial 2-5 %), while the figures agree to the solver's tolerance (the
         tube's hold pressure to 2e-13). On, the solver works island by island, for a scene
-        with independent groups of contacts (`bistable-gripper bench`, ``islands_off``).
+        with independent groups of contacts (`bistable-gripper bench`: ``islands_off_ratio``).
         """
         if on:
             self.model.opt.disableflags &= ~_ISLAND_OFF
