@@ -32,6 +32,7 @@ from bistable_gripper.task.trial import (
     GraspTrial,
     Phase,
     TrialConfig,
+    TrialResult,
     run_trial,
 )
 
@@ -175,17 +176,33 @@ def test_the_arm_collisions_change_nothing_in_a_trial_but_the_cost() -> None:
     assert (trial.scene.model.geom_contype[trial.scene.arm_geoms] == 0).all()
 
 
+def _tight(cfg: TrialConfig, tolerance: float = 1e-10) -> TrialResult:
+    """The trial with the Newton solver converged to ``tolerance`` (the scene's restored)."""
+    trial = GraspTrial(cfg)
+    opt = trial.scene.model.opt
+    default, opt.tolerance = opt.tolerance, tolerance
+    try:
+        return trial.run()
+    finally:
+        opt.tolerance = default
+
+
 def test_constraint_islands_change_the_figures_only_at_the_solver_tolerance() -> None:
-    """Island discovery only splits the constraint solve: on and off, the same trial to
-    the Newton solver's tolerance (reference: the islands-on trial, as before issue 24;
-    tolerance 1e-9, far below the 1 um placement jitter's 1.4 % on the snap)."""
+    """Island discovery only splits the constraint solve into blocks: with islands and
+    without, each step's Newton solve stops at another point within its tolerance of the
+    same solution. So the two trials may differ by no more than the default trial lies
+    from the same trial solved 100x tighter (1e-10; the independent reference: a refined
+    run). Measured: the hold pressure differs by 0.04 Pa on and off, by 0.13-0.17 Pa from
+    the tighter run (2.7e-5 relative; both mujoco 4.0.1 and 4.2.0)."""
     on = run_trial(_cfg(step_policy="fixed", constraint_islands=True))
     off = run_trial(_cfg(step_policy="fixed"))
-    assert on.outcome == off.outcome == "grasped"
-    assert on.steps == off.steps
+    tight = _tight(_cfg(step_policy="fixed"))
+    assert on.outcome == off.outcome == tight.outcome == "grasped"
+    assert on.steps == off.steps == tight.steps
     for name in ("hold_pressure_pa", "peak_pressure_pa", "grip_force_n", "lift_height_m",
                  "snap_duration_s"):
-        assert getattr(off, name) == pytest.approx(getattr(on, name), rel=1e-9), name
+        a, b, ref = getattr(on, name), getattr(off, name), getattr(tight, name)
+        assert abs(a - b) <= max(abs(b - ref), 1e-9 * abs(b)), (name, a, b, ref)
     flag = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
     trial = GraspTrial(_cfg(constraint_islands=True))
     assert trial.scene.islands and not trial.scene.model.opt.disableflags & flag

@@ -110,14 +110,26 @@ class ArmIK:
 
     def line(self, start: Vector, end: Vector, q_init: Vector,
              step_m: float = 0.01) -> list[np.ndarray]:
-        """Joint waypoints along the straight TCP segment start → end (end included)."""
+        """Joint waypoints along the straight TCP segment start → end (end included).
+
+        Each waypoint is solved to the tolerances from the linear extrapolation of the two
+        before it (clipped to the joint ranges), the first from ``q_init``: evenly spaced
+        points on a straight segment lie on a smooth joint path, so one iteration usually
+        converges where a start from the last waypoint takes two (measured: a default
+        trial's 27 waypoints take 35 mink solves instead of 57).
+        """
         a = np.asarray(start, dtype=float)
         b = np.asarray(end, dtype=float)
         n = max(1, int(np.ceil(np.linalg.norm(b - a) / step_m)))
         q = np.asarray(q_init, dtype=float)
+        prev = None
+        limited = self.model.jnt_limited.astype(bool)  # (7 hinges: joint i is qpos i)
+        lo = np.where(limited, self.model.jnt_range[:, 0], -np.inf)
+        hi = np.where(limited, self.model.jnt_range[:, 1], np.inf)
         out = []
         for i in range(1, n + 1):
-            q = self.solve(a + (b - a) * i / n, q).q
+            guess = q if prev is None else np.clip(2.0 * q - prev, lo, hi)
+            prev, q = q, self.solve(a + (b - a) * i / n, guess).q
             out.append(q)
         return out
 
