@@ -672,3 +672,22 @@ def test_a_tool_checks_its_output_path_before_any_work(argv: list[str], tmp_path
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--out" in err[0], err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("user_gl", "glfw"), [(None, False), ("glfw", True)])
+def test_a_command_imports_mujoco_without_its_screen_renderer(user_gl: str | None,
+                                                             glfw: bool) -> None:
+    """No command draws on a screen, so MuJoCo is imported with MUJOCO_GL=disable (its
+    glfw context not loaded) unless the user set MUJOCO_GL; after the call the
+    environment is the caller's again."""
+    code = ("import os, sys; from bistable_gripper.interfaces import cli\n"
+            "rc = cli.main(['trial', '--gap-mm', '-1', '--object', 'centrifuge-tube'])\n"
+            "print(rc, 'mujoco' in sys.modules, 'glfw' in sys.modules,"
+            " os.environ.get('MUJOCO_GL'))")
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    if user_gl is not None:
+        env["MUJOCO_GL"] = user_gl
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=dict(env, PYTHONPATH=str(ROOT)), timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["2", "True", str(glfw), str(user_gl)]

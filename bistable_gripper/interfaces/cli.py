@@ -409,6 +409,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"bistable-gripper: error: {exc}", file=sys.stderr)
         return 2
+    # MuJoCo's import loads glfw for its on-screen renderer (70-95 ms of a first trial,
+    # measured with -X importtime), and no command draws on a screen: `trial --snapshot`
+    # makes its own EGL or OSMesa context (interfaces/snapshot.py), which reads MUJOCO_GL.
+    # So unless the user chose a backend, or the command takes a snapshot, MuJoCo is
+    # imported with its GL context off ("disable", also dm_control's word for none); the
+    # setting is this call's only, so an in-process caller keeps its own environment.
+    headless = "MUJOCO_GL" not in os.environ and getattr(args, "snapshot", None) is None
+    if headless:
+        os.environ["MUJOCO_GL"] = "disable"
     # SIGTERM ends a run as Ctrl-C does: the rows written so far stay, workers stop.
     try:
         previous: Any = signal.signal(signal.SIGTERM, _on_sigterm)
@@ -430,6 +439,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        if headless:
+            os.environ.pop("MUJOCO_GL", None)
     try:
         _print(args, out)
     except BrokenPipeError:  # stdout closed early (``| head``): nothing more to say
