@@ -4,6 +4,7 @@ speed is measured by `bistable-gripper bench`, not by unit tests on a shared mac
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -118,3 +119,27 @@ def test_env_benchmark_ratios_are_its_medians() -> None:
     assert out["adaptive_hold_pressure_kpa"] == pytest.approx(out["fixed_hold_pressure_kpa"],
                                                               rel=0.01)
     assert out["env_steps_per_s"] == out["env_steps_per_s_adaptive"] > 0.0
+
+
+def test_the_suite_is_read_against_the_same_suite_as_before(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``suite_ratio`` divides the suite's wall time by the same suite's with the trial as
+    before issue 24 (fixed step, arm collisions, the box table, islands), run after it."""
+    from bistable_gripper.runs.suite import SuiteConfig
+
+    ran: list[Any] = []
+
+    def fake(cfg: SuiteConfig) -> None:
+        ran.append(cfg)
+
+    monkeypatch.setattr(benchmark, "run_suite", fake)
+    suite = SuiteConfig(gaps_m=(0.040,), sizes_m=(0.030,), shapes=("cylinder",),
+                        materials=("rigid",), workers=1)
+    out = benchmark.suite_against_before(suite)
+    now, before = ran
+    assert now is suite
+    assert (before.base.step_policy, before.base.arm_collisions, before.base.table,
+            before.base.constraint_islands) == ("fixed", True, "box", True)
+    assert before.trials() and len(before.trials()) == len(suite.trials())
+    assert now.base.step_policy == "adaptive" and not now.base.arm_collisions
+    assert out["suite_ratio"] == out["suite_seconds"] / out["suite_before_seconds"]

@@ -205,7 +205,8 @@ def cmd_bench(args: argparse.Namespace) -> dict[str, Any]:
           f"trial_vs_physics_ratio "
           f"{out['trial_vs_physics_ratio']:.2f}, adaptive_speedup "
           f"{out['adaptive_speedup']:.3f}, realtime_factor {out['realtime_factor']:.1f}, "
-          + (f"suite_seconds {out['suite_seconds']:.1f}, " if "suite_seconds" in out else "")
+          + (f"suite_seconds {out['suite_seconds']:.1f} (suite_ratio {out['suite_ratio']:.3f}), "
+             if "suite_seconds" in out else "")
           + f"suite_speedup {out['suite_speedup']:.2f}; default ({d['timestep_ms']:g} ms "
           f"{d['integrator']} {d['circuit_variant']}) worst error hold "
           f"{100 * d['hold_error_rel']:.2f} %, peak {100 * d['peak_error_rel']:.2f} %, snap "

@@ -21,7 +21,9 @@ process as its baseline (machines here are shared and noisy):
   phase and per kind of step, the simulated time, steps and wall time of a trial under
   each policy;
 * ``suite_seconds`` and ``suite_speedup``: the standard 180-trial suite on all cores, and
-  a subset's wall time on 1 worker over 2 workers;
+  a subset's wall time on 1 worker over 2 workers; ``suite_ratio``: ``suite_seconds``
+  over ``suite_before_seconds``, the same suite with the trial as it ran before issue 24
+  (`BEFORE_ISSUE_24`), run right after it;
 * ``work_precision``: per step policy, timestep, integrator and circuit variant, the wall
   time, steps and the relative errors of hold and peak pressure, snap duration and final
   object height against a fixed-step reference at 1/16 of the default timestep, on the
@@ -246,6 +248,12 @@ def trial_vs_physics(repeats: int = 5, params: GripperParams = DEFAULT) -> dict[
             "realtime_factor_fixed": res.sim_time_s / wall, "sim_time_s": res.sim_time_s}
 
 
+#: The trial's settings as issue 24 measured it, before its changes: the baseline of
+#: `adaptive_speedup` and of `suite_timing`'s ``suite_ratio``.
+BEFORE_ISSUE_24: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True,
+                                   "table": "box", "constraint_islands": True}
+
+
 def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[str, Any]:
     """The default trial over the trial as it ran before issue 24, and each change alone.
 
@@ -257,8 +265,7 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     (``table_plane_ratio``), the islands off (``islands_off_ratio``). Interleaved
     repeats in one process; medians of the per-repeat ratios.
     """
-    before: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True, "table": "box",
-                              "constraint_islands": True}
+    before = BEFORE_ISSUE_24
     cfgs = {"adaptive": _default(params=params),
             "policy_alone": _default(params=params, **{**before, "step_policy": "adaptive"}),
             "arm_collisions_off": _default(params=params, **{**before, "arm_collisions": False}),
@@ -464,14 +471,29 @@ def skips(repeats: int = 3, params: GripperParams = DEFAULT) -> list[dict[str, A
     return rows
 
 
+def suite_against_before(suite: SuiteConfig) -> dict[str, float]:
+    """Wall seconds of ``suite`` (``suite_seconds``), then of the same suite with its trial
+    as before issue 24 (`BEFORE_ISSUE_24`; ``suite_before_seconds``), and their ratio
+    (``suite_ratio``), which reads the same at any machine speed."""
+    out: dict[str, float] = {}
+    before = dataclasses.replace(suite, base=dataclasses.replace(suite.base, **BEFORE_ISSUE_24))
+    for key, cfg in (("suite_seconds", suite), ("suite_before_seconds", before)):
+        t0 = time.perf_counter()
+        run_suite(cfg)
+        out[key] = time.perf_counter() - t0
+    out["suite_ratio"] = out["suite_seconds"] / out["suite_before_seconds"]
+    return out
+
+
 def suite_timing(quick: bool, params: GripperParams = DEFAULT) -> dict[str, float]:
-    """The standard suite on all cores, and the 1 -> 2 worker speed-up of a subset."""
+    """The standard suite on all cores, the same suite as before issue 24 (its ratio: a
+    figure of this machine's speed in neither), and the 1 -> 2 worker speed-up of a
+    subset."""
     out: dict[str, float] = {}
     if not quick:
-        t0 = time.perf_counter()
-        run_suite(SuiteConfig(workers=os.cpu_count() or 1,
-                              base=TrialConfig(record=False, params=params)))
-        out["suite_seconds"] = time.perf_counter() - t0
+        out.update(suite_against_before(SuiteConfig(workers=os.cpu_count() or 1,
+                                                    base=TrialConfig(record=False,
+                                                                     params=params))))
     # The 40 mm gap's rigid third of the standard suite (45 trials, ~5 s on one worker):
     # long enough that pool start-up is a small part of either run.
     sub = SuiteConfig(gaps_m=(0.040,), materials=("rigid",),

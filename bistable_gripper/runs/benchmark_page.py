@@ -44,8 +44,10 @@ def benchmark_page(out: dict[str, Any]) -> str:
          f"{f(out['realtime_factor'], '.1f')}; {f(out['realtime_factor_fixed'], '.1f')}; "
          f"{f(out.get('realtime_factor_baseline'), '.1f')}", "≥ 50"),
         ("`suite_seconds`: the 180-trial suite on every core; `suite_speedup` 1 over 2 "
-         "workers", f"{f(out.get('suite_seconds'), '.1f')} s; {f(out.get('suite_speedup'))}",
-         "≤ 10 s"),
+         "workers; `suite_ratio`: over the same suite as before (`adaptive_speedup`'s "
+         "baseline trial), next in this run",
+         f"{f(out.get('suite_seconds'), '.1f')} s; {f(out.get('suite_speedup'))}; "
+         f"{f(out.get('suite_ratio'), '.3f')}", "≤ 10 s"),
         (f"default ({d['timestep_ms']:g} ms {d['integrator']} {d['circuit_variant']}): worst "
          "error over the paper objects against 1/16 of the step, hold / peak / snap",
          f"{100 * d['hold_error_rel']:.2f} / {100 * d['peak_error_rel']:.2f} / "
