@@ -39,7 +39,7 @@ def ik() -> _CountingIK:
     return _CountingIK()
 
 
-# A trial's descent: above the 40 mm gap's pre-grasp pose, 10 cm straight down.
+# A descent like a trial's: straight down 10 cm over the object's place (OBJECT_XY).
 _START = np.array([0.5, 0.0, 0.30])
 _END = np.array([0.5, 0.0, 0.20])
 

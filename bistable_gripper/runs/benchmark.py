@@ -45,8 +45,9 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
+from types import MappingProxyType
 from typing import Any
 
 import mujoco
@@ -250,8 +251,9 @@ def trial_vs_physics(repeats: int = 5, params: GripperParams = DEFAULT) -> dict[
 
 #: The trial's settings as issue 24 measured it, before its changes: the baseline of
 #: `adaptive_speedup` and of `suite_timing`'s ``suite_ratio``.
-BEFORE_ISSUE_24: dict[str, Any] = {"step_policy": "fixed", "arm_collisions": True,
-                                   "table": "box", "constraint_islands": True}
+BEFORE_ISSUE_24: Mapping[str, Any] = MappingProxyType(
+    {"step_policy": "fixed", "arm_collisions": True, "table": "box",
+     "constraint_islands": True})
 
 
 def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[str, Any]:
@@ -474,7 +476,8 @@ def skips(repeats: int = 3, params: GripperParams = DEFAULT) -> list[dict[str, A
 def suite_against_before(suite: SuiteConfig) -> dict[str, float]:
     """Wall seconds of ``suite`` (``suite_seconds``), then of the same suite with its trial
     as before issue 24 (`BEFORE_ISSUE_24`; ``suite_before_seconds``), and their ratio
-    (``suite_ratio``), which reads the same at any machine speed."""
+    (``suite_ratio``): both on the same machine minutes apart, so the ratio does not move
+    with the machine's speed as the walls do (it still has their noise)."""
     out: dict[str, float] = {}
     before = dataclasses.replace(suite, base=dataclasses.replace(suite.base, **BEFORE_ISSUE_24))
     for key, cfg in (("suite_seconds", suite), ("suite_before_seconds", before)):
