@@ -388,6 +388,12 @@ class RayBackend:
         self.actor_start_s = time.perf_counter() - t0
         queues: list[deque[Any]] = [deque() for _ in self._actors]
         inflight: dict[Any, tuple[int, list[int]]] = {}  # ref -> (actor slot, jobs)
+        # A job to rerun alone (``singles``) runs on an idle actor with nothing queued
+        # behind it. Queued behind another task, its death would charge that task: Ray
+        # fails every task of a dead actor whose reply it has not yet read, so the one at
+        # the head of the queue, which may have finished, looks like the one running
+        # (seen in CI: an innocent job charged twice while the killer sat behind it).
+        alone = [False] * len(self._actors)
 
         def failed(i: int, message: str) -> None:
             fail = attempts.failed(i, message)
@@ -399,12 +405,17 @@ class RayBackend:
         try:
             while pending or singles or inflight:
                 for k, q in enumerate(queues):
-                    while len(q) < self.depth and (pending or singles):
+                    while len(q) < self.depth and not alone[k]:
                         if singles:
+                            if q:  # it waits for an idle actor (and queues drain to it)
+                                break
                             batch = [singles.popleft()]
-                        else:
+                            alone[k] = True
+                        elif pending:
                             batch = [pending.popleft()
                                      for _ in range(min(self.chunk, len(pending)))]
+                        else:
+                            break
                         ref = self._actors[k].run.remote(fn, [jobs[i] for i in batch])
                         inflight[ref] = (k, batch)
                         q.append(ref)
@@ -419,11 +430,14 @@ class RayBackend:
                     try:
                         results = ray.get(ref)
                     except RayActorError as exc:
-                        # The actor died: the first task in its queue was running, the
-                        # others waited and go back uncharged. A single job is charged;
-                        # the jobs of a chunk rerun alone (uncharged), to find the one.
+                        # The actor died: the first task in its queue was running (or
+                        # had finished unread), the others waited and go back uncharged.
+                        # A single job is charged and reruns alone; the jobs of a chunk
+                        # rerun alone (uncharged), to find the one. A job charged for a
+                        # death behind it then finishes alone: charged once, not failed.
                         lost = [inflight.pop(r)[1] for r in queues[k]]
                         queues[k].clear()
+                        alone[k] = False
                         self._actors[k] = self._new_actor(warm)
                         for b in reversed(lost[1:]):
                             pending.extendleft(reversed(b))
@@ -440,6 +454,8 @@ class RayBackend:
                         results = [("error", _error(exc).splitlines()[0][:300])] * len(batch)
                     del inflight[ref]
                     queues[k].remove(ref)
+                    if not queues[k]:
+                        alone[k] = False
                     for i, (status, value) in zip(batch, results, strict=True):
                         if status == "ok":
                             on_done(i, value)
