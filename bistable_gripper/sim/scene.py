@@ -399,8 +399,10 @@ class GraspScene:
         the gripper, so the discovery finds nothing to split and only costs (measured from
         saved states of the default trial: a step 2-7 % cheaper off, a trial 3 %; a flex
         sphere's trial 2-5 %), while the figures agree to the solver's tolerance (the
-        tube's hold pressure to 2e-13). On, the solver works island by island, for a scene
-        with independent groups of contacts (`bistable-gripper bench`: ``islands_off_ratio``).
+        tube's hold pressure to 8e-6, closer than the default lies from the same trial
+        solved 100x tighter: tests/test_step_policy.py). On, the solver works island by
+        island, for a scene with independent groups of contacts (`bistable-gripper bench`:
+        ``islands_off_ratio``).
         """
         if on:
             self.model.opt.disableflags &= ~_ISLAND_OFF
