@@ -267,7 +267,7 @@ def adaptive_speedup(repeats: int = 7, params: GripperParams = DEFAULT) -> dict[
     (``table_plane_ratio``), the islands off (``islands_off_ratio``). Interleaved
     repeats in one process; medians of the per-repeat ratios.
     """
-    before = BEFORE_ISSUE_24
+    before = BEFORE_ISSUE_24  # each change alone is this with one setting undone
     cfgs = {"adaptive": _default(params=params),
             "policy_alone": _default(params=params, **{**before, "step_policy": "adaptive"}),
             "arm_collisions_off": _default(params=params, **{**before, "arm_collisions": False}),
@@ -489,9 +489,8 @@ def suite_against_before(suite: SuiteConfig) -> dict[str, float]:
 
 
 def suite_timing(quick: bool, params: GripperParams = DEFAULT) -> dict[str, float]:
-    """The standard suite on all cores, the same suite as before issue 24 (its ratio: a
-    figure of this machine's speed in neither), and the 1 -> 2 worker speed-up of a
-    subset."""
+    """The standard suite on all cores against the same suite as before issue 24
+    (`suite_against_before`), and the 1 -> 2 worker speed-up of a subset."""
     out: dict[str, float] = {}
     if not quick:
         out.update(suite_against_before(SuiteConfig(workers=os.cpu_count() or 1,
